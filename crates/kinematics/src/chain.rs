@@ -1,0 +1,273 @@
+use nalgebra::{
+    IsometryMatrix3, Matrix3, Matrix6xX, Point3, Rotation3, Translation3, Unit, Vector3, Vector6,
+};
+
+use crate::KinematicsError;
+
+/// How a moving joint moves its child link.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis, with position limits.
+    Revolute,
+    /// Rotation about the axis, unlimited in position.
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// A moving joint of the chain, with the limits its URDF declares.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointSpec {
+    pub name: String,
+    pub kind: JointKind,
+    /// Unit axis in the joint frame (the child link's frame at q = 0).
+    pub axis: Unit<Vector3<f64>>,
+    /// Lower position limit [rad or m]; −∞ for continuous joints.
+    pub lower: f64,
+    /// Upper position limit [rad or m]; +∞ for continuous joints.
+    pub upper: f64,
+    /// Speed limit [rad/s or m/s].
+    pub velocity: f64,
+    /// Effort limit [N·m or N].
+    pub effort: f64,
+}
+
+/// Index of a link of the chain (0 = base link).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LinkId(pub usize);
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Motion {
+    Fixed,
+    Revolute { axis: Vector3<f64>, dof: usize },
+    Prismatic { axis: Vector3<f64>, dof: usize },
+}
+
+/// One URDF joint of the chain: its fixed origin in the parent link, then its motion.
+#[derive(Clone, Debug)]
+pub(crate) struct Segment {
+    pub origin: IsometryMatrix3<f64>,
+    pub motion: Motion,
+}
+
+/// The constant model of a serial chain from a base link to a tip link.
+///
+/// Links are numbered in chain order: link 0 is the base, link i+1 is the child of
+/// segment i. Fixed joints are kept as segments so every named frame stays reachable.
+#[derive(Clone, Debug)]
+pub struct Chain {
+    pub(crate) source: String,
+    pub(crate) link_names: Vec<String>,
+    pub(crate) segments: Vec<Segment>,
+    pub(crate) joints: Vec<JointSpec>,
+    /// For each link, how many moving joints lie between the base and it.
+    pub(crate) dofs_before_link: Vec<usize>,
+}
+
+/// Per-call workspace of a [`Chain`]: link poses and joint axes in the base frame.
+#[derive(Clone, Debug)]
+pub struct ChainData {
+    link_poses: Vec<IsometryMatrix3<f64>>,
+    /// Joint axis of each moving joint, base frame.
+    axes: Vec<Vector3<f64>>,
+    /// A point on each moving joint's axis (the joint frame's origin), base frame.
+    anchors: Vec<Vector3<f64>>,
+    /// Angular velocity of the parent link of each moving joint (scratch for J̇q̇).
+    scratch: Vec<Vector3<f64>>,
+}
+
+impl Chain {
+    /// Number of moving joints (the length of q).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The moving joints in chain order.
+    pub fn joints(&self) -> &[JointSpec] {
+        &self.joints
+    }
+
+    /// Link names in chain order, base first.
+    pub fn link_names(&self) -> &[String] {
+        &self.link_names
+    }
+
+    /// Where the model came from (the URDF path), for messages.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The link with this name, if it lies on the chain.
+    pub fn link(&self, name: &str) -> Option<LinkId> {
+        self.link_names.iter().position(|n| n == name).map(LinkId)
+    }
+
+    /// The tip link (the last link of the chain).
+    pub fn tip(&self) -> LinkId {
+        LinkId(self.link_names.len() - 1)
+    }
+
+    /// A workspace sized for this chain; the only allocation a user of the chain needs.
+    pub fn new_data(&self) -> ChainData {
+        let n = self.dof();
+        ChainData {
+            link_poses: vec![IsometryMatrix3::identity(); self.link_names.len()],
+            axes: vec![Vector3::zeros(); n],
+            anchors: vec![Vector3::zeros(); n],
+            scratch: vec![Vector3::zeros(); n],
+        }
+    }
+
+    fn check_q(&self, q: &[f64]) -> Result<(), KinematicsError> {
+        if q.len() != self.dof() {
+            return Err(KinematicsError::DofMismatch {
+                expected: self.dof(),
+                got: q.len(),
+            });
+        }
+        if let Some((index, &value)) = q.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(KinematicsError::NonFinite { index, value });
+        }
+        Ok(())
+    }
+
+    /// Poses of every link in the base frame for joint positions `q`.
+    pub fn forward_kinematics(
+        &self,
+        q: &[f64],
+        data: &mut ChainData,
+    ) -> Result<(), KinematicsError> {
+        self.check_q(q)?;
+        let mut pose = IsometryMatrix3::identity();
+        data.link_poses[0] = pose;
+        for (i, seg) in self.segments.iter().enumerate() {
+            pose *= seg.origin;
+            match seg.motion {
+                Motion::Fixed => {}
+                Motion::Revolute { axis, dof } => {
+                    data.axes[dof] = pose.rotation * axis;
+                    data.anchors[dof] = pose.translation.vector;
+                    pose.rotation *= axis_rotation(&axis, q[dof]);
+                }
+                Motion::Prismatic { axis, dof } => {
+                    data.axes[dof] = pose.rotation * axis;
+                    data.anchors[dof] = pose.translation.vector;
+                    pose *= Translation3::from(axis * q[dof]);
+                }
+            }
+            data.link_poses[i + 1] = pose;
+        }
+        Ok(())
+    }
+
+    /// Number of moving joints that move `link` (its Jacobian's nonzero columns).
+    pub fn dofs_moving(&self, link: LinkId) -> usize {
+        self.dofs_before_link[link.0]
+    }
+
+    /// Geometric Jacobian (6×n, linear rows first, base frame) of the point `point`
+    /// (coordinates in `link`'s frame). Needs [`Chain::forward_kinematics`] first.
+    pub fn point_jacobian(
+        &self,
+        data: &ChainData,
+        link: LinkId,
+        point: &Point3<f64>,
+        out: &mut Matrix6xX<f64>,
+    ) {
+        let p = data.link_poses[link.0] * point;
+        let moving = self.dofs_before_link[link.0];
+        out.fill(0.0);
+        for dof in 0..moving {
+            let z = data.axes[dof];
+            let mut col = out.column_mut(dof);
+            match self.joints[dof].kind {
+                JointKind::Prismatic => col.fixed_rows_mut::<3>(0).copy_from(&z),
+                _ => {
+                    col.fixed_rows_mut::<3>(0)
+                        .copy_from(&z.cross(&(p.coords - data.anchors[dof])));
+                    col.fixed_rows_mut::<3>(3).copy_from(&z);
+                }
+            }
+        }
+    }
+
+    /// The bias acceleration J̇(q, q̇)·q̇ of the point (`[a; α]`, base frame): the point's
+    /// acceleration when q̈ = 0. Needs [`Chain::forward_kinematics`] at the same q first.
+    ///
+    /// Each joint axis turns with the angular velocity of the link it is fixed on, and
+    /// each anchor moves with that link; differentiating the Jacobian columns gives
+    /// J̇ᵢ = [ żᵢ × (p − oᵢ) + zᵢ × (ṗ − ȯᵢ) ; żᵢ ] for revolute and [ żᵢ ; 0 ] for
+    /// prismatic joints, with żᵢ = ω₍ᵢ₋₁₎ × zᵢ.
+    pub fn point_bias_acceleration(
+        &self,
+        data: &mut ChainData,
+        link: LinkId,
+        point: &Point3<f64>,
+        dq: &[f64],
+    ) -> Result<Vector6<f64>, KinematicsError> {
+        self.check_q(dq)?;
+        let p = (data.link_poses[link.0] * point).coords;
+        let moving = self.dofs_before_link[link.0];
+        // Spatial velocity of the moving frame: ω and v0 (velocity of the base origin
+        // carried rigidly by the current link); a point x moves at v0 + ω × x.
+        let mut omega = Vector3::zeros();
+        let mut v0 = Vector3::zeros();
+        for dof in 0..moving {
+            data.scratch[dof] = omega;
+            let z = data.axes[dof];
+            match self.joints[dof].kind {
+                JointKind::Prismatic => v0 += z * dq[dof],
+                _ => {
+                    omega += z * dq[dof];
+                    v0 += data.anchors[dof].cross(&z) * dq[dof];
+                }
+            }
+        }
+        let p_dot = v0 + omega.cross(&p);
+        // Second pass: velocities of anchors as points of each joint's parent link.
+        let mut lin = Vector3::zeros();
+        let mut ang = Vector3::zeros();
+        let mut omega_parent;
+        let mut v0_parent = Vector3::zeros();
+        for dof in 0..moving {
+            omega_parent = data.scratch[dof];
+            let z = data.axes[dof];
+            let z_dot = omega_parent.cross(&z);
+            match self.joints[dof].kind {
+                JointKind::Prismatic => {
+                    lin += z_dot * dq[dof];
+                    v0_parent += z * dq[dof];
+                }
+                _ => {
+                    let o = data.anchors[dof];
+                    let o_dot = v0_parent + omega_parent.cross(&o);
+                    lin += (z_dot.cross(&(p - o)) + z.cross(&(p_dot - o_dot))) * dq[dof];
+                    ang += z_dot * dq[dof];
+                    v0_parent += o.cross(&z) * dq[dof];
+                }
+            }
+        }
+        Ok(Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z))
+    }
+}
+
+impl ChainData {
+    /// Pose of a link in the base frame (after [`Chain::forward_kinematics`]).
+    pub fn link_pose(&self, link: LinkId) -> &IsometryMatrix3<f64> {
+        &self.link_poses[link.0]
+    }
+
+    /// Position in the base frame of a point given in `link`'s frame.
+    pub fn point_position(&self, link: LinkId, point: &Point3<f64>) -> Point3<f64> {
+        self.link_poses[link.0] * point
+    }
+}
+
+/// Rotation by `angle` about the unit `axis` (Rodrigues' formula).
+fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
+    let (s, c) = angle.sin_cos();
+    let k = axis.cross_matrix();
+    Rotation3::from_matrix_unchecked(
+        Matrix3::identity() * c + k * s + axis * axis.transpose() * (1.0 - c),
+    )
+}

@@ -1,0 +1,112 @@
+//! Seeded random numbers and matrices shared by pivot's tests and benchmarks.
+//!
+//! A tiny self-contained generator (SplitMix64) keeps every randomized test reproducible
+//! from its seed alone, independent of any external crate's stream changes.
+
+use nalgebra::{DMatrix, DVector};
+
+/// SplitMix64: small, fast, and good enough for test-case generation.
+#[derive(Clone, Debug)]
+pub struct Rng {
+    state: u64,
+}
+
+impl Rng {
+    pub fn seeded(seed: u64) -> Self {
+        Self {
+            state: seed ^ 0x9E37_79B9_7F4A_7C15,
+        }
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform integer in [0, n).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.unit().max(1e-300);
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    pub fn vector(&mut self, n: usize, lo: f64, hi: f64) -> DVector<f64> {
+        DVector::from_fn(n, |_, _| self.uniform(lo, hi))
+    }
+
+    pub fn gaussian_matrix(&mut self, rows: usize, cols: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(rows, cols, |_, _| self.normal())
+    }
+
+    /// A rows x cols matrix with orthonormal columns (rows >= cols).
+    pub fn orthonormal_columns(&mut self, rows: usize, cols: usize) -> DMatrix<f64> {
+        assert!(rows >= cols, "orthonormal_columns needs rows >= cols");
+        let q = self.gaussian_matrix(rows, cols).qr().q();
+        q.columns(0, cols).into_owned()
+    }
+
+    /// An m x n matrix (m <= n) with the given singular values, in random directions.
+    pub fn matrix_with_singular_values(
+        &mut self,
+        m: usize,
+        n: usize,
+        sigma: &[f64],
+    ) -> DMatrix<f64> {
+        assert_eq!(sigma.len(), m.min(n));
+        let u = self.orthonormal_columns(m, m.min(n));
+        let v = self.orthonormal_columns(n, m.min(n));
+        u * DMatrix::from_diagonal(&DVector::from_column_slice(sigma)) * v.transpose()
+    }
+
+    /// An m x n matrix whose singular values are drawn uniformly from [lo, hi].
+    pub fn well_conditioned(&mut self, m: usize, n: usize, lo: f64, hi: f64) -> DMatrix<f64> {
+        let sigma: Vec<f64> = (0..m.min(n)).map(|_| self.uniform(lo, hi)).collect();
+        self.matrix_with_singular_values(m, n, &sigma)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_stream_and_unit_in_range() {
+        let mut a = Rng::seeded(7);
+        let mut b = Rng::seeded(7);
+        for _ in 0..1000 {
+            let x = a.unit();
+            assert_eq!(x, b.unit());
+            assert!((0.0..1.0).contains(&x));
+        }
+        assert_ne!(Rng::seeded(1).next_u64(), Rng::seeded(2).next_u64());
+    }
+
+    #[test]
+    fn singular_values_are_the_requested_ones() {
+        let mut rng = Rng::seeded(3);
+        let j = rng.matrix_with_singular_values(3, 7, &[1.5, 0.9, 0.5]);
+        let mut s: Vec<f64> = j.singular_values().iter().copied().collect();
+        s.sort_by(|a, b| b.partial_cmp(a).unwrap());
+        for (got, want) in s.iter().zip([1.5, 0.9, 0.5]) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+    }
+}
