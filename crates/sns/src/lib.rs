@@ -1,1 +1,24 @@
+//! SNS — Saturation in the Null Space — for a stack of prioritized tasks under hard joint
+//! limits (Flacco, De Luca, Khatib; the surgical variant of Kana et al.). Pure math on
+//! nalgebra: no IO, deterministic, and no allocation per solve once sized.
+//!
+//! Velocity level: given joint-velocity bounds (see [`velocity_box`]) and tasks
+//! (J_k, ẋ_k), highest priority first, [`Solver::solve`] returns q̇ with, per task, the
+//! largest scale s_k ≤ 1 it can achieve without moving any higher-priority task, and an
+//! honest status: a task is reported met or scaled only when J_k q̇ = s_k ẋ_k holds to
+//! 1e-9 (relative to max(1, |ẋ_k|∞)).
 
+mod dense;
+mod error;
+mod limits;
+mod lp;
+mod lsq;
+mod solution;
+mod solver;
+
+pub use error::SnsError;
+pub use limits::{
+    joint_velocity_bounds, velocity_box, JointLimits, VelocityBounds, VelocityBoxConfig,
+};
+pub use solution::{Solution, TaskReport, TaskStatus};
+pub use solver::{Solver, SolverConfig, Task};

@@ -110,3 +110,41 @@ mod tests {
         }
     }
 }
+
+/// A random SNS stack: tasks highest priority first and a velocity box around zero.
+#[derive(Clone, Debug)]
+pub struct StackProblem {
+    pub jacobians: Vec<DMatrix<f64>>,
+    pub targets: Vec<DVector<f64>>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+impl Rng {
+    /// A stack over `n` joints with tasks of `rows[k]` rows: Jacobians with singular
+    /// values in [0.5, 1.5], task targets of norm up to `speed`, and an asymmetric box
+    /// with half-widths in [0.05, 1] rad/s. Small `speed` gives free problems, large
+    /// `speed` saturating and scaling ones.
+    pub fn stack_problem(&mut self, n: usize, rows: &[usize], speed: f64) -> StackProblem {
+        let jacobians: Vec<DMatrix<f64>> = rows
+            .iter()
+            .map(|&m| self.well_conditioned(m, n, 0.5, 1.5))
+            .collect();
+        let targets = rows
+            .iter()
+            .map(|&m| {
+                let d = DVector::from_fn(m, |_, _| self.normal());
+                let norm = d.norm().max(1e-12);
+                d * (speed * self.unit() / norm)
+            })
+            .collect();
+        let lo = (0..n).map(|_| -self.uniform(0.05, 1.0)).collect();
+        let hi = (0..n).map(|_| self.uniform(0.05, 1.0)).collect();
+        StackProblem {
+            jacobians,
+            targets,
+            lo,
+            hi,
+        }
+    }
+}

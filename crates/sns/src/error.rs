@@ -1,0 +1,29 @@
+/// Input a solve refuses; each variant says which entry is at fault (indices 0-based).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SnsError {
+    #[error("the box has {lo} lower and {hi} upper bounds; it needs one of each per joint")]
+    BoxLength { lo: usize, hi: usize },
+    #[error("box of joint {joint}: bound {value} is not finite")]
+    NonFiniteBox { joint: usize, value: f64 },
+    #[error("box of joint {joint}: lower bound {lo} is above upper bound {hi}")]
+    BoxCrossed { joint: usize, lo: f64, hi: f64 },
+    #[error("tasks[{task}]: Jacobian is {rows}×{cols} and target has {target} entries; the box has {joints} joints")]
+    TaskShape {
+        task: usize,
+        rows: usize,
+        cols: usize,
+        target: usize,
+        joints: usize,
+    },
+    #[error("tasks[{task}]: Jacobian entry ({row}, {col}) is not finite ({value})")]
+    NonFiniteJacobian {
+        task: usize,
+        row: usize,
+        col: usize,
+        value: f64,
+    },
+    #[error("tasks[{task}]: target entry {row} is not finite ({value})")]
+    NonFiniteTarget { task: usize, row: usize, value: f64 },
+    #[error("the stack has no joints")]
+    NoJoints,
+}

@@ -1,0 +1,605 @@
+//! The SNS stack solver (design SNS.md §2).
+//!
+//! Each task is solved in the null space of the tasks above it, kept as an orthonormal
+//! basis N (the nested null-space form of eq. (1): (J_k P_{k−1})# = N (J_k N)#). Inside a
+//! task, saturating joint j adds the constraint q̇_j = bound; it is absorbed by one
+//! Householder reflection of the task's working basis, so each SNS iteration costs a
+//! reflection and an m-row least-squares factorization rather than the projector products
+//! of the paper's form. The answer is the same: the minimum-norm change that meets the
+//! saturations exactly and the task in the least-squares sense.
+//!
+//! The greedy SNS sequence can stop short of the largest feasible scale. When a task with
+//! full row rank ends scaled or infeasible, its scale is checked against the linear
+//! program "max s: J_k q̇ = s ẋ_k, higher tasks unchanged, q̇ in the box", solved exactly
+//! by a small simplex, and the LP's answer is taken when it is larger.
+
+use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
+
+use crate::dense::{dot, ensure_len, make_householder, reflect_columns, Mat, PivotedQr};
+use crate::lp::{BoundedSimplex, LpOutcome};
+use crate::lsq::{DampedSolver, Damping};
+use crate::{SnsError, Solution, TaskReport, TaskStatus};
+
+/// A task: J q̇ = ẋ, with J in the same joint order as the box.
+#[derive(Clone, Copy, Debug)]
+pub struct Task<'a> {
+    pub jacobian: DMatrixView<'a, f64>,
+    pub target: DVectorView<'a, f64>,
+}
+
+impl<'a> Task<'a> {
+    pub fn new(jacobian: &'a DMatrix<f64>, target: &'a DVector<f64>) -> Self {
+        Self {
+            jacobian: jacobian.as_view(),
+            target: target.as_view(),
+        }
+    }
+}
+
+/// Numerical settings of the solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverConfig {
+    /// ε: singular values of a task (in the null space of those above) below this are
+    /// damped. In the Jacobian's units (m/rad, 1).
+    pub damping_threshold: f64,
+    /// λ_max: the damping reached as a singular value goes to zero.
+    pub max_damping: f64,
+    /// Check greedy scales against the exact LP and take the LP's when larger.
+    pub exact_scale: bool,
+    /// A task counts as achieved when |J q̇ − s ẋ|∞ ≤ this × max(1, |ẋ|∞).
+    pub residual_tolerance: f64,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            damping_threshold: 1e-3,
+            max_damping: 1e-2,
+            exact_scale: true,
+            residual_tolerance: 1e-9,
+        }
+    }
+}
+
+/// The solver: configuration plus every buffer a solve needs (sized on first use).
+#[derive(Clone, Debug)]
+pub struct Solver {
+    config: SolverConfig,
+    n: usize,
+    /// Orthonormal n×n basis; columns `locked..` span the null space of the tasks solved.
+    basis: Mat,
+    locked: usize,
+    dq: Vec<f64>,
+    jac: Mat,
+    dx: Vec<f64>,
+    z: Mat,
+    a: Mat,
+    a0: Mat,
+    t0: Vec<f64>,
+    c: Vec<f64>,
+    zs: Vec<f64>,
+    wa: Vec<f64>,
+    wb: Vec<f64>,
+    va: Vec<f64>,
+    vb: Vec<f64>,
+    best: Vec<f64>,
+    trial: Vec<f64>,
+    hh: Vec<f64>,
+    tol: Vec<f64>,
+    sat_joint: Vec<usize>,
+    sat_value: Vec<f64>,
+    is_sat: Vec<bool>,
+    achieved: Vec<Option<f64>>,
+    fallback: Vec<bool>,
+    lsq: DampedSolver,
+    lock_qr: PivotedQr,
+    lp: BoundedSimplex,
+    solution: Solution,
+}
+
+enum Scale {
+    /// The largest s in [0, 1] keeping every free joint in its box, and the joint that
+    /// limits it with the bound it reaches.
+    Feasible {
+        s: f64,
+        limiting: Option<(usize, f64)>,
+    },
+    /// Even s = 0 leaves a free joint outside its box.
+    Infeasible,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self::new(SolverConfig::default())
+    }
+}
+
+impl Solver {
+    pub fn new(config: SolverConfig) -> Self {
+        Self {
+            config,
+            n: 0,
+            basis: Mat::default(),
+            locked: 0,
+            dq: Vec::new(),
+            jac: Mat::default(),
+            dx: Vec::new(),
+            z: Mat::default(),
+            a: Mat::default(),
+            a0: Mat::default(),
+            t0: Vec::new(),
+            c: Vec::new(),
+            zs: Vec::new(),
+            wa: Vec::new(),
+            wb: Vec::new(),
+            va: Vec::new(),
+            vb: Vec::new(),
+            best: Vec::new(),
+            trial: Vec::new(),
+            hh: Vec::new(),
+            tol: Vec::new(),
+            sat_joint: Vec::new(),
+            sat_value: Vec::new(),
+            is_sat: Vec::new(),
+            achieved: Vec::new(),
+            fallback: Vec::new(),
+            lsq: DampedSolver::default(),
+            lock_qr: PivotedQr::default(),
+            lp: BoundedSimplex::default(),
+            solution: Solution {
+                dq: DVector::zeros(0),
+                tasks: Vec::new(),
+                saturated: Vec::new(),
+            },
+        }
+    }
+
+    pub fn config(&self) -> &SolverConfig {
+        &self.config
+    }
+
+    /// A solver whose buffers already fit `joints` joints, `tasks` tasks and tasks of up
+    /// to `rows` rows, so that even the first solve does not allocate.
+    pub fn with_capacity(config: SolverConfig, joints: usize, tasks: usize, rows: usize) -> Self {
+        let mut s = Self::new(config);
+        s.reserve(joints, tasks, rows);
+        // One dry solve at full size grows every inner buffer.
+        let j = DMatrix::from_fn(rows, joints, |i, k| if i == k { 1.0 } else { 0.0 });
+        let dx = DVector::from_element(rows, 10.0);
+        let lo = vec![-1.0; joints];
+        let hi = vec![1.0; joints];
+        let stack: Vec<Task> = (0..tasks).map(|_| Task::new(&j, &dx)).collect();
+        let _ = s.solve(&stack, &lo, &hi);
+        s
+    }
+
+    fn reserve(&mut self, n: usize, tasks: usize, rows: usize) {
+        self.n = n;
+        self.basis.reshape(n, n);
+        self.jac.reshape(rows, n);
+        self.z.reshape(n, n);
+        self.a.reshape(rows, n);
+        self.a0.reshape(rows, n);
+        for v in [
+            &mut self.dq,
+            &mut self.va,
+            &mut self.vb,
+            &mut self.best,
+            &mut self.trial,
+            &mut self.hh,
+            &mut self.tol,
+            &mut self.zs,
+            &mut self.wa,
+            &mut self.wb,
+        ] {
+            ensure_len(v, n);
+        }
+        for v in [&mut self.dx, &mut self.t0, &mut self.c] {
+            ensure_len(v, rows);
+        }
+        if self.is_sat.len() < n {
+            self.is_sat.resize(n, false);
+        }
+        self.sat_joint.reserve(n);
+        self.sat_value.reserve(n);
+        self.achieved.reserve(tasks);
+        self.fallback.reserve(tasks);
+        self.solution.tasks.reserve(tasks);
+        self.solution.saturated.reserve(n);
+        if self.solution.dq.len() != n {
+            self.solution.dq = DVector::zeros(n);
+        }
+    }
+
+    /// Solves the stack for joint velocities inside [lo, hi] (one entry per joint).
+    pub fn solve(&mut self, tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<&Solution, SnsError> {
+        validate(tasks, lo, hi)?;
+        let n = lo.len();
+        let rows = tasks.iter().map(|t| t.jacobian.nrows()).max().unwrap_or(0);
+        self.reserve(n, tasks.len(), rows);
+
+        self.basis.reshape(n, n);
+        self.basis.fill(0.0);
+        for i in 0..n {
+            self.basis[(i, i)] = 1.0;
+            // Start from the smallest motion the box allows (zero when it contains zero).
+            self.dq[i] = 0.0f64.clamp(lo[i], hi[i]);
+            self.tol[i] = 1e-11 * lo[i].abs().max(hi[i].abs()).max(1.0);
+        }
+        self.locked = 0;
+        self.achieved.clear();
+        self.fallback.clear();
+        for task in tasks {
+            let (scale, fallback) = self.solve_task(task, lo, hi);
+            self.achieved.push(scale);
+            self.fallback.push(fallback);
+        }
+
+        // Report from the final command, so every status describes what is sent.
+        for i in 0..n {
+            self.dq[i] = self.dq[i].clamp(lo[i], hi[i]);
+            self.solution.dq[i] = self.dq[i];
+        }
+        self.solution.tasks.clear();
+        for (k, task) in tasks.iter().enumerate() {
+            let scale = self.achieved[k].unwrap_or(0.0);
+            let j = &task.jacobian;
+            let dx = &task.target;
+            let mut residual = 0.0f64;
+            let mut dx_max = 0.0f64;
+            for r in 0..j.nrows() {
+                let jdq: f64 = (0..n).map(|i| j[(r, i)] * self.dq[i]).sum();
+                residual = residual.max((jdq - scale * dx[r]).abs());
+                dx_max = dx_max.max(dx[r].abs());
+            }
+            let status = match self.achieved[k] {
+                None => TaskStatus::Infeasible,
+                Some(_) if residual > self.config.residual_tolerance * dx_max.max(1.0) => {
+                    TaskStatus::Conflict
+                }
+                Some(s) if s >= 1.0 => TaskStatus::Met,
+                Some(s) => TaskStatus::Scaled(s),
+            };
+            self.solution.tasks.push(TaskReport {
+                status,
+                scale,
+                residual,
+                exact_fallback: self.fallback[k],
+            });
+        }
+        self.solution.saturated.clear();
+        for i in 0..n {
+            if (self.dq[i] - hi[i]).abs() <= self.tol[i]
+                || (self.dq[i] - lo[i]).abs() <= self.tol[i]
+            {
+                self.solution.saturated.push(i);
+            }
+        }
+        Ok(&self.solution)
+    }
+
+    /// One level of the stack. Returns the achieved scale (None: dropped) and whether the
+    /// exact LP supplied it.
+    fn solve_task(&mut self, task: &Task, lo: &[f64], hi: &[f64]) -> (Option<f64>, bool) {
+        let n = self.n;
+        let m = task.jacobian.nrows();
+        let r = n - self.locked;
+        self.jac.reshape(m, n);
+        let mut jscale = 1.0f64;
+        for l in 0..m {
+            for i in 0..n {
+                let v = task.jacobian[(l, i)];
+                self.jac[(l, i)] = v;
+                jscale = jscale.max(v.abs());
+            }
+            self.dx[l] = task.target[l];
+        }
+        self.z.reshape(n, r);
+        for i in 0..n {
+            for c in 0..r {
+                self.z[(i, c)] = self.basis[(i, self.locked + c)];
+            }
+        }
+        self.a.reshape(m, r);
+        for l in 0..m {
+            for c in 0..r {
+                self.a[(l, c)] = (0..n).map(|i| self.jac[(l, i)] * self.z[(i, c)]).sum();
+            }
+            self.t0[l] = -dot(self.jac.row(l), &self.dq[..n]);
+        }
+        self.a0.copy_from(&self.a);
+        let damping = Damping {
+            threshold: self.config.damping_threshold,
+            max: self.config.max_damping,
+            rank_tol: 1e-10 * jscale,
+        };
+
+        self.sat_joint.clear();
+        self.sat_value.clear();
+        self.is_sat[..n].fill(false);
+        let mut best_s = -1.0;
+        let mut rank0 = None;
+        let mut accepted = false;
+        loop {
+            let p = self.sat_joint.len();
+            let f = r - p;
+            // Saturated coordinates: the lower-triangular system of the saturated rows.
+            for q in 0..p {
+                let j = self.sat_joint[q];
+                let mut s = self.sat_value[q] - self.dq[j];
+                for t in 0..q {
+                    s -= self.z[(j, t)] * self.zs[t];
+                }
+                self.zs[q] = s / self.z[(j, q)];
+            }
+            for l in 0..m {
+                self.c[l] = self.t0[l] - (0..p).map(|t| self.a[(l, t)] * self.zs[t]).sum::<f64>();
+            }
+            self.lsq.factor(&self.a, p, f, damping);
+            match rank0 {
+                None => rank0 = Some(self.lsq.rank),
+                // Saturation cost the task a direction: no further saturation can help.
+                Some(r0) if self.lsq.rank < r0 => break,
+                _ => {}
+            }
+            self.lsq.solve(&self.dx[..m], &mut self.wa[..f]);
+            self.lsq.solve(&self.c[..m], &mut self.wb[..f]);
+            for i in 0..n {
+                let zrow = self.z.row(i);
+                self.va[i] = dot(&zrow[p..r], &self.wa[..f]);
+                self.vb[i] =
+                    self.dq[i] + dot(&zrow[..p], &self.zs[..p]) + dot(&zrow[p..r], &self.wb[..f]);
+            }
+            if (0..n).all(|i| {
+                let x = self.va[i] + self.vb[i];
+                x >= lo[i] - self.tol[i] && x <= hi[i] + self.tol[i]
+            }) {
+                for i in 0..n {
+                    self.trial[i] = self.va[i] + self.vb[i];
+                }
+                accepted = true;
+                break;
+            }
+            let (joint, bound) = match self.scale(lo, hi) {
+                Scale::Feasible { s, limiting } => {
+                    if s > best_s {
+                        best_s = s;
+                        for i in 0..n {
+                            self.best[i] = self.vb[i] + s * self.va[i];
+                        }
+                    }
+                    match limiting {
+                        Some(l) => l,
+                        None => break,
+                    }
+                }
+                Scale::Infeasible => match self.most_violated(lo, hi) {
+                    Some(l) => l,
+                    None => break,
+                },
+            };
+            if f == 0 {
+                break;
+            }
+            // Absorb q̇_joint = bound: reflect the free columns so that only the first of
+            // them moves this joint.
+            self.hh[..f].copy_from_slice(&self.z.row(joint)[p..r]);
+            let (beta, alpha) = make_householder(&mut self.hh[..f]);
+            if alpha.abs() <= 1e-12 {
+                break; // the free space cannot move this joint at all
+            }
+            reflect_columns(&mut self.z, p, &self.hh[..f], beta);
+            reflect_columns(&mut self.a, p, &self.hh[..f], beta);
+            self.z[(joint, p)] = alpha;
+            for t in p + 1..r {
+                self.z[(joint, t)] = 0.0;
+            }
+            self.sat_joint.push(joint);
+            self.sat_value.push(bound);
+            self.is_sat[joint] = true;
+        }
+
+        let mut scale = if accepted {
+            Some(1.0)
+        } else if best_s >= 0.0 {
+            self.trial[..n].copy_from_slice(&self.best[..n]);
+            Some(best_s)
+        } else {
+            None
+        };
+        let full_rank = rank0 == Some(m) && m <= r;
+        let mut fallback = false;
+        if self.config.exact_scale && full_rank && scale.is_none_or(|s| s < 1.0) {
+            if let Some(s_lp) = self.exact_scale(m, lo, hi) {
+                if scale.is_none_or(|s| s_lp > s + 1e-12) {
+                    for i in 0..n {
+                        self.trial[i] = self.lp.x[i];
+                    }
+                    scale = Some(s_lp.min(1.0));
+                    fallback = true;
+                }
+            }
+        }
+        if let Some(s) = scale {
+            for i in 0..n {
+                self.dq[i] = self.trial[i].clamp(lo[i], hi[i]);
+            }
+            if s >= 1.0 - 1e-12 {
+                scale = Some(1.0);
+            }
+            self.lock(m, r, damping.rank_tol);
+        }
+        (scale, fallback)
+    }
+
+    /// Largest s in [0, 1] keeping every free joint of b + s·a in its box.
+    fn scale(&self, lo: &[f64], hi: &[f64]) -> Scale {
+        let mut s_max = 1.0f64;
+        let mut s_min = 0.0f64;
+        let mut limiting = None;
+        for i in 0..self.n {
+            if self.is_sat[i] {
+                continue;
+            }
+            let (a, b) = (self.va[i], self.vb[i]);
+            if a.abs() <= 1e-15 {
+                if b < lo[i] - self.tol[i] || b > hi[i] + self.tol[i] {
+                    return Scale::Infeasible;
+                }
+                continue;
+            }
+            let (up, low, bound) = if a > 0.0 {
+                ((hi[i] - b) / a, (lo[i] - b) / a, hi[i])
+            } else {
+                ((lo[i] - b) / a, (hi[i] - b) / a, lo[i])
+            };
+            if up < s_max {
+                s_max = up;
+                limiting = Some((i, bound));
+            }
+            s_min = s_min.max(low);
+        }
+        if s_max < s_min - 1e-12 || s_max < -1e-12 {
+            return Scale::Infeasible;
+        }
+        Scale::Feasible {
+            s: s_max.clamp(0.0, 1.0),
+            limiting,
+        }
+    }
+
+    /// The free joint of b furthest outside its box, with the bound it crosses.
+    fn most_violated(&self, lo: &[f64], hi: &[f64]) -> Option<(usize, f64)> {
+        let mut worst = None;
+        let mut worst_by = 0.0;
+        for i in 0..self.n {
+            if self.is_sat[i] {
+                continue;
+            }
+            let b = self.vb[i];
+            let (by, bound) = if b < lo[i] {
+                (lo[i] - b, lo[i])
+            } else {
+                (b - hi[i], hi[i])
+            };
+            if by > worst_by + self.tol[i] {
+                worst_by = by;
+                worst = Some((i, bound));
+            }
+        }
+        worst
+    }
+
+    /// The exact LP: max s subject to J q̇ − s ẋ = 0, Bᵀ q̇ = Bᵀ q̇_prev (higher tasks
+    /// unchanged; B spans their rows), lo ≤ q̇ ≤ hi, 0 ≤ s ≤ 1.
+    fn exact_scale(&mut self, m: usize, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        let n = self.n;
+        let locked = self.locked;
+        let rows = locked + m;
+        self.lp.reset(rows, n + 1);
+        for c in 0..locked {
+            let mut f = 0.0;
+            for i in 0..n {
+                let b = self.basis[(i, c)];
+                self.lp.e[(c, i)] = b;
+                f += b * self.dq[i];
+            }
+            self.lp.e[(c, n)] = 0.0;
+            self.lp.f[c] = f;
+        }
+        for l in 0..m {
+            for i in 0..n {
+                self.lp.e[(locked + l, i)] = self.jac[(l, i)];
+            }
+            self.lp.e[(locked + l, n)] = -self.dx[l];
+            self.lp.f[locked + l] = 0.0;
+        }
+        self.lp.lower[..n].copy_from_slice(lo);
+        self.lp.upper[..n].copy_from_slice(hi);
+        self.lp.lower[n] = 0.0;
+        self.lp.upper[n] = 1.0;
+        match self.lp.maximize(n, &self.trial[..n]) {
+            LpOutcome::Optimal => Some(self.lp.x[n]),
+            LpOutcome::Infeasible | LpOutcome::Stalled => None,
+        }
+    }
+
+    /// Locks the task's directions for the tasks below: N ← N Q with A0ᵀ P = Q R.
+    fn lock(&mut self, m: usize, r: usize, rank_tol: f64) {
+        if r == 0 || m == 0 {
+            return;
+        }
+        let a0 = &self.a0;
+        self.lock_qr.factor(r, m, |i, l| a0[(l, i)], rank_tol);
+        let rank = self.lock_qr.rank;
+        if rank == 0 {
+            return;
+        }
+        for i in 0..self.n {
+            let row = &mut self.basis.row_mut(i)[self.locked..self.locked + r];
+            self.lock_qr.apply_qt(row);
+        }
+        self.locked += rank;
+    }
+}
+
+fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), SnsError> {
+    if lo.len() != hi.len() {
+        return Err(SnsError::BoxLength {
+            lo: lo.len(),
+            hi: hi.len(),
+        });
+    }
+    let n = lo.len();
+    if n == 0 {
+        return Err(SnsError::NoJoints);
+    }
+    for joint in 0..n {
+        for value in [lo[joint], hi[joint]] {
+            if !value.is_finite() {
+                return Err(SnsError::NonFiniteBox { joint, value });
+            }
+        }
+        if lo[joint] > hi[joint] {
+            return Err(SnsError::BoxCrossed {
+                joint,
+                lo: lo[joint],
+                hi: hi[joint],
+            });
+        }
+    }
+    for (k, t) in tasks.iter().enumerate() {
+        let (rows, cols) = t.jacobian.shape();
+        if cols != n || rows != t.target.len() || rows == 0 {
+            return Err(SnsError::TaskShape {
+                task: k,
+                rows,
+                cols,
+                target: t.target.len(),
+                joints: n,
+            });
+        }
+        for row in 0..rows {
+            for col in 0..cols {
+                let value = t.jacobian[(row, col)];
+                if !value.is_finite() {
+                    return Err(SnsError::NonFiniteJacobian {
+                        task: k,
+                        row,
+                        col,
+                        value,
+                    });
+                }
+            }
+            let value = t.target[row];
+            if !value.is_finite() {
+                return Err(SnsError::NonFiniteTarget {
+                    task: k,
+                    row,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}

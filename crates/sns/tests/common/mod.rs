@@ -1,0 +1,76 @@
+//! Independent references for the SNS tests: an LP solved by minilp, and the classic
+//! nested pseudo-inverse solution computed with nalgebra's SVD.
+#![allow(dead_code)]
+
+use minilp::{ComparisonOp, OptimizationDirection, Problem};
+use nalgebra::{DMatrix, DVector};
+use pivot_sns::{Solution, Solver, Task};
+use pivot_testkit::StackProblem;
+
+/// max s subject to J q̇ = s ẋ, lo ≤ q̇ ≤ hi, 0 ≤ s ≤ 1, solved by minilp. None when
+/// even s = 0 is infeasible.
+pub fn lp_primary_scale(
+    j: &DMatrix<f64>,
+    dx: &DVector<f64>,
+    lo: &[f64],
+    hi: &[f64],
+) -> Option<f64> {
+    let mut lp = Problem::new(OptimizationDirection::Maximize);
+    let s = lp.add_var(1.0, (0.0, 1.0));
+    let dq: Vec<_> = (0..j.ncols())
+        .map(|i| lp.add_var(0.0, (lo[i], hi[i])))
+        .collect();
+    for r in 0..j.nrows() {
+        let mut terms: Vec<(minilp::Variable, f64)> = dq
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (v, j[(r, i)]))
+            .collect();
+        terms.push((s, -dx[r]));
+        lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, 0.0);
+    }
+    lp.solve().ok().map(|sol| sol.objective())
+}
+
+/// The classic nested pseudo-inverse solution, no limits:
+/// q̇₁ = J₁# ẋ₁, q̇ₖ = q̇ₖ₋₁ + (Jₖ Pₖ₋₁)# (ẋₖ − Jₖ q̇ₖ₋₁).
+pub fn nested_pseudo_inverse(jacobians: &[DMatrix<f64>], targets: &[DVector<f64>]) -> DVector<f64> {
+    let n = jacobians[0].ncols();
+    let mut dq = DVector::zeros(n);
+    let mut p = DMatrix::identity(n, n);
+    for (j, dx) in jacobians.iter().zip(targets) {
+        let jp = j * &p;
+        let pinv = jp.clone().pseudo_inverse(1e-10).unwrap();
+        dq += &pinv * (dx - j * &dq);
+        p -= &pinv * &jp;
+    }
+    dq
+}
+
+pub fn tasks(problem: &StackProblem) -> Vec<Task<'_>> {
+    problem
+        .jacobians
+        .iter()
+        .zip(&problem.targets)
+        .map(|(j, dx)| Task::new(j, dx))
+        .collect()
+}
+
+pub fn solve(solver: &mut Solver, problem: &StackProblem) -> Solution {
+    solver
+        .solve(&tasks(problem), &problem.lo, &problem.hi)
+        .unwrap()
+        .clone()
+}
+
+/// Smallest singular value of J P (P the null-space projector of the tasks above).
+pub fn projected_sigma_min(jacobians: &[DMatrix<f64>], k: usize) -> f64 {
+    let n = jacobians[0].ncols();
+    let mut p = DMatrix::identity(n, n);
+    for j in &jacobians[..k] {
+        let jp = j * &p;
+        p -= jp.clone().pseudo_inverse(1e-10).unwrap() * &jp;
+    }
+    let sv = (&jacobians[k] * p).singular_values();
+    sv.iter().copied().fold(f64::INFINITY, f64::min)
+}
