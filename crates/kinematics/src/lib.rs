@@ -7,6 +7,8 @@
 //! Conventions: SI units; every vector is expressed in the chain's base-link frame;
 //! Jacobians are 6×n with the linear rows first (twists are `[v; ω]`); joint order is the
 //! URDF chain order from base to tip.
+// Index loops mirror the subscripts of the math they implement.
+#![allow(clippy::needless_range_loop)]
 
 mod chain;
 mod error;

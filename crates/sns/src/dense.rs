@@ -77,6 +77,11 @@ pub(crate) fn ensure_len(v: &mut Vec<f64>, len: usize) {
     }
 }
 
+/// Makes room for `total` elements in all (`Vec::reserve` counts beyond the length).
+pub(crate) fn reserve_total<T>(v: &mut Vec<T>, total: usize) {
+    v.reserve(total.saturating_sub(v.len()));
+}
+
 /// Turns `x` into a Householder vector v in place and returns (β, α) such that
 /// (I − β v vᵀ) x = α e₁ for the original x. β = 0 when x is zero.
 pub(crate) fn make_householder(x: &mut [f64]) -> (f64, f64) {
@@ -121,6 +126,15 @@ pub(crate) struct PivotedQr {
 }
 
 impl PivotedQr {
+    /// Grows every buffer for matrices up to rows × cols.
+    pub fn reserve(&mut self, rows: usize, cols: usize) {
+        self.a.reshape(rows, cols);
+        self.v.reshape(rows.min(cols).max(1), rows.max(1));
+        ensure_len(&mut self.beta, rows.min(cols));
+        ensure_len(&mut self.norms, cols);
+        reserve_total(&mut self.perm, cols);
+    }
+
     /// Factors the rows × cols matrix given entry-wise by `entry`; `rank_tol` is the
     /// absolute size below which a diagonal of R counts as zero.
     pub fn factor(

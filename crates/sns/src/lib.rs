@@ -7,6 +7,8 @@
 //! largest scale s_k ≤ 1 it can achieve without moving any higher-priority task, and an
 //! honest status: a task is reported met or scaled only when J_k q̇ = s_k ẋ_k holds to
 //! 1e-9 (relative to max(1, |ẋ_k|∞)).
+// Index loops mirror the subscripts of the math they implement.
+#![allow(clippy::needless_range_loop)]
 
 mod dense;
 mod error;
@@ -18,7 +20,8 @@ mod solver;
 
 pub use error::SnsError;
 pub use limits::{
-    joint_velocity_bounds, velocity_box, JointLimits, VelocityBounds, VelocityBoxConfig,
+    braking_speed, joint_velocity_bounds, velocity_box, JointLimits, VelocityBounds,
+    VelocityBoxConfig,
 };
 pub use solution::{Solution, TaskReport, TaskStatus};
 pub use solver::{Solver, SolverConfig, Task};

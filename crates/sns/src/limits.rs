@@ -39,8 +39,8 @@ impl JointLimits {
 pub struct VelocityBoxConfig {
     /// Control period T [s].
     pub period_s: f64,
-    /// Add the braking terms ±√(2 A_max (distance to the limit)): the joint can always
-    /// stop before its position limit. On by default; off gives the paper's plain form.
+    /// Add the braking terms: the joint can always stop before its position limit at
+    /// A_max. On by default; off gives the paper's plain form. See [`braking_speed`].
     pub braking: bool,
     /// Also intersect with [q̇_prev − A_max T, q̇_prev + A_max T] (needs the previous
     /// command), for acceleration-aware velocity control.
@@ -67,6 +67,35 @@ pub struct VelocityBounds {
     pub crossed: bool,
 }
 
+/// The highest speed from which a joint `distance` short of its limit can still stop in
+/// time when its speed may drop by at most u = `accel`·`period` each period.
+///
+/// Braking as hard as allowed from v runs v, v − u, …, v − K u (K = ⌊v/u⌋), covering
+/// S(v) = T Σₖ (v − k u). The bound is S⁻¹(d): with K the largest integer such that
+/// T u K (K + 1)/2 ≤ d, v = d / (T (K + 1)) + u K / 2. Along it each period's bound is
+/// exactly the previous one minus u (S(v − u) = S(v) − v T), so an acceleration-limited
+/// joint never finds its bounds crossed, which the continuous √(2 A d) of SNS.md §1 does
+/// not guarantee in the last periods before the limit. It is below √(2 A d) by about u/2
+/// (2.5 mrad/s at 5 rad/s² and 1 ms) and includes the one-period term d/T.
+pub fn braking_speed(distance: f64, accel: f64, period: f64) -> f64 {
+    let d = distance.max(0.0);
+    if !accel.is_finite() {
+        return d / period;
+    }
+    let u = accel * period;
+    let tu = period * u;
+    let mut k = ((-1.0 + (1.0 + 8.0 * d / tu).sqrt()) / 2.0)
+        .floor()
+        .max(0.0);
+    // Guard the floor against rounding on either side.
+    if tu * k * (k + 1.0) / 2.0 > d {
+        k = (k - 1.0).max(0.0);
+    } else if tu * (k + 1.0) * (k + 2.0) / 2.0 <= d {
+        k += 1.0;
+    }
+    d / (period * (k + 1.0)) + u * k / 2.0
+}
+
 /// Velocity bounds of one joint at position `q` [rad] with previous command `dq_prev`.
 pub fn joint_velocity_bounds(
     limits: &JointLimits,
@@ -82,13 +111,13 @@ pub fn joint_velocity_bounds(
     if limits.position_min.is_finite() {
         lo = lo.max((limits.position_min - q) / t);
         if cfg.braking {
-            lo = lo.max(-(2.0 * a * (q - limits.position_min).max(0.0)).sqrt());
+            lo = lo.max(-braking_speed(q - limits.position_min, a, t));
         }
     }
     if limits.position_max.is_finite() {
         hi = hi.min((limits.position_max - q) / t);
         if cfg.braking {
-            hi = hi.min((2.0 * a * (limits.position_max - q).max(0.0)).sqrt());
+            hi = hi.min(braking_speed(limits.position_max - q, a, t));
         }
     }
     let mut crossed = false;
@@ -101,13 +130,16 @@ pub fn joint_velocity_bounds(
         crossed = true;
     }
     if cfg.acceleration_aware && a.is_finite() {
+        // Along a maximal braking run the window's edge equals the braking bound exactly,
+        // so a rounding-size gap between them is not a crossing.
         let (wlo, whi) = (dq_prev - a * t, dq_prev + a * t);
+        let eps = 1e-12 * v.max(1.0);
         if whi < lo {
+            crossed |= whi < lo - eps;
             hi = lo;
-            crossed = true;
         } else if wlo > hi {
+            crossed |= wlo > hi + eps;
             lo = hi;
-            crossed = true;
         } else {
             lo = lo.max(wlo);
             hi = hi.min(whi);

@@ -5,7 +5,7 @@
 //! feasible task scale; it is exact to rounding, deterministic, and allocation-free once
 //! its buffers have grown.
 
-use crate::dense::{ensure_len, Mat};
+use crate::dense::{ensure_len, reserve_total, Mat};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum LpOutcome {
@@ -45,6 +45,24 @@ impl BoundedSimplex {
         ensure_len(&mut self.lower, vars);
         ensure_len(&mut self.upper, vars);
         ensure_len(&mut self.x, vars + rows);
+    }
+
+    /// Grows every buffer for up to `rows` constraints over `vars` variables.
+    pub fn reserve(&mut self, rows: usize, vars: usize) {
+        self.reset(rows, vars);
+        let total = rows + vars;
+        self.tableau.reshape(rows, total);
+        for v in [
+            &mut self.rhs_basic,
+            &mut self.cost,
+            &mut self.reduced,
+            &mut self.lo_all,
+            &mut self.up_all,
+        ] {
+            ensure_len(v, total);
+        }
+        reserve_total(&mut self.basis, rows);
+        reserve_total(&mut self.is_basic, total);
     }
 
     /// Maximizes x[objective]. `start` gives, per structural variable, a value to start

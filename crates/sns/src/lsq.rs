@@ -43,6 +43,14 @@ pub(crate) struct DampedSolver {
 }
 
 impl DampedSolver {
+    /// Grows every buffer for m × f matrices up to the given size.
+    pub fn reserve(&mut self, m: usize, f: usize) {
+        self.qr.reserve(f, m);
+        self.w.reshape(m, f);
+        self.v.reshape(f, f);
+        ensure_len(&mut self.gain, f);
+    }
+
     /// Factors the m × f block of `a` made of columns `c0..c0+f`.
     pub fn factor(&mut self, a: &Mat, c0: usize, f: usize, damping: Damping) {
         let m = a.rows();

@@ -15,7 +15,9 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 
-use crate::dense::{dot, ensure_len, make_householder, reflect_columns, Mat, PivotedQr};
+use crate::dense::{
+    dot, ensure_len, make_householder, reflect_columns, reserve_total, Mat, PivotedQr,
+};
 use crate::lp::{BoundedSimplex, LpOutcome};
 use crate::lsq::{DampedSolver, Damping};
 use crate::{SnsError, Solution, TaskReport, TaskStatus};
@@ -197,15 +199,18 @@ impl Solver {
         for v in [&mut self.dx, &mut self.t0, &mut self.c] {
             ensure_len(v, rows);
         }
+        self.lsq.reserve(rows, n);
+        self.lock_qr.reserve(n, rows);
+        self.lp.reserve(n + rows, n + 1);
         if self.is_sat.len() < n {
             self.is_sat.resize(n, false);
         }
-        self.sat_joint.reserve(n);
-        self.sat_value.reserve(n);
-        self.achieved.reserve(tasks);
-        self.fallback.reserve(tasks);
-        self.solution.tasks.reserve(tasks);
-        self.solution.saturated.reserve(n);
+        reserve_total(&mut self.sat_joint, n);
+        reserve_total(&mut self.sat_value, n);
+        reserve_total(&mut self.achieved, tasks);
+        reserve_total(&mut self.fallback, tasks);
+        reserve_total(&mut self.solution.tasks, tasks);
+        reserve_total(&mut self.solution.saturated, n);
         if self.solution.dq.len() != n {
             self.solution.dq = DVector::zeros(n);
         }

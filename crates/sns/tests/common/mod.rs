@@ -32,19 +32,35 @@ pub fn lp_primary_scale(
     lp.solve().ok().map(|sol| sol.objective())
 }
 
-/// The classic nested pseudo-inverse solution, no limits:
-/// q̇₁ = J₁# ẋ₁, q̇ₖ = q̇ₖ₋₁ + (Jₖ Pₖ₋₁)# (ẋₖ − Jₖ q̇ₖ₋₁).
-pub fn nested_pseudo_inverse(jacobians: &[DMatrix<f64>], targets: &[DVector<f64>]) -> DVector<f64> {
+/// Pseudo-inverse of a full-row-rank matrix, Aᵀ (A Aᵀ)⁻¹ by LU. (nalgebra's SVD-based
+/// `pseudo_inverse` was seen off by 1e-7 relative on well-conditioned 6×12 products, too
+/// coarse for a reference.)
+fn row_rank_pinv(a: &DMatrix<f64>) -> DMatrix<f64> {
+    a.transpose()
+        * (a * a.transpose())
+            .lu()
+            .try_inverse()
+            .expect("full row rank")
+}
+
+/// The classic nested pseudo-inverse solution, no limits, level by level:
+/// q̇₁ = J₁# ẋ₁, q̇ₖ = q̇ₖ₋₁ + (Jₖ Pₖ₋₁)# (ẋₖ − Jₖ q̇ₖ₋₁). The last entry is the answer.
+pub fn nested_pseudo_inverse(
+    jacobians: &[DMatrix<f64>],
+    targets: &[DVector<f64>],
+) -> Vec<DVector<f64>> {
     let n = jacobians[0].ncols();
     let mut dq = DVector::zeros(n);
     let mut p = DMatrix::identity(n, n);
+    let mut levels = Vec::new();
     for (j, dx) in jacobians.iter().zip(targets) {
         let jp = j * &p;
-        let pinv = jp.clone().pseudo_inverse(1e-10).unwrap();
+        let pinv = row_rank_pinv(&jp);
         dq += &pinv * (dx - j * &dq);
         p -= &pinv * &jp;
+        levels.push(dq.clone());
     }
-    dq
+    levels
 }
 
 pub fn tasks(problem: &StackProblem) -> Vec<Task<'_>> {
