@@ -22,139 +22,139 @@
   </link>
   <link name="shoulder_link">
     <inertial>
-      <origin xyz="0.0 0.0026875 -0.06419" rpy="-0.041843454199 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.0026875 -0.06419" rpy="-0.0418434541985516 3.141592653589793 0.0"/>
       <mass value="1.377"/>
       <inertia ixx="0.0025916649" ixy="0" ixz="0" iyy="0.0025916649" iyz="0" izz="0.0013942125"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.0026875 -0.06419" rpy="-0.041843454199 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.0026875 -0.06419" rpy="-0.0418434541985516 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.045" length="0.128492471"/></geometry>
       <material name="arm"/>
     </visual>
     <collision>
-      <origin xyz="0.0 0.0026875 -0.06419" rpy="-0.041843454199 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.0026875 -0.06419" rpy="-0.0418434541985516 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.045" length="0.128492471"/></geometry>
     </collision>
   </link>
   <joint name="joint_1" type="continuous">
     <parent link="base_link"/>
     <child link="shoulder_link"/>
-    <origin xyz="0.0 0.0 0.15643" rpy="3.14159265359 0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.15643" rpy="3.141592653589793 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="39.0" velocity="1.3963"/>
   </joint>
   <link name="bicep_link">
     <inertial>
-      <origin xyz="0.0 -0.205 0.0" rpy="1.570796326795 0.0 0.0"/>
+      <origin xyz="0.0 -0.205 0.0" rpy="1.5707963267948966 0.0 0.0"/>
       <mass value="1.262"/>
       <inertia ixx="0.0183174042" ixy="0" ixz="0" iyy="0.0183174042" iyz="0" izz="0.001277775"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 -0.205 0.0" rpy="1.570796326795 0.0 0.0"/>
+      <origin xyz="0.0 -0.205 0.0" rpy="1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.045" length="0.41"/></geometry>
       <material name="arm"/>
     </visual>
     <collision>
-      <origin xyz="0.0 -0.205 0.0" rpy="1.570796326795 0.0 0.0"/>
+      <origin xyz="0.0 -0.205 0.0" rpy="1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.045" length="0.41"/></geometry>
     </collision>
   </link>
   <joint name="joint_2" type="revolute">
     <parent link="shoulder_link"/>
     <child link="bicep_link"/>
-    <origin xyz="0.0 0.005375 -0.12838" rpy="1.570796326795 0.0 0.0"/>
+    <origin xyz="0.0 0.005375 -0.12838" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.24" upper="2.24" effort="39.0" velocity="1.3963"/>
   </joint>
   <link name="forearm_link">
     <inertial>
-      <origin xyz="0.0 0.104215 -0.0031875" rpy="-1.54022005085 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.104215 -0.0031875" rpy="-1.540220050849582 3.141592653589793 0.0"/>
       <mass value="0.93"/>
       <inertia ixx="0.00384079968" ixy="0" ixz="0" iyy="0.00384079968" iyz="0" izz="0.000941625"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.104215 -0.0031875" rpy="-1.54022005085 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.104215 -0.0031875" rpy="-1.540220050849582 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.045" length="0.208527469"/></geometry>
       <material name="arm"/>
     </visual>
     <collision>
-      <origin xyz="0.0 0.104215 -0.0031875" rpy="-1.54022005085 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.104215 -0.0031875" rpy="-1.540220050849582 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.045" length="0.208527469"/></geometry>
     </collision>
   </link>
   <joint name="joint_3" type="revolute">
     <parent link="bicep_link"/>
     <child link="forearm_link"/>
-    <origin xyz="0.0 -0.41 0.0" rpy="3.14159265359 0.0 0.0"/>
+    <origin xyz="0.0 -0.41 0.0" rpy="3.141592653589793 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.57" upper="2.57" effort="39.0" velocity="1.3963"/>
   </joint>
   <link name="spherical_wrist_1_link">
     <inertial>
-      <origin xyz="0.0 -8.7525e-05 -0.052965" rpy="0.001652504868 3.14159265359 0.0"/>
+      <origin xyz="0.0 -8.7525e-05 -0.052965" rpy="0.0016525048679260365 3.141592653589793 0.0"/>
       <mass value="0.678"/>
       <inertia ixx="0.000853669548" ixy="0" ixz="0" iyy="0.000853669548" iyz="0" izz="0.000439344"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 -8.7525e-05 -0.052965" rpy="0.001652504868 3.14159265359 0.0"/>
+      <origin xyz="0.0 -8.7525e-05 -0.052965" rpy="0.0016525048679260365 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.036" length="0.105930145"/></geometry>
       <material name="arm"/>
     </visual>
     <collision>
-      <origin xyz="0.0 -8.7525e-05 -0.052965" rpy="0.001652504868 3.14159265359 0.0"/>
+      <origin xyz="0.0 -8.7525e-05 -0.052965" rpy="0.0016525048679260365 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.036" length="0.105930145"/></geometry>
     </collision>
   </link>
   <joint name="joint_4" type="continuous">
     <parent link="forearm_link"/>
     <child link="spherical_wrist_1_link"/>
-    <origin xyz="0.0 0.20843 -0.006375" rpy="1.570796326795 0.0 0.0"/>
+    <origin xyz="0.0 0.20843 -0.006375" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="9.0" velocity="1.2218"/>
   </joint>
   <link name="spherical_wrist_2_link">
     <inertial>
-      <origin xyz="0.0 0.052965 -8.7525e-05" rpy="-1.569143821927 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.052965 -8.7525e-05" rpy="-1.5691438219269707 3.141592653589793 0.0"/>
       <mass value="0.678"/>
       <inertia ixx="0.000853669548" ixy="0" ixz="0" iyy="0.000853669548" iyz="0" izz="0.000439344"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.052965 -8.7525e-05" rpy="-1.569143821927 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.052965 -8.7525e-05" rpy="-1.5691438219269707 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.036" length="0.105930145"/></geometry>
       <material name="arm"/>
     </visual>
     <collision>
-      <origin xyz="0.0 0.052965 -8.7525e-05" rpy="-1.569143821927 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.052965 -8.7525e-05" rpy="-1.5691438219269707 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.036" length="0.105930145"/></geometry>
     </collision>
   </link>
   <joint name="joint_5" type="revolute">
     <parent link="spherical_wrist_1_link"/>
     <child link="spherical_wrist_2_link"/>
-    <origin xyz="0.0 -0.00017505 -0.10593" rpy="-1.570796326795 0.0 0.0"/>
+    <origin xyz="0.0 -0.00017505 -0.10593" rpy="-1.5707963267948966 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.09" upper="2.09" effort="9.0" velocity="1.2218"/>
   </joint>
   <link name="bracelet_link">
     <inertial>
-      <origin xyz="0.0 0.0 -0.0307625" rpy="-0.0 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.0 -0.0307625" rpy="-0.0 3.141592653589793 0.0"/>
       <mass value="0.364"/>
       <inertia ixx="0.000232757544" ixy="0" ixz="0" iyy="0.000232757544" iyz="0" izz="0.000235872"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.0 -0.0307625" rpy="-0.0 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.0 -0.0307625" rpy="-0.0 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.036" length="0.061525"/></geometry>
       <material name="arm"/>
     </visual>
     <collision>
-      <origin xyz="0.0 0.0 -0.0307625" rpy="-0.0 3.14159265359 0.0"/>
+      <origin xyz="0.0 0.0 -0.0307625" rpy="-0.0 3.141592653589793 0.0"/>
       <geometry><cylinder radius="0.036" length="0.061525"/></geometry>
     </collision>
   </link>
   <joint name="joint_6" type="continuous">
     <parent link="spherical_wrist_2_link"/>
     <child link="bracelet_link"/>
-    <origin xyz="0.0 0.10593 -0.00017505" rpy="1.570796326795 0.0 0.0"/>
+    <origin xyz="0.0 0.10593 -0.00017505" rpy="1.5707963267948966 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="9.0" velocity="1.2218"/>
   </joint>
@@ -162,6 +162,6 @@
   <joint name="end_effector" type="fixed">
     <parent link="bracelet_link"/>
     <child link="end_effector_link"/>
-    <origin xyz="0.0 0.0 -0.061525" rpy="3.14159265359 0.0 3.14159265359"/>
+    <origin xyz="0.0 0.0 -0.061525" rpy="3.141592653589793 0.0 3.141592653589793"/>
   </joint>
 </robot>

@@ -61,7 +61,7 @@ ROD_MASS = 0.06
 
 
 def fmt(v):
-    return " ".join(repr(round(float(x), 12)) for x in v)
+    return " ".join(repr(float(x)) for x in v)
 
 
 def bone_pose(end):
