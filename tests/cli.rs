@@ -10,7 +10,10 @@ use pivot_testkit::Rng;
 use serde_json::Value;
 
 fn pivot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot")).args(args).output().expect("run pivot")
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .output()
+        .expect("run pivot")
 }
 
 fn root() -> &'static Path {
@@ -18,7 +21,11 @@ fn root() -> &'static Path {
 }
 
 fn robot(name: &str) -> String {
-    root().join("assets/robots").join(name).display().to_string()
+    root()
+        .join("assets/robots")
+        .join(name)
+        .display()
+        .to_string()
 }
 
 fn temp_file(name: &str, text: &str) -> PathBuf {
@@ -30,7 +37,11 @@ fn temp_file(name: &str, text: &str) -> PathBuf {
 }
 
 fn stdout_lines(out: &Output) -> Vec<Value> {
-    assert!(out.status.success(), "pivot failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "pivot failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout.clone())
         .unwrap()
         .lines()
@@ -39,7 +50,12 @@ fn stdout_lines(out: &Output) -> Vec<Value> {
 }
 
 fn refused(out: &Output, needles: &[&str]) {
-    assert_eq!(out.status.code(), Some(2), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     for n in needles {
         assert!(err.contains(n), "message lacks {n:?}: {err}");
@@ -48,18 +64,37 @@ fn refused(out: &Output, needles: &[&str]) {
 }
 
 fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 #[test]
 fn kinematics_prints_pose_and_jacobian_of_the_published_arm() {
     let urdf = robot("gen3_7dof.urdf");
-    let out = pivot(&["kinematics", "--urdf", &urdf, "--base", "base_link", "--tip", "end_effector_link", "--q", "0,0,0,0,0,0,0"]);
+    let out = pivot(&[
+        "kinematics",
+        "--urdf",
+        &urdf,
+        "--base",
+        "base_link",
+        "--tip",
+        "end_effector_link",
+        "--q",
+        "0,0,0,0,0,0,0",
+    ]);
     let line = &stdout_lines(&out)[0];
     let t: Vec<Vec<f64>> = line["T"].as_array().unwrap().iter().map(numbers).collect();
     assert_eq!(t.len(), 4);
     // ROBOTS.md: at q = 0 the end effector is at (0, -0.02486, 1.18738).
-    assert!((t[0][3] - 0.0).abs() < 1e-4 && (t[1][3] + 0.02486).abs() < 1e-4 && (t[2][3] - 1.18738).abs() < 1e-4, "{t:?}");
+    assert!(
+        (t[0][3] - 0.0).abs() < 1e-4
+            && (t[1][3] + 0.02486).abs() < 1e-4
+            && (t[2][3] - 1.18738).abs() < 1e-4,
+        "{t:?}"
+    );
     assert_eq!(t[3], vec![0.0, 0.0, 0.0, 1.0]);
     let j: Vec<Vec<f64>> = line["J"].as_array().unwrap().iter().map(numbers).collect();
     assert_eq!((j.len(), j[0].len()), (6, 7));
@@ -70,13 +105,28 @@ fn kinematics_prints_pose_and_jacobian_of_the_published_arm() {
 #[test]
 fn kinematics_point_and_q_file_agree_with_the_library() {
     let urdf = robot("gen3_7dof_instrument.urdf");
-    let chain = pivot_kinematics::Chain::from_urdf_file(&urdf, "base_link", "shaft_end_link").unwrap();
+    let chain =
+        pivot_kinematics::Chain::from_urdf_file(&urdf, "base_link", "shaft_end_link").unwrap();
     let mut rng = Rng::seeded(4);
-    let qs: Vec<Vec<f64>> = (0..5).map(|_| (0..chain.dof()).map(|_| rng.uniform(-1.0, 1.0)).collect()).collect();
-    let text: String = qs.iter().map(|q| serde_json::to_string(q).unwrap() + "\n").collect();
+    let qs: Vec<Vec<f64>> = (0..5)
+        .map(|_| (0..chain.dof()).map(|_| rng.uniform(-1.0, 1.0)).collect())
+        .collect();
+    let text: String = qs
+        .iter()
+        .map(|q| serde_json::to_string(q).unwrap() + "\n")
+        .collect();
     let file = temp_file("q.jsonl", &format!("{text}\n"));
     let out = pivot(&[
-        "kinematics", "--urdf", &urdf, "--base", "base_link", "--tip", "shaft_end_link", "--point", "0,0,-0.1", "--q-file",
+        "kinematics",
+        "--urdf",
+        &urdf,
+        "--base",
+        "base_link",
+        "--tip",
+        "shaft_end_link",
+        "--point",
+        "0,0,-0.1",
+        "--q-file",
         file.to_str().unwrap(),
     ]);
     let lines = stdout_lines(&out);
@@ -89,7 +139,11 @@ fn kinematics_point_and_q_file_agree_with_the_library() {
         let p = data.point_position(chain.tip(), &point);
         let t = line["T"].as_array().unwrap();
         for i in 0..3 {
-            assert_eq!(numbers(&t[i])[3], p[i], "translation is the point's position, to the last bit");
+            assert_eq!(
+                numbers(&t[i])[3],
+                p[i],
+                "translation is the point's position, to the last bit"
+            );
         }
         chain.point_jacobian(&data, chain.tip(), &point, &mut jac);
         for (r, row) in line["J"].as_array().unwrap().iter().enumerate() {
@@ -103,14 +157,51 @@ fn kinematics_refuses_bad_arguments_with_exit_code_2() {
     let urdf = robot("gen3_7dof.urdf");
     let base = ["kinematics", "--urdf", urdf.as_str(), "--base", "base_link"];
     let with = |extra: &[&str]| pivot(&[&base[..], extra].concat());
-    refused(&with(&["--tip", "end_effector_link", "--q", "0,0,0"]), &["3 joint positions", "7 joints"]);
-    refused(&with(&["--tip", "end_effector_link", "--q", "0,0,zero,0,0,0,0"]), &["--q", "entry 3", "zero"]);
-    refused(&with(&["--tip", "gripper", "--q", "0"]), &["gripper", "gen3_7dof.urdf"]);
-    refused(&with(&["--tip", "end_effector_link", "--point", "1,2", "--q", "0,0,0,0,0,0,0"]), &["--point"]);
+    refused(
+        &with(&["--tip", "end_effector_link", "--q", "0,0,0"]),
+        &["3 joint positions", "7 joints"],
+    );
+    refused(
+        &with(&["--tip", "end_effector_link", "--q", "0,0,zero,0,0,0,0"]),
+        &["--q", "entry 3", "zero"],
+    );
+    refused(
+        &with(&["--tip", "gripper", "--q", "0"]),
+        &["gripper", "gen3_7dof.urdf"],
+    );
+    refused(
+        &with(&[
+            "--tip",
+            "end_effector_link",
+            "--point",
+            "1,2",
+            "--q",
+            "0,0,0,0,0,0,0",
+        ]),
+        &["--point"],
+    );
     refused(&with(&["--q", "0"]), &["--tip"]);
-    refused(&pivot(&["kinematics", "--urdf", "/no/such.urdf", "--base", "a", "--tip", "b", "--q", "0"]), &["/no/such.urdf"]);
+    refused(
+        &pivot(&[
+            "kinematics",
+            "--urdf",
+            "/no/such.urdf",
+            "--base",
+            "a",
+            "--tip",
+            "b",
+            "--q",
+            "0",
+        ]),
+        &["/no/such.urdf"],
+    );
     let bad = temp_file("bad.jsonl", "[0,0,0,0,0,0,0]\n[0,0,\"x\"]\n");
-    let out = with(&["--tip", "end_effector_link", "--q-file", bad.to_str().unwrap()]);
+    let out = with(&[
+        "--tip",
+        "end_effector_link",
+        "--q-file",
+        bad.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.jsonl:2"), "{err}");
@@ -131,30 +222,68 @@ fn solve_prints_what_the_solver_computes() {
             .iter()
             .zip(&p.targets)
             .map(|(j, dx)| {
-                let rows: Vec<Vec<f64>> = (0..j.nrows()).map(|r| j.row(r).iter().copied().collect()).collect();
+                let rows: Vec<Vec<f64>> = (0..j.nrows())
+                    .map(|r| j.row(r).iter().copied().collect())
+                    .collect();
                 serde_json::json!({"J": rows, "dx": dx.as_slice()})
             })
             .collect();
         problems.push(serde_json::json!({"id": format!("p{k}"), "n": 9, "lo": p.lo, "hi": p.hi, "tasks": tasks, "note": "ignored"}));
-        let stack: Vec<Task> = p.jacobians.iter().zip(&p.targets).map(|(j, dx)| Task::new(j, dx)).collect();
+        let stack: Vec<Task> = p
+            .jacobians
+            .iter()
+            .zip(&p.targets)
+            .map(|(j, dx)| Task::new(j, dx))
+            .collect();
         expected.push(solver.solve(&stack, &p.lo, &p.hi).unwrap().clone());
     }
-    let file = temp_file("problems.json", &serde_json::json!({ "problems": problems }).to_string());
+    let file = temp_file(
+        "problems.json",
+        &serde_json::json!({ "problems": problems }).to_string(),
+    );
     let lines = stdout_lines(&pivot(&["solve", file.to_str().unwrap()]));
     assert_eq!(lines.len(), 40);
     let mut statuses = std::collections::BTreeSet::new();
     for (k, (line, want)) in lines.iter().zip(&expected).enumerate() {
         assert_eq!(line["id"], format!("p{k}"));
-        assert_eq!(numbers(&line["dq"]), want.dq.iter().copied().collect::<Vec<_>>());
-        assert_eq!(numbers(&line["scales"]), want.tasks.iter().map(|t| t.scale).collect::<Vec<_>>());
-        assert_eq!(numbers(&line["residual"]), want.tasks.iter().map(|t| t.residual).collect::<Vec<_>>());
-        let status: Vec<&str> = line["status"].as_array().unwrap().iter().map(|s| s.as_str().unwrap()).collect();
-        assert_eq!(status, want.tasks.iter().map(|t| t.status.name()).collect::<Vec<_>>());
+        assert_eq!(
+            numbers(&line["dq"]),
+            want.dq.iter().copied().collect::<Vec<_>>()
+        );
+        assert_eq!(
+            numbers(&line["scales"]),
+            want.tasks.iter().map(|t| t.scale).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            numbers(&line["residual"]),
+            want.tasks.iter().map(|t| t.residual).collect::<Vec<_>>()
+        );
+        let status: Vec<&str> = line["status"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        assert_eq!(
+            status,
+            want.tasks
+                .iter()
+                .map(|t| t.status.name())
+                .collect::<Vec<_>>()
+        );
         statuses.extend(status.iter().map(|s| s.to_string()));
-        let sat: Vec<usize> = line["saturated"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+        let sat: Vec<usize> = line["saturated"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap() as usize)
+            .collect();
         assert_eq!(sat, want.saturated);
     }
-    assert!(statuses.contains("met") && statuses.contains("scaled"), "{statuses:?}");
+    assert!(
+        statuses.contains("met") && statuses.contains("scaled"),
+        "{statuses:?}"
+    );
 }
 
 #[test]
@@ -170,7 +299,11 @@ fn solve_scales_a_hand_checked_problem() {
     assert!((s - 2.0 / 3.0).abs() < 1e-12, "{line}");
     assert_eq!(line["status"][0], "scaled");
     let dq = numbers(&line["dq"]);
-    assert!((dq[0] - 1.0 / 3.0).abs() < 1e-12 && (dq[1] - 1.0).abs() < 1e-12 && (dq[2] - 1.0).abs() < 1e-12);
+    assert!(
+        (dq[0] - 1.0 / 3.0).abs() < 1e-12
+            && (dq[1] - 1.0).abs() < 1e-12
+            && (dq[2] - 1.0).abs() < 1e-12
+    );
     let _ = (DMatrix::<f64>::zeros(1, 1), DVector::<f64>::zeros(1));
 }
 
@@ -181,12 +314,41 @@ fn solve_refuses_bad_files_naming_problem_and_field() {
         refused(&pivot(&["solve", file.to_str().unwrap()]), needles);
     };
     let good = r#"{"id": "ok", "n": 2, "lo": [-1, -1], "hi": [1, 1], "tasks": [{"J": [[1, 0]], "dx": [0.1]}]}"#;
-    case("syntax.json", "{\"problems\": [", &["syntax.json:1:", "not valid JSON"]);
+    case(
+        "syntax.json",
+        "{\"problems\": [",
+        &["syntax.json:1:", "not valid JSON"],
+    );
     case("noproblems.json", "{}", &["\"problems\""]);
-    case("short.json", &format!(r#"{{"problems": [{good}, {{"id": "p2", "n": 2, "lo": [-1], "hi": [1, 1], "tasks": []}}]}}"#), &["\"p2\"", "lo", "1 entries, expected 2"]);
-    case("row.json", r#"{"problems": [{"id": "r", "n": 2, "lo": [-1, -1], "hi": [1, 1], "tasks": [{"J": [[1, 0, 0]], "dx": [0.1]}]}]}"#, &["\"r\"", "tasks[0].J[0]", "expected 2"]);
-    case("dx.json", r#"{"problems": [{"id": "d", "n": 2, "lo": [-1, -1], "hi": [1, 1], "tasks": [{"J": [[1, 0]], "dx": [null]}]}]}"#, &["\"d\"", "tasks[0].dx", "null"]);
-    case("crossed.json", r#"{"problems": [{"id": "c", "n": 2, "lo": [-1, 2], "hi": [1, 1], "tasks": []}]}"#, &["\"c\"", "lo[1]"]);
-    case("n.json", r#"{"problems": [{"id": "z", "n": 0, "lo": [], "hi": [], "tasks": []}]}"#, &["\"z\"", "n"]);
-    refused(&pivot(&["solve", "/no/such/file.json"]), &["/no/such/file.json"]);
+    case(
+        "short.json",
+        &format!(
+            r#"{{"problems": [{good}, {{"id": "p2", "n": 2, "lo": [-1], "hi": [1, 1], "tasks": []}}]}}"#
+        ),
+        &["\"p2\"", "lo", "1 entries, expected 2"],
+    );
+    case(
+        "row.json",
+        r#"{"problems": [{"id": "r", "n": 2, "lo": [-1, -1], "hi": [1, 1], "tasks": [{"J": [[1, 0, 0]], "dx": [0.1]}]}]}"#,
+        &["\"r\"", "tasks[0].J[0]", "expected 2"],
+    );
+    case(
+        "dx.json",
+        r#"{"problems": [{"id": "d", "n": 2, "lo": [-1, -1], "hi": [1, 1], "tasks": [{"J": [[1, 0]], "dx": [null]}]}]}"#,
+        &["\"d\"", "tasks[0].dx", "null"],
+    );
+    case(
+        "crossed.json",
+        r#"{"problems": [{"id": "c", "n": 2, "lo": [-1, 2], "hi": [1, 1], "tasks": []}]}"#,
+        &["\"c\"", "lo[1]"],
+    );
+    case(
+        "n.json",
+        r#"{"problems": [{"id": "z", "n": 0, "lo": [], "hi": [], "tasks": []}]}"#,
+        &["\"z\"", "n"],
+    );
+    refused(
+        &pivot(&["solve", "/no/such/file.json"]),
+        &["/no/such/file.json"],
+    );
 }

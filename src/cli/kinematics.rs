@@ -26,7 +26,12 @@ pub struct KinematicsArgs {
     #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
     point: String,
     /// Joint positions in chain order [rad or m], as Q1,Q2,...
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "q_file", required_unless_present = "q_file")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        conflicts_with = "q_file",
+        required_unless_present = "q_file"
+    )]
     q: Option<String>,
     /// A file with one JSON array of joint positions per line; one output line each.
     #[arg(long)]
@@ -43,10 +48,14 @@ struct Output {
 }
 
 pub fn run(args: KinematicsArgs) -> Result<(), CliError> {
-    let chain = Chain::from_urdf_file(&args.urdf, &args.base, &args.tip).map_err(|e| input_error(e.to_string()))?;
+    let chain = Chain::from_urdf_file(&args.urdf, &args.base, &args.tip)
+        .map_err(|e| input_error(e.to_string()))?;
     let p = parse_list("--point", &args.point)?;
     if p.len() != 3 {
-        return Err(input_error(format!("--point: needs 3 numbers X,Y,Z, got {}", p.len())));
+        return Err(input_error(format!(
+            "--point: needs 3 numbers X,Y,Z, got {}",
+            p.len()
+        )));
     }
     let point = Point3::new(p[0], p[1], p[2]);
     let mut data = chain.new_data();
@@ -61,12 +70,19 @@ pub fn run(args: KinematicsArgs) -> Result<(), CliError> {
                 args.base,
                 args.tip,
                 chain.dof(),
-                chain.joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                chain
+                    .joints()
+                    .iter()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )));
         }
         let line = evaluate(&chain, &mut data, &mut jac, q, &point);
         serde_json::to_writer(&mut out, &line).map_err(|e| input_error(e.to_string()))?;
-        writeln!(out).and_then(|_| out.flush()).map_err(|e| input_error(format!("cannot write output: {e}")))
+        writeln!(out)
+            .and_then(|_| out.flush())
+            .map_err(|e| input_error(format!("cannot write output: {e}")))
     };
     match (&args.q, &args.q_file) {
         (Some(q), _) => emit(&parse_list("--q", q)?, "--q"),
@@ -77,8 +93,9 @@ pub fn run(args: KinematicsArgs) -> Result<(), CliError> {
                     continue;
                 }
                 let origin = format!("{}:{}", file.display(), i + 1);
-                let q: Vec<f64> = serde_json::from_str(line)
-                    .map_err(|e| input_error(format!("{origin}: expected a JSON array of numbers: {e}")))?;
+                let q: Vec<f64> = serde_json::from_str(line).map_err(|e| {
+                    input_error(format!("{origin}: expected a JSON array of numbers: {e}"))
+                })?;
                 emit(&q, &origin)?;
             }
             Ok(())
@@ -87,9 +104,17 @@ pub fn run(args: KinematicsArgs) -> Result<(), CliError> {
     }
 }
 
-fn evaluate(chain: &Chain, data: &mut ChainData, jac: &mut Matrix6xX<f64>, q: &[f64], point: &Point3<f64>) -> Output {
+fn evaluate(
+    chain: &Chain,
+    data: &mut ChainData,
+    jac: &mut Matrix6xX<f64>,
+    q: &[f64],
+    point: &Point3<f64>,
+) -> Output {
     // q was checked for length; JSON numbers are finite.
-    chain.forward_kinematics(q, data).expect("checked joint vector");
+    chain
+        .forward_kinematics(q, data)
+        .expect("checked joint vector");
     let link = chain.tip();
     let pose = data.link_pose(link);
     let origin = data.point_position(link, point);
@@ -100,6 +125,8 @@ fn evaluate(chain: &Chain, data: &mut ChainData, jac: &mut Matrix6xX<f64>, q: &[
     }
     t[3] = [0.0, 0.0, 0.0, 1.0];
     chain.point_jacobian(data, link, point, jac);
-    let j = (0..6).map(|row| jac.row(row).iter().copied().collect()).collect();
+    let j = (0..6)
+        .map(|row| jac.row(row).iter().copied().collect())
+        .collect();
     Output { t, j }
 }

@@ -10,7 +10,11 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser, Debug)]
-#[command(name = "pivot", version, about = "Digital twin of an SNS-controlled surgical robot (Kinova Gen3 + instrument through a trocar)")]
+#[command(
+    name = "pivot",
+    version,
+    about = "Digital twin of an SNS-controlled surgical robot (Kinova Gen3 + instrument through a trocar)"
+)]
 pub struct Args {
     #[command(subcommand)]
     command: Command,
@@ -60,5 +64,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// Reads a whole input file, naming it on failure.
 pub fn read_input(path: &PathBuf) -> Result<String, CliError> {
-    std::fs::read_to_string(path).map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))
+    std::fs::read_to_string(path)
+        .map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))
 }

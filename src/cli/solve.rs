@@ -44,8 +44,13 @@ struct Output<'a> {
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let text = read_input(&args.file)?;
     let file = args.file.display().to_string();
-    let root: Value = serde_json::from_str(&text)
-        .map_err(|e| input_error(format!("{file}:{}:{}: not valid JSON: {e}", e.line(), e.column())))?;
+    let root: Value = serde_json::from_str(&text).map_err(|e| {
+        input_error(format!(
+            "{file}:{}:{}: not valid JSON: {e}",
+            e.line(),
+            e.column()
+        ))
+    })?;
     let list = root
         .get("problems")
         .and_then(Value::as_array)
@@ -60,7 +65,12 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut out = BufWriter::new(stdout.lock());
     for p in &problems {
-        let tasks: Vec<Task> = p.jacobians.iter().zip(&p.targets).map(|(j, dx)| Task::new(j, dx)).collect();
+        let tasks: Vec<Task> = p
+            .jacobians
+            .iter()
+            .zip(&p.targets)
+            .map(|(j, dx)| Task::new(j, dx))
+            .collect();
         let sol = solver
             .solve(&tasks, &p.lo, &p.hi)
             .map_err(|e| input_error(format!("{file}: problem {}: {e}", p.id)))?;
@@ -75,12 +85,14 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         serde_json::to_writer(&mut out, &line).map_err(|e| input_error(e.to_string()))?;
         writeln!(out).map_err(|e| input_error(format!("cannot write output: {e}")))?;
     }
-    out.flush().map_err(|e| input_error(format!("cannot write output: {e}")))
+    out.flush()
+        .map_err(|e| input_error(format!("cannot write output: {e}")))
 }
 
 fn parse_problem(p: &Value, index: usize) -> Result<Problem, String> {
     let id = p.get("id").cloned().unwrap_or(Value::from(index));
-    let at = |field: &str, what: String| format!("problem {id} (problems[{index}]): {field}: {what}");
+    let at =
+        |field: &str, what: String| format!("problem {id} (problems[{index}]): {field}: {what}");
     let n = match p.get("n").and_then(Value::as_u64) {
         Some(n) if n > 0 => n as usize,
         _ => return Err(at("n", "needs a positive whole number of joints".into())),
@@ -88,7 +100,10 @@ fn parse_problem(p: &Value, index: usize) -> Result<Problem, String> {
     let lo = numbers(p.get("lo"), Some(n)).map_err(|e| at("lo", e))?;
     let hi = numbers(p.get("hi"), Some(n)).map_err(|e| at("hi", e))?;
     if let Some(i) = (0..n).find(|&i| lo[i] > hi[i]) {
-        return Err(at(&format!("lo[{i}]"), format!("{} is above hi[{i}] = {}", lo[i], hi[i])));
+        return Err(at(
+            &format!("lo[{i}]"),
+            format!("{} is above hi[{i}] = {}", lo[i], hi[i]),
+        ));
     }
     let tasks = p
         .get("tasks")
@@ -101,15 +116,22 @@ fn parse_problem(p: &Value, index: usize) -> Result<Problem, String> {
             .get("J")
             .and_then(Value::as_array)
             .filter(|r| !r.is_empty())
-            .ok_or_else(|| at(&format!("tasks[{k}].J"), "needs a non-empty array of rows".into()))?;
+            .ok_or_else(|| {
+                at(
+                    &format!("tasks[{k}].J"),
+                    "needs a non-empty array of rows".into(),
+                )
+            })?;
         let mut j = DMatrix::zeros(rows.len(), n);
         for (r, row) in rows.iter().enumerate() {
-            let values = numbers(Some(row), Some(n)).map_err(|e| at(&format!("tasks[{k}].J[{r}]"), e))?;
+            let values =
+                numbers(Some(row), Some(n)).map_err(|e| at(&format!("tasks[{k}].J[{r}]"), e))?;
             for (c, v) in values.into_iter().enumerate() {
                 j[(r, c)] = v;
             }
         }
-        let dx = numbers(task.get("dx"), Some(rows.len())).map_err(|e| at(&format!("tasks[{k}].dx"), e))?;
+        let dx = numbers(task.get("dx"), Some(rows.len()))
+            .map_err(|e| at(&format!("tasks[{k}].dx"), e))?;
         jacobians.push(j);
         targets.push(DVector::from_vec(dx));
     }
@@ -124,7 +146,9 @@ fn parse_problem(p: &Value, index: usize) -> Result<Problem, String> {
 
 /// An array of numbers, of the expected length when given.
 fn numbers(v: Option<&Value>, len: Option<usize>) -> Result<Vec<f64>, String> {
-    let items = v.and_then(Value::as_array).ok_or("missing, or not an array of numbers")?;
+    let items = v
+        .and_then(Value::as_array)
+        .ok_or("missing, or not an array of numbers")?;
     if let Some(len) = len {
         if items.len() != len {
             return Err(format!("has {} entries, expected {len}", items.len()));
@@ -133,6 +157,10 @@ fn numbers(v: Option<&Value>, len: Option<usize>) -> Result<Vec<f64>, String> {
     items
         .iter()
         .enumerate()
-        .map(|(i, x)| x.as_f64().filter(|f| f.is_finite()).ok_or(format!("entry {i} is {x}, not a number")))
+        .map(|(i, x)| {
+            x.as_f64()
+                .filter(|f| f.is_finite())
+                .ok_or(format!("entry {i} is {x}, not a number"))
+        })
         .collect()
 }

@@ -8,7 +8,10 @@ use pivot_kinematics::Chain;
 use pivot_testkit::Rng;
 
 fn bench(c: &mut Criterion) {
-    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/gen3_7dof_instrument.urdf");
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/robots/gen3_7dof_instrument.urdf"
+    );
     let chain = Chain::from_urdf_file(urdf, "base_link", "tool_tip_link").unwrap();
     let mut data = chain.new_data();
     let mut jac = Matrix6xX::zeros(chain.dof());
@@ -29,7 +32,9 @@ fn bench(c: &mut Criterion) {
             k += 1;
             chain.forward_kinematics(black_box(q), &mut data).unwrap();
             chain.point_jacobian(&data, tip, &origin, &mut jac);
-            let bias = chain.point_bias_acceleration(&mut data, tip, &origin, black_box(dq)).unwrap();
+            let bias = chain
+                .point_bias_acceleration(&mut data, tip, &origin, black_box(dq))
+                .unwrap();
             black_box((&jac, bias));
         })
     });

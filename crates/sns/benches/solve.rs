@@ -22,9 +22,16 @@ fn describe(name: &str, set: &[StackProblem]) {
     let mut solver = Solver::default();
     let (mut free, mut saturated, mut scaled, mut fallback) = (0, 0, 0, 0);
     for p in set {
-        let tasks: Vec<Task> = p.jacobians.iter().zip(&p.targets).map(|(j, dx)| Task::new(j, dx)).collect();
+        let tasks: Vec<Task> = p
+            .jacobians
+            .iter()
+            .zip(&p.targets)
+            .map(|(j, dx)| Task::new(j, dx))
+            .collect();
         let sol = solver.solve(&tasks, &p.lo, &p.hi).unwrap();
-        if matches!(sol.tasks[0].status, TaskStatus::Scaled(_)) || sol.tasks.iter().any(|t| t.status == TaskStatus::Infeasible) {
+        if matches!(sol.tasks[0].status, TaskStatus::Scaled(_))
+            || sol.tasks.iter().any(|t| t.status == TaskStatus::Infeasible)
+        {
             scaled += 1;
         } else if sol.saturated.is_empty() {
             free += 1;
@@ -44,8 +51,14 @@ fn bench_set(c: &mut Criterion, name: &str, set: &[StackProblem], config: Solver
             let p = &set[k % set.len()];
             k += 1;
             let tasks: [Task; 2] = match p.jacobians.len() {
-                2 => [Task::new(&p.jacobians[0], &p.targets[0]), Task::new(&p.jacobians[1], &p.targets[1])],
-                _ => [Task::new(&p.jacobians[0], &p.targets[0]), Task::new(&p.jacobians[0], &p.targets[0])],
+                2 => [
+                    Task::new(&p.jacobians[0], &p.targets[0]),
+                    Task::new(&p.jacobians[1], &p.targets[1]),
+                ],
+                _ => [
+                    Task::new(&p.jacobians[0], &p.targets[0]),
+                    Task::new(&p.jacobians[0], &p.targets[0]),
+                ],
             };
             let used = &tasks[..p.jacobians.len()];
             black_box(solver.solve(black_box(used), &p.lo, &p.hi).unwrap().dq[0]);

@@ -1,12 +1,14 @@
 //! Least-norm, damped solves of A z = t for the small matrices of one SNS step.
 //!
 //! Well-conditioned A (every singular value at least the damping threshold ε) gets the
-//! exact pseudo-inverse from a pivoted QR of Aᵀ: the common case, and cheap. Otherwise a
+//! exact pseudo-inverse Aᵀ (A Aᵀ)⁻¹ from a Cholesky factor of the m × m Gram matrix, with
+//! one step of iterative refinement (A has at most a task's rows, so this is the cheap,
+//! common case; trace((A Aᵀ)⁻¹) ≤ 1/ε² proves σ_min ≥ ε before it is used). Otherwise a
 //! one-sided Jacobi SVD gives singular-value-wise damping, σ/(σ² + λ²) with
 //! λ² = λ_max² (1 − (σ/ε)²), which is continuous at σ = ε and zero below the rank
 //! tolerance, so the answer stays bounded next to algorithmic singularities.
 
-use crate::dense::{ensure_len, Mat, PivotedQr};
+use crate::dense::{dot, ensure_len, Mat};
 
 /// Damping parameters of the pseudo-inverse.
 #[derive(Clone, Copy, Debug)]
@@ -22,13 +24,19 @@ pub(crate) struct Damping {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 enum Mode {
     #[default]
-    Qr,
+    Cholesky,
     Svd,
 }
 
 #[derive(Clone, Debug, Default)]
 pub(crate) struct DampedSolver {
-    qr: PivotedQr,
+    /// Inverse of the Cholesky factor L of A Aᵀ (lower triangular, m × m).
+    l_inv: Mat,
+    gram: Mat,
+    y: Vec<f64>,
+    x: Vec<f64>,
+    r: Vec<f64>,
+    dz: Vec<f64>,
     w: Mat,
     v: Mat,
     gain: Vec<f64>,
@@ -45,7 +53,12 @@ pub(crate) struct DampedSolver {
 impl DampedSolver {
     /// Grows every buffer for m × f matrices up to the given size.
     pub fn reserve(&mut self, m: usize, f: usize) {
-        self.qr.reserve(f, m);
+        self.l_inv.reshape(m, m);
+        self.gram.reshape(m, m);
+        ensure_len(&mut self.y, m);
+        ensure_len(&mut self.x, m);
+        ensure_len(&mut self.r, m);
+        ensure_len(&mut self.dz, f);
         self.w.reshape(m, f);
         self.v.reshape(f, f);
         ensure_len(&mut self.gain, f);
@@ -57,39 +70,63 @@ impl DampedSolver {
         self.m = m;
         self.f = f;
         self.damped = false;
-        if f >= m && m > 0 {
-            self.qr
-                .factor(f, m, |i, j| a[(j, c0 + i)], damping.rank_tol);
-            if self.qr.rank == m && self.inverse_norm_bound() * damping.threshold <= 1.0 {
-                self.mode = Mode::Qr;
-                self.rank = m;
-                return;
-            }
+        if f >= m && m > 0 && self.factor_cholesky(a, c0, damping) {
+            self.mode = Mode::Cholesky;
+            self.rank = m;
+            return;
         }
         self.factor_svd(a, c0, f, damping);
     }
 
-    /// An upper bound on 1/σ_min(R): the Frobenius norm of R⁻¹ (R is m × m, full rank).
-    fn inverse_norm_bound(&self) -> f64 {
-        let r = &self.qr.a;
-        let m = self.m;
-        let mut sum = 0.0;
-        // Column j of R⁻¹ by back substitution on e_j; entries below j are zero.
-        for j in 0..m {
-            let mut x = [0.0f64; 32];
-            if m > x.len() {
-                return f64::INFINITY; // beyond the fast path's size; take the SVD path
-            }
-            for i in (0..=j).rev() {
-                let mut s = if i == j { 1.0 } else { 0.0 };
-                for k in i + 1..=j {
-                    s -= r[(i, k)] * x[k];
-                }
-                x[i] = s / r[(i, i)];
-                sum += x[i] * x[i];
+    /// Cholesky of G = A Aᵀ and L⁻¹; true when it proves every σ ≥ ε.
+    fn factor_cholesky(&mut self, a: &Mat, c0: usize, damping: Damping) -> bool {
+        let (m, f) = (self.m, self.f);
+        self.gram.reshape(m, m);
+        for i in 0..m {
+            let ri = &a.row(i)[c0..c0 + f];
+            for j in 0..=i {
+                let rj = &a.row(j)[c0..c0 + f];
+                self.gram[(i, j)] = dot(ri, rj);
             }
         }
-        sum.sqrt()
+        // In place: the lower triangle of `gram` becomes L.
+        for j in 0..m {
+            let mut d = self.gram[(j, j)];
+            for k in 0..j {
+                d -= self.gram[(j, k)] * self.gram[(j, k)];
+            }
+            if d <= 0.0 || !d.is_finite() {
+                return false;
+            }
+            let ljj = d.sqrt();
+            self.gram[(j, j)] = ljj;
+            for i in j + 1..m {
+                let mut s = self.gram[(i, j)];
+                for k in 0..j {
+                    s -= self.gram[(i, k)] * self.gram[(j, k)];
+                }
+                self.gram[(i, j)] = s / ljj;
+            }
+        }
+        // L⁻¹ by forward substitution; ‖L⁻¹‖_F² = trace(G⁻¹) ≥ 1/σ_min².
+        self.l_inv.reshape(m, m);
+        let mut trace = 0.0;
+        for j in 0..m {
+            for i in 0..m {
+                let v = if i < j {
+                    0.0
+                } else {
+                    let mut s = if i == j { 1.0 } else { 0.0 };
+                    for k in j..i {
+                        s -= self.gram[(i, k)] * self.l_inv[(k, j)];
+                    }
+                    s / self.gram[(i, i)]
+                };
+                self.l_inv[(i, j)] = v;
+                trace += v * v;
+            }
+        }
+        trace * damping.threshold * damping.threshold <= 1.0
     }
 
     fn factor_svd(&mut self, a: &Mat, c0: usize, f: usize, damping: Damping) {
@@ -162,22 +199,24 @@ impl DampedSolver {
         }
     }
 
-    /// z ← A# t (z has f entries, t has m).
-    pub fn solve(&self, t: &[f64], z: &mut [f64]) {
+    /// z ← A# t (z has f entries, t has m); `a` and `c0` as given to `factor`.
+    pub fn solve(&mut self, a: &Mat, c0: usize, t: &[f64], z: &mut [f64]) {
         let (m, f) = (self.m, self.f);
         match self.mode {
-            Mode::Qr => {
-                let r = &self.qr.a;
-                // Rᵀ u = Pᵀ t (forward substitution), then z = Q [u; 0].
-                for k in 0..m {
-                    let mut s = t[self.qr.perm[k]];
-                    for i in 0..k {
-                        s -= r[(i, k)] * z[i];
-                    }
-                    z[k] = s / r[(k, k)];
+            Mode::Cholesky => {
+                self.apply_pinv(a, c0, t, z);
+                // One refinement step: the Gram matrix squares the condition number.
+                for i in 0..m {
+                    self.r[i] = t[i] - dot(&a.row(i)[c0..c0 + f], &z[..f]);
                 }
-                z[m..f].fill(0.0);
-                self.qr.apply_q(&mut z[..f]);
+                let mut dz = std::mem::take(&mut self.dz);
+                let r = std::mem::take(&mut self.r);
+                self.apply_pinv(a, c0, &r[..m], &mut dz[..f]);
+                for k in 0..f {
+                    z[k] += dz[k];
+                }
+                self.dz = dz;
+                self.r = r;
             }
             Mode::Svd => {
                 z[..f].fill(0.0);
@@ -191,6 +230,28 @@ impl DampedSolver {
                         *zi += self.v[(i, k)] * g;
                     }
                 }
+            }
+        }
+    }
+
+    /// z = Aᵀ L⁻ᵀ L⁻¹ t.
+    fn apply_pinv(&mut self, a: &Mat, c0: usize, t: &[f64], z: &mut [f64]) {
+        let (m, f) = (self.m, self.f);
+        for i in 0..m {
+            self.y[i] = (0..=i).map(|k| self.l_inv[(i, k)] * t[k]).sum();
+        }
+        for k in 0..m {
+            let mut s = 0.0;
+            for i in k..m {
+                s += self.l_inv[(i, k)] * self.y[i];
+            }
+            self.x[k] = s;
+        }
+        z[..f].fill(0.0);
+        for i in 0..m {
+            let w = self.x[i];
+            for (zk, ak) in z[..f].iter_mut().zip(&a.row(i)[c0..c0 + f]) {
+                *zk += w * ak;
             }
         }
     }

@@ -13,7 +13,10 @@ pub enum TaskStatus {
     /// kinematics (an algorithmic or kinematic singularity, handled with damping); the
     /// reported residual says how far off it is.
     Conflict,
-    /// Not even the scale 0 fits the limits given the tasks above: dropped this period.
+    /// Dropped this period: no scale, not even 0, fits the limits given the tasks above.
+    /// Proven by the exact LP for the primary task; for lower tasks it is the SNS
+    /// saturation sequence's verdict (the LP is not run for them: see
+    /// [`crate::SolverConfig::exact_scale`]).
     Infeasible,
 }
 

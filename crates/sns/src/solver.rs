@@ -46,7 +46,10 @@ pub struct SolverConfig {
     pub damping_threshold: f64,
     /// λ_max: the damping reached as a singular value goes to zero.
     pub max_damping: f64,
-    /// Check greedy scales against the exact LP and take the LP's when larger.
+    /// Make scales exact: a greedy answer that the KKT check cannot certify goes to an
+    /// exact LP, whose scale is taken when larger. For the primary task this includes a
+    /// greedy "infeasible"; for lower tasks a dropped task is not LP-checked (see
+    /// [`crate::TaskStatus::Infeasible`]).
     pub exact_scale: bool,
     /// A task counts as achieved when |J q̇ − s ẋ|∞ ≤ this × max(1, |ẋ|∞).
     pub residual_tolerance: f64,
@@ -95,6 +98,10 @@ pub struct Solver {
     fallback: Vec<bool>,
     lsq: DampedSolver,
     lock_qr: PivotedQr,
+    kkt_qr: PivotedQr,
+    kkt_rhs: Vec<f64>,
+    /// Joints at a bound in the candidate: index and side (+1 upper, −1 lower, 0 both).
+    active: Vec<(usize, f64)>,
     lp: BoundedSimplex,
     solution: Solution,
 }
@@ -147,6 +154,9 @@ impl Solver {
             fallback: Vec::new(),
             lsq: DampedSolver::default(),
             lock_qr: PivotedQr::default(),
+            kkt_qr: PivotedQr::default(),
+            kkt_rhs: Vec::new(),
+            active: Vec::new(),
             lp: BoundedSimplex::default(),
             solution: Solution {
                 dq: DVector::zeros(0),
@@ -201,6 +211,9 @@ impl Solver {
         }
         self.lsq.reserve(rows, n);
         self.lock_qr.reserve(n, rows);
+        self.kkt_qr.reserve(n + 1, n + rows);
+        ensure_len(&mut self.kkt_rhs, n + 1);
+        reserve_total(&mut self.active, n);
         self.lp.reserve(n + rows, n + 1);
         if self.is_sat.len() < n {
             self.is_sat.resize(n, false);
@@ -234,8 +247,8 @@ impl Solver {
         self.locked = 0;
         self.achieved.clear();
         self.fallback.clear();
-        for task in tasks {
-            let (scale, fallback) = self.solve_task(task, lo, hi);
+        for (k, task) in tasks.iter().enumerate() {
+            let (scale, fallback) = self.solve_task(task, lo, hi, k + 1 == tasks.len());
             self.achieved.push(scale);
             self.fallback.push(fallback);
         }
@@ -285,7 +298,13 @@ impl Solver {
 
     /// One level of the stack. Returns the achieved scale (None: dropped) and whether the
     /// exact LP supplied it.
-    fn solve_task(&mut self, task: &Task, lo: &[f64], hi: &[f64]) -> (Option<f64>, bool) {
+    fn solve_task(
+        &mut self,
+        task: &Task,
+        lo: &[f64],
+        hi: &[f64],
+        last: bool,
+    ) -> (Option<f64>, bool) {
         let n = self.n;
         let m = task.jacobian.nrows();
         let r = n - self.locked;
@@ -347,8 +366,8 @@ impl Solver {
                 Some(r0) if self.lsq.rank < r0 => break,
                 _ => {}
             }
-            self.lsq.solve(&self.dx[..m], &mut self.wa[..f]);
-            self.lsq.solve(&self.c[..m], &mut self.wb[..f]);
+            self.lsq.solve(&self.a, p, &self.dx[..m], &mut self.wa[..f]);
+            self.lsq.solve(&self.a, p, &self.c[..m], &mut self.wb[..f]);
             for i in 0..n {
                 let zrow = self.z.row(i);
                 self.va[i] = dot(&zrow[p..r], &self.wa[..f]);
@@ -414,7 +433,19 @@ impl Solver {
         };
         let full_rank = rank0 == Some(m) && m <= r;
         let mut fallback = false;
-        if self.config.exact_scale && full_rank && scale.is_none_or(|s| s < 1.0) {
+        let certified = match scale {
+            Some(s) if s < 1.0 && full_rank => self.certified_optimal(m, r, lo, hi),
+            _ => false,
+        };
+        // The primary task's scale is always made exact. Below it, confirming that no
+        // scale fits costs a full LP phase 1 and is common, so a lower task the greedy
+        // drops stays dropped; an uncertified scaled answer still goes to the LP.
+        let primary = self.locked == 0;
+        let needs_lp = match scale {
+            None => primary,
+            Some(s) => s < 1.0 && !certified,
+        };
+        if self.config.exact_scale && full_rank && needs_lp {
             if let Some(s_lp) = self.exact_scale(m, lo, hi) {
                 if scale.is_none_or(|s| s_lp > s + 1e-12) {
                     for i in 0..n {
@@ -432,7 +463,9 @@ impl Solver {
             if s >= 1.0 - 1e-12 {
                 scale = Some(1.0);
             }
-            self.lock(m, r, damping.rank_tol);
+            if !last {
+                self.lock(m, r, damping.rank_tol);
+            }
         }
         (scale, fallback)
     }
@@ -493,6 +526,75 @@ impl Solver {
             }
         }
         worst
+    }
+
+    /// Whether the candidate in `trial` provably has the largest feasible scale: a KKT
+    /// certificate of the LP "max s: J q̇ = s ẋ, q̇ − q̇_prev ∈ span N, lo ≤ q̇ ≤ hi".
+    ///
+    /// The candidate is optimal iff some y ∈ ℝᵐ and multipliers μ on the joints at a bound
+    /// satisfy Nᵀ (Jᵀ y − Σ μᵢ eᵢ) = 0 and ẋᵀ y = 1, with μᵢ ≥ 0 at an upper and ≤ 0 at a
+    /// lower bound: then any feasible direction that raised s would make yᵀ J δ both
+    /// positive and non-positive. At a non-degenerate vertex the system is square; when it
+    /// is singular (a degenerate vertex) no certificate is claimed and the LP decides.
+    fn certified_optimal(&mut self, m: usize, r: usize, lo: &[f64], hi: &[f64]) -> bool {
+        let n = self.n;
+        self.active.clear();
+        for i in 0..n {
+            let x = self.trial[i];
+            let at_hi = (x - hi[i]).abs() <= self.tol[i];
+            let at_lo = (x - lo[i]).abs() <= self.tol[i];
+            match (at_lo, at_hi) {
+                (true, true) => self.active.push((i, 0.0)),
+                (false, true) => self.active.push((i, 1.0)),
+                (true, false) => self.active.push((i, -1.0)),
+                (false, false) => {}
+            }
+        }
+        let unknowns = m + self.active.len();
+        let equations = r + 1;
+        if unknowns > equations {
+            return false;
+        }
+        let (a0, basis, locked, active, dx) =
+            (&self.a0, &self.basis, self.locked, &self.active, &self.dx);
+        self.kkt_qr.factor(
+            equations,
+            unknowns,
+            |row, col| match (row < r, col < m) {
+                (true, true) => a0[(col, row)],
+                (true, false) => -basis[(active[col - m].0, locked + row)],
+                (false, true) => dx[col],
+                (false, false) => 0.0,
+            },
+            1e-9,
+        );
+        if self.kkt_qr.rank < unknowns {
+            return false;
+        }
+        // Least squares: Qᵀ b, back substitution on R, residual from the trailing rows.
+        let b = &mut self.kkt_rhs;
+        b[..equations].fill(0.0);
+        b[r] = 1.0;
+        self.kkt_qr.apply_qt(&mut b[..equations]);
+        let residual = b[unknowns..equations]
+            .iter()
+            .fold(0.0f64, |acc, v| acc.max(v.abs()));
+        if residual > 1e-9 {
+            return false;
+        }
+        let rr = &self.kkt_qr.a;
+        for k in (0..unknowns).rev() {
+            let mut v = b[k];
+            for j in k + 1..unknowns {
+                v -= rr[(k, j)] * b[j];
+            }
+            b[k] = v / rr[(k, k)];
+        }
+        let scale = b[..unknowns].iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
+        (0..unknowns).all(|k| {
+            let col = self.kkt_qr.perm[k];
+            col < m || self.active[col - m].1 * b[k] >= -1e-9 * scale
+        })
     }
 
     /// The exact LP: max s subject to J q̇ − s ẋ = 0, Bᵀ q̇ = Bᵀ q̇_prev (higher tasks
