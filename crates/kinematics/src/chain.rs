@@ -39,14 +39,68 @@ pub struct LinkId(pub usize);
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Motion {
     Fixed,
-    Revolute { axis: Vector3<f64>, dof: usize },
-    Prismatic { axis: Vector3<f64>, dof: usize },
+    Revolute { axis: Axis, dof: usize },
+    Prismatic { axis: Axis, dof: usize },
 }
 
-/// One URDF joint of the chain: its fixed origin in the parent link, then its motion.
+/// A joint axis, kept in the form that makes composing with it cheapest.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Axis {
+    /// ± a coordinate axis of the joint frame: index 0, 1, 2 and sign.
+    Coordinate(usize, f64),
+    General(Vector3<f64>),
+}
+
+impl Axis {
+    pub fn new(axis: &Vector3<f64>) -> Axis {
+        for k in 0..3 {
+            if (axis[k].abs() - 1.0).abs() < 1e-12
+                && (0..3).all(|j| j == k || axis[j].abs() < 1e-12)
+            {
+                return Axis::Coordinate(k, axis[k].signum());
+            }
+        }
+        Axis::General(*axis)
+    }
+}
+
+/// A fixed rotation stored so that composing with it is cheap: URDF origins are mostly
+/// signed permutations (rotations by multiples of π/2), which move columns and multiply
+/// nothing.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum FixedRotation {
+    /// Column j of R·P is sign[j] × column perm[j] of R.
+    SignedPermutation {
+        perm: [usize; 3],
+        sign: [f64; 3],
+    },
+    General(Matrix3<f64>),
+}
+
+impl FixedRotation {
+    pub fn new(m: &Matrix3<f64>) -> FixedRotation {
+        let mut perm = [0; 3];
+        let mut sign = [0.0; 3];
+        for j in 0..3 {
+            let col = m.column(j);
+            match (0..3).find(|&i| (col[i].abs() - 1.0).abs() < 1e-12) {
+                Some(i) if (0..3).all(|k| k == i || col[k].abs() < 1e-12) => {
+                    perm[j] = i;
+                    sign[j] = col[i].signum();
+                }
+                _ => return FixedRotation::General(*m),
+            }
+        }
+        FixedRotation::SignedPermutation { perm, sign }
+    }
+}
+
+/// One URDF joint of the chain: its fixed origin in the parent link (translation, then
+/// rotation), then its motion.
 #[derive(Clone, Debug)]
 pub(crate) struct Segment {
-    pub origin: IsometryMatrix3<f64>,
+    pub translation: Vector3<f64>,
+    pub rotation: FixedRotation,
     pub motion: Motion,
 }
 
@@ -138,24 +192,48 @@ impl Chain {
         data: &mut ChainData,
     ) -> Result<(), KinematicsError> {
         self.check_q(q)?;
-        let mut pose = IsometryMatrix3::identity();
-        data.link_poses[0] = pose;
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        data.link_poses[0] = IsometryMatrix3::identity();
         for (i, seg) in self.segments.iter().enumerate() {
-            pose *= seg.origin;
+            p += r * seg.translation;
+            r = match seg.rotation {
+                FixedRotation::SignedPermutation { perm, sign } => Matrix3::from_columns(&[
+                    r.column(perm[0]) * sign[0],
+                    r.column(perm[1]) * sign[1],
+                    r.column(perm[2]) * sign[2],
+                ]),
+                FixedRotation::General(m) => r * m,
+            };
             match seg.motion {
                 Motion::Fixed => {}
                 Motion::Revolute { axis, dof } => {
-                    data.axes[dof] = pose.rotation * axis;
-                    data.anchors[dof] = pose.translation.vector;
-                    pose.rotation *= axis_rotation(&axis, q[dof]);
+                    data.anchors[dof] = p;
+                    match axis {
+                        Axis::Coordinate(k, sign) => {
+                            data.axes[dof] = r.column(k) * sign;
+                            rotate_about_coordinate(&mut r, k, sign * q[dof]);
+                        }
+                        Axis::General(a) => {
+                            data.axes[dof] = r * a;
+                            r *= axis_rotation(&a, q[dof]);
+                        }
+                    }
                 }
                 Motion::Prismatic { axis, dof } => {
-                    data.axes[dof] = pose.rotation * axis;
-                    data.anchors[dof] = pose.translation.vector;
-                    pose *= Translation3::from(axis * q[dof]);
+                    data.anchors[dof] = p;
+                    let world = match axis {
+                        Axis::Coordinate(k, sign) => r.column(k) * sign,
+                        Axis::General(a) => r * a,
+                    };
+                    data.axes[dof] = world;
+                    p += world * q[dof];
                 }
             }
-            data.link_poses[i + 1] = pose;
+            data.link_poses[i + 1] = IsometryMatrix3::from_parts(
+                Translation3::from(p),
+                Rotation3::from_matrix_unchecked(r),
+            );
         }
         Ok(())
     }
@@ -260,6 +338,23 @@ impl ChainData {
     /// Position in the base frame of a point given in `link`'s frame.
     pub fn point_position(&self, link: LinkId, point: &Point3<f64>) -> Point3<f64> {
         self.link_poses[link.0] * point
+    }
+}
+
+/// r ← r · R_k(angle), R_k the rotation about coordinate axis k: two columns mix.
+#[inline]
+fn rotate_about_coordinate(r: &mut Matrix3<f64>, k: usize, angle: f64) {
+    let (s, c) = angle.sin_cos();
+    // R_z mixes columns (0, 1), R_x (1, 2), R_y (2, 0), each as (a, b) → (c a + s b, c b − s a).
+    let (a, b) = match k {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    for i in 0..3 {
+        let (x, y) = (r[(i, a)], r[(i, b)]);
+        r[(i, a)] = c * x + s * y;
+        r[(i, b)] = c * y - s * x;
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit, Vector3};
 
-use crate::chain::{Motion, Segment};
+use crate::chain::{Axis, FixedRotation, Motion, Segment};
 use crate::{Chain, JointKind, JointSpec, KinematicsError};
 
 impl Chain {
@@ -162,7 +162,7 @@ fn build(
             | urdf_rs::JointType::Continuous
             | urdf_rs::JointType::Prismatic => {
                 let spec = joint_spec(joint, &file)?;
-                let axis = spec.axis.into_inner();
+                let axis = Axis::new(&spec.axis.into_inner());
                 let dof = joints.len();
                 let motion = if spec.kind == JointKind::Prismatic {
                     Motion::Prismatic { axis, dof }
@@ -180,7 +180,11 @@ fn build(
                 })
             }
         };
-        segments.push(Segment { origin, motion });
+        segments.push(Segment {
+            translation: origin.translation.vector,
+            rotation: FixedRotation::new(origin.rotation.matrix()),
+            motion,
+        });
         link_names.push(joint.child.link.clone());
         dofs_before_link.push(joints.len());
     }

@@ -480,3 +480,104 @@ fn wrong_joint_vectors_are_errors_not_panics() {
         Err(KinematicsError::NonFinite { index: 3, .. })
     ));
 }
+
+/// Random chains with general axes and origins (not only the signed permutations and
+/// coordinate axes of the bundled arms), prismatic joints and fixed joints mixed in.
+#[test]
+fn random_urdf_chains_match_finite_differences() {
+    let mut rng = Rng::seeded(300);
+    for case in 0..60 {
+        let joints = 3 + rng.below(8);
+        let mut urdf = String::from("<robot name=\"random\"><link name=\"l0\"/>");
+        for j in 0..joints {
+            let kind = ["revolute", "continuous", "prismatic", "fixed"][rng.below(4)];
+            let axis = if rng.below(2) == 0 {
+                let mut a = [0.0; 3];
+                a[rng.below(3)] = if rng.below(2) == 0 { 1.0 } else { -1.0 };
+                a
+            } else {
+                [rng.normal(), rng.normal(), rng.normal()]
+            };
+            let (xyz, rpy) = if rng.below(2) == 0 {
+                (
+                    [0.0, 0.0, rng.uniform(-0.3, 0.3)],
+                    [std::f64::consts::FRAC_PI_2 * rng.below(4) as f64, 0.0, 0.0],
+                )
+            } else {
+                (
+                    [
+                        rng.uniform(-0.3, 0.3),
+                        rng.uniform(-0.3, 0.3),
+                        rng.uniform(-0.3, 0.3),
+                    ],
+                    [
+                        rng.uniform(-3.0, 3.0),
+                        rng.uniform(-1.5, 1.5),
+                        rng.uniform(-3.0, 3.0),
+                    ],
+                )
+            };
+            urdf += &format!(
+                "<link name=\"l{}\"/><joint name=\"j{j}\" type=\"{kind}\"><parent link=\"l{j}\"/><child link=\"l{}\"/>\
+                 <origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/><axis xyz=\"{} {} {}\"/>\
+                 <limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/></joint>",
+                j + 1, j + 1, xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2], axis[0], axis[1], axis[2]
+            );
+        }
+        urdf += "</robot>";
+        let chain =
+            Chain::from_urdf_str(&urdf, "random.urdf", "l0", &format!("l{joints}")).unwrap();
+        if chain.dof() == 0 {
+            continue;
+        }
+        let q: Vec<f64> = (0..chain.dof()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let point = Point3::new(
+            rng.uniform(-0.2, 0.2),
+            rng.uniform(-0.2, 0.2),
+            rng.uniform(-0.2, 0.2),
+        );
+        let fd = finite_difference_jacobian(&chain, &q, chain.tip(), &point);
+        let an = analytic_jacobian(&chain, &q, chain.tip(), &point);
+        let err = (DMatrix::from_iterator(6, chain.dof(), an.iter().copied()) - &fd).amax();
+        assert!(err < 1e-6, "case {case}: |J − J_fd| = {err:e}\n{urdf}");
+        // And the pose agrees with composing the URDF transforms directly.
+        let mut data = chain.new_data();
+        chain.forward_kinematics(&q, &mut data).unwrap();
+        let robot = urdf_reference_pose(&urdf, &q);
+        let ours = data.link_pose(chain.tip()).to_homogeneous();
+        assert!(
+            (ours - robot).amax() < 1e-12,
+            "case {case}: pose differs by {:e}",
+            (ours - robot).amax()
+        );
+    }
+}
+
+/// Tip pose by composing each joint's origin and motion as 4×4 matrices (nalgebra's own
+/// axis-angle), independent of the chain's specialised code paths.
+fn urdf_reference_pose(urdf: &str, q: &[f64]) -> nalgebra::Matrix4<f64> {
+    let robot = urdf_rs::read_from_string(urdf).unwrap();
+    let mut t = nalgebra::Matrix4::identity();
+    let mut dof = 0;
+    for j in &robot.joints {
+        let (xyz, rpy) = (*j.origin.xyz, *j.origin.rpy);
+        let origin = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(xyz[0], xyz[1], xyz[2]),
+            nalgebra::UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+        );
+        t *= origin.to_homogeneous();
+        let axis = nalgebra::Unit::new_normalize(Vector3::from(*j.axis.xyz));
+        match j.joint_type {
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                t *= nalgebra::Rotation3::from_axis_angle(&axis, q[dof]).to_homogeneous();
+                dof += 1;
+            }
+            urdf_rs::JointType::Prismatic => {
+                t *= nalgebra::Translation3::from(axis.into_inner() * q[dof]).to_homogeneous();
+                dof += 1;
+            }
+            _ => {}
+        }
+    }
+    t
+}
