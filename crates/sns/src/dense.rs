@@ -66,8 +66,23 @@ impl IndexMut<(usize, usize)> for Mat {
     }
 }
 
+/// Dot product with four partial sums: the vectors here are short, so a single chain of
+/// dependent additions would dominate. Fixed order, so results are reproducible.
+#[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let chunks = n / 4;
+    for c in 0..chunks {
+        for k in 0..4 {
+            acc[k] += a[4 * c + k] * b[4 * c + k];
+        }
+    }
+    for i in 4 * chunks..n {
+        acc[i - 4 * chunks] += a[i] * b[i];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// Grows `v` to at least `len` entries (allocation only on growth).

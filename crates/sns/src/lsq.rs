@@ -48,6 +48,8 @@ pub(crate) struct DampedSolver {
     pub rank: usize,
     /// Whether any singular value was damped (so the solve is not the exact pseudo-inverse).
     pub damped: bool,
+    /// trace(G)·trace(G⁻¹) ≥ cond(G): above the limit a solve is refined once.
+    refine: bool,
 }
 
 impl DampedSolver {
@@ -64,8 +66,17 @@ impl DampedSolver {
         ensure_len(&mut self.gain, f);
     }
 
-    /// Factors the m × f block of `a` made of columns `c0..c0+f`.
-    pub fn factor(&mut self, a: &Mat, c0: usize, f: usize, damping: Damping) {
+    /// Factors the m × f block of `a` made of columns `c0..c0+f`. Returns false, leaving
+    /// nothing usable, when `full_rank_only` is set and the block is not of full row rank
+    /// with every σ ≥ ε (the caller only needs to know that the rank dropped).
+    pub fn factor(
+        &mut self,
+        a: &Mat,
+        c0: usize,
+        f: usize,
+        damping: Damping,
+        full_rank_only: bool,
+    ) -> bool {
         let m = a.rows();
         self.m = m;
         self.f = f;
@@ -73,9 +84,14 @@ impl DampedSolver {
         if f >= m && m > 0 && self.factor_cholesky(a, c0, damping) {
             self.mode = Mode::Cholesky;
             self.rank = m;
-            return;
+            return true;
+        }
+        if full_rank_only {
+            self.rank = 0;
+            return false;
         }
         self.factor_svd(a, c0, f, damping);
+        true
     }
 
     /// Cholesky of G = A Aᵀ and L⁻¹; true when it proves every σ ≥ ε.
@@ -126,6 +142,16 @@ impl DampedSolver {
                 trace += v * v;
             }
         }
+        let trace_g: f64 = (0..m)
+            .map(|i| {
+                (0..=i)
+                    .map(|k| self.gram[(i, k)] * self.gram[(i, k)])
+                    .sum::<f64>()
+            })
+            .sum();
+        // cond(G) ≤ trace(G)·trace(G⁻¹); rounding in G⁻¹ grows with cond(G), so refine
+        // only where it could reach the residual tolerance.
+        self.refine = trace_g * trace > 1e5;
         trace * damping.threshold * damping.threshold <= 1.0
     }
 
@@ -205,6 +231,9 @@ impl DampedSolver {
         match self.mode {
             Mode::Cholesky => {
                 self.apply_pinv(a, c0, t, z);
+                if !self.refine {
+                    return;
+                }
                 // One refinement step: the Gram matrix squares the condition number.
                 for i in 0..m {
                     self.r[i] = t[i] - dot(&a.row(i)[c0..c0 + f], &z[..f]);

@@ -359,7 +359,10 @@ impl Solver {
             for l in 0..m {
                 self.c[l] = self.t0[l] - (0..p).map(|t| self.a[(l, t)] * self.zs[t]).sum::<f64>();
             }
-            self.lsq.factor(&self.a, p, f, damping);
+            // Once the task is known to have full rank, a rank drop is all a failed
+            // Cholesky can tell, so the SVD is skipped.
+            let full_rank_only = rank0 == Some(m);
+            self.lsq.factor(&self.a, p, f, damping, full_rank_only);
             match rank0 {
                 None => rank0 = Some(self.lsq.rank),
                 // Saturation cost the task a direction: no further saturation can help.
@@ -368,11 +371,21 @@ impl Solver {
             }
             self.lsq.solve(&self.a, p, &self.dx[..m], &mut self.wa[..f]);
             self.lsq.solve(&self.a, p, &self.c[..m], &mut self.wb[..f]);
-            for i in 0..n {
-                let zrow = self.z.row(i);
-                self.va[i] = dot(&zrow[p..r], &self.wa[..f]);
-                self.vb[i] =
-                    self.dq[i] + dot(&zrow[..p], &self.zs[..p]) + dot(&zrow[p..r], &self.wb[..f]);
+            // a = Z_f w_a, b = q̇_prev + Z_s z_s + Z_f w_b, accumulated column by column so
+            // the n sums proceed side by side.
+            self.va[..n].fill(0.0);
+            self.vb[..n].copy_from_slice(&self.dq[..n]);
+            for t in 0..r {
+                let (wa, wb) = if t < p {
+                    (0.0, self.zs[t])
+                } else {
+                    (self.wa[t - p], self.wb[t - p])
+                };
+                for i in 0..n {
+                    let z = self.z[(i, t)];
+                    self.va[i] += z * wa;
+                    self.vb[i] += z * wb;
+                }
             }
             if (0..n).all(|i| {
                 let x = self.va[i] + self.vb[i];
