@@ -240,15 +240,4 @@ impl PivotedQr {
             }
         }
     }
-
-    /// x ← Q x (x has `rows` entries).
-    pub fn apply_q(&self, x: &mut [f64]) {
-        for k in (0..self.steps).rev() {
-            let v = &self.v.row(k)[k..self.a.rows()];
-            let w = self.beta[k] * dot(&x[k..self.a.rows()], v);
-            for (xi, vi) in x[k..self.a.rows()].iter_mut().zip(v) {
-                *xi -= w * vi;
-            }
-        }
-    }
 }
