@@ -22,10 +22,10 @@ pub struct KinematicsArgs {
     /// The link the point is fixed on.
     #[arg(long)]
     tip: String,
-    /// The point in the tip link's frame [m], as X,Y,Z.
+    /// The point in the tip link's frame (m), as X,Y,Z.
     #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
     point: String,
-    /// Joint positions in chain order [rad or m], as Q1,Q2,...
+    /// Joint positions in chain order (rad or m), as Q1,Q2,...
     #[arg(
         long,
         allow_hyphen_values = true,

@@ -1,7 +1,7 @@
 //! `pivot solve`: a batch of SNS problems from JSON, one JSON line per problem.
 //!
 //! Input: `{"problems": [{"id": ..., "n": 9, "lo": [n], "hi": [n],
-//! "tasks": [{"J": [[n] x m], "dx": [m]}, ...]}, ...]}`; lo/hi is the joint-velocity box,
+//! "tasks": [{"J": [[n] x m], "dx": (m)}, ...]}, ...]}`; lo/hi is the joint-velocity box,
 //! tasks highest priority first, other fields ignored. The whole file is checked before
 //! anything is solved, so a bad file prints nothing but the message naming the problem
 //! and the field.

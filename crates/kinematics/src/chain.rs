@@ -22,13 +22,13 @@ pub struct JointSpec {
     pub kind: JointKind,
     /// Unit axis in the joint frame (the child link's frame at q = 0).
     pub axis: Unit<Vector3<f64>>,
-    /// Lower position limit [rad or m]; −∞ for continuous joints.
+    /// Lower position limit (rad or m); −∞ for continuous joints.
     pub lower: f64,
-    /// Upper position limit [rad or m]; +∞ for continuous joints.
+    /// Upper position limit (rad or m); +∞ for continuous joints.
     pub upper: f64,
-    /// Speed limit [rad/s or m/s].
+    /// Speed limit (rad/s or m/s).
     pub velocity: f64,
-    /// Effort limit [N·m or N].
+    /// Effort limit (N·m or N).
     pub effort: f64,
 }
 

@@ -37,7 +37,7 @@ impl JointLimits {
 /// How the velocity box is formed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VelocityBoxConfig {
-    /// Control period T [s].
+    /// Control period T (s).
     pub period_s: f64,
     /// Add the braking terms: the joint can always stop before its position limit at
     /// A_max. On by default; off gives the paper's plain form. See [`braking_speed`].
@@ -96,7 +96,7 @@ pub fn braking_speed(distance: f64, accel: f64, period: f64) -> f64 {
     d / (period * (k + 1.0)) + u * k / 2.0
 }
 
-/// Velocity bounds of one joint at position `q` [rad] with previous command `dq_prev`.
+/// Velocity bounds of one joint at position `q` (rad) with previous command `dq_prev`.
 pub fn joint_velocity_bounds(
     limits: &JointLimits,
     q: f64,
