@@ -138,9 +138,20 @@ pub(crate) struct PivotedQr {
     norms: Vec<f64>,
     steps: usize,
     pub rank: usize,
+    /// Column pivoting (rank-revealing); off for systems known to be square and regular,
+    /// where only a failed diagonal needs detecting.
+    pub pivoting: bool,
 }
 
 impl PivotedQr {
+    /// A rank-revealing (column-pivoted) factorization.
+    pub fn pivoted() -> Self {
+        Self {
+            pivoting: true,
+            ..Self::default()
+        }
+    }
+
     /// Grows every buffer for matrices up to rows × cols.
     pub fn reserve(&mut self, rows: usize, cols: usize) {
         self.a.reshape(rows, cols);
@@ -175,13 +186,15 @@ impl PivotedQr {
         for k in 0..steps {
             // Pivot: the remaining column of largest norm below row k.
             let mut best = k;
-            let mut best_norm = -1.0;
-            for j in k..cols {
-                let s: f64 = (k..rows).map(|i| self.a[(i, j)] * self.a[(i, j)]).sum();
-                self.norms[j] = s;
-                if s > best_norm {
-                    best_norm = s;
-                    best = j;
+            if self.pivoting {
+                let mut best_norm = -1.0;
+                for j in k..cols {
+                    let s: f64 = (k..rows).map(|i| self.a[(i, j)] * self.a[(i, j)]).sum();
+                    self.norms[j] = s;
+                    if s > best_norm {
+                        best_norm = s;
+                        best = j;
+                    }
                 }
             }
             if best != k {

@@ -93,6 +93,8 @@ pub struct Solver {
     tol: Vec<f64>,
     sat_joint: Vec<usize>,
     sat_value: Vec<f64>,
+    col_of: Vec<usize>,
+    joint_at: Vec<usize>,
     is_sat: Vec<bool>,
     achieved: Vec<Option<f64>>,
     fallback: Vec<bool>,
@@ -149,11 +151,13 @@ impl Solver {
             tol: Vec::new(),
             sat_joint: Vec::new(),
             sat_value: Vec::new(),
+            col_of: Vec::new(),
+            joint_at: Vec::new(),
             is_sat: Vec::new(),
             achieved: Vec::new(),
             fallback: Vec::new(),
             lsq: DampedSolver::default(),
-            lock_qr: PivotedQr::default(),
+            lock_qr: PivotedQr::pivoted(),
             kkt_qr: PivotedQr::default(),
             kkt_rhs: Vec::new(),
             active: Vec::new(),
@@ -215,6 +219,10 @@ impl Solver {
         ensure_len(&mut self.kkt_rhs, n + 1);
         reserve_total(&mut self.active, n);
         self.lp.reserve(n + rows, n + 1);
+        if self.col_of.len() < n {
+            self.col_of.resize(n, 0);
+            self.joint_at.resize(n, 0);
+        }
         if self.is_sat.len() < n {
             self.is_sat.resize(n, false);
         }
@@ -318,17 +326,33 @@ impl Solver {
             }
             self.dx[l] = task.target[l];
         }
-        self.z.reshape(n, r);
-        for i in 0..n {
-            for c in 0..r {
-                self.z[(i, c)] = self.basis[(i, self.locked + c)];
+        // The primary task's working basis is the identity, and saturations keep it a
+        // permutation (a saturated joint's column is swapped to the front instead of
+        // reflected), so it is tracked as one: `col_of[i]` is joint i's column.
+        let permuted = self.locked == 0;
+        self.a.reshape(m, r);
+        if permuted {
+            for i in 0..n {
+                self.col_of[i] = i;
+                self.joint_at[i] = i;
+            }
+            for l in 0..m {
+                self.a.row_mut(l).copy_from_slice(self.jac.row(l));
+            }
+        } else {
+            self.z.reshape(n, r);
+            for i in 0..n {
+                for c in 0..r {
+                    self.z[(i, c)] = self.basis[(i, self.locked + c)];
+                }
+            }
+            for l in 0..m {
+                for c in 0..r {
+                    self.a[(l, c)] = (0..n).map(|i| self.jac[(l, i)] * self.z[(i, c)]).sum();
+                }
             }
         }
-        self.a.reshape(m, r);
         for l in 0..m {
-            for c in 0..r {
-                self.a[(l, c)] = (0..n).map(|i| self.jac[(l, i)] * self.z[(i, c)]).sum();
-            }
             self.t0[l] = -dot(self.jac.row(l), &self.dq[..n]);
         }
         self.a0.copy_from(&self.a);
@@ -351,10 +375,13 @@ impl Solver {
             for q in 0..p {
                 let j = self.sat_joint[q];
                 let mut s = self.sat_value[q] - self.dq[j];
-                for t in 0..q {
-                    s -= self.z[(j, t)] * self.zs[t];
+                if !permuted {
+                    for t in 0..q {
+                        s -= self.z[(j, t)] * self.zs[t];
+                    }
+                    s /= self.z[(j, q)];
                 }
-                self.zs[q] = s / self.z[(j, q)];
+                self.zs[q] = s;
             }
             for l in 0..m {
                 self.c[l] = self.t0[l] - (0..p).map(|t| self.a[(l, t)] * self.zs[t]).sum::<f64>();
@@ -373,9 +400,22 @@ impl Solver {
             self.lsq.solve(&self.a, p, &self.c[..m], &mut self.wb[..f]);
             // a = Z_f w_a, b = q̇_prev + Z_s z_s + Z_f w_b, accumulated column by column so
             // the n sums proceed side by side.
-            self.va[..n].fill(0.0);
-            self.vb[..n].copy_from_slice(&self.dq[..n]);
-            for t in 0..r {
+            if permuted {
+                for i in 0..n {
+                    let c = self.col_of[i];
+                    let (wa, wb) = if c < p {
+                        (0.0, self.zs[c])
+                    } else {
+                        (self.wa[c - p], self.wb[c - p])
+                    };
+                    self.va[i] = wa;
+                    self.vb[i] = self.dq[i] + wb;
+                }
+            } else {
+                self.va[..n].fill(0.0);
+                self.vb[..n].copy_from_slice(&self.dq[..n]);
+            }
+            for t in 0..if permuted { 0 } else { r } {
                 let (wa, wb) = if t < p {
                     (0.0, self.zs[t])
                 } else {
@@ -417,6 +457,21 @@ impl Solver {
             };
             if f == 0 {
                 break;
+            }
+            if permuted {
+                // Swap the joint's column to the front of the free ones.
+                let (c, other) = (self.col_of[joint], self.joint_at[p]);
+                for l in 0..m {
+                    let row = self.a.row_mut(l);
+                    row.swap(c, p);
+                }
+                self.joint_at.swap(c, p);
+                self.col_of[joint] = p;
+                self.col_of[other] = c;
+                self.sat_joint.push(joint);
+                self.sat_value.push(bound);
+                self.is_sat[joint] = true;
+                continue;
             }
             // Absorb q̇_joint = bound: reflect the free columns so that only the first of
             // them moves this joint.
