@@ -100,6 +100,8 @@ impl FixedRotation {
 #[derive(Clone, Debug)]
 pub(crate) struct Segment {
     pub translation: Vector3<f64>,
+    /// Which entries of `translation` are nonzero (most origins move along one axis).
+    pub translation_axes: [bool; 3],
     pub rotation: FixedRotation,
     pub motion: Motion,
 }
@@ -126,8 +128,6 @@ pub struct ChainData {
     axes: Vec<Vector3<f64>>,
     /// A point on each moving joint's axis (the joint frame's origin), base frame.
     anchors: Vec<Vector3<f64>>,
-    /// Angular velocity of the parent link of each moving joint (scratch for J̇q̇).
-    scratch: Vec<Vector3<f64>>,
 }
 
 impl Chain {
@@ -168,7 +168,6 @@ impl Chain {
             link_poses: vec![IsometryMatrix3::identity(); self.link_names.len()],
             axes: vec![Vector3::zeros(); n],
             anchors: vec![Vector3::zeros(); n],
-            scratch: vec![Vector3::zeros(); n],
         }
     }
 
@@ -196,7 +195,11 @@ impl Chain {
         let mut p = Vector3::zeros();
         data.link_poses[0] = IsometryMatrix3::identity();
         for (i, seg) in self.segments.iter().enumerate() {
-            p += r * seg.translation;
+            for k in 0..3 {
+                if seg.translation_axes[k] {
+                    p += r.column(k) * seg.translation[k];
+                }
+            }
             r = match seg.rotation {
                 FixedRotation::SignedPermutation { perm, sign } => Matrix3::from_columns(&[
                     r.column(perm[0]) * sign[0],
@@ -252,30 +255,36 @@ impl Chain {
         point: &Point3<f64>,
         out: &mut Matrix6xX<f64>,
     ) {
-        let p = data.link_poses[link.0] * point;
+        let p = (data.link_poses[link.0] * point).coords;
         let moving = self.dofs_before_link[link.0];
-        out.fill(0.0);
+        // Column-major storage: column j is entries 6j..6j+6.
+        let cols = out.as_mut_slice();
         for dof in 0..moving {
             let z = data.axes[dof];
-            let mut col = out.column_mut(dof);
+            let col = &mut cols[6 * dof..6 * dof + 6];
             match self.joints[dof].kind {
-                JointKind::Prismatic => col.fixed_rows_mut::<3>(0).copy_from(&z),
+                JointKind::Prismatic => {
+                    col[..3].copy_from_slice(z.as_slice());
+                    col[3..].fill(0.0);
+                }
                 _ => {
-                    col.fixed_rows_mut::<3>(0)
-                        .copy_from(&z.cross(&(p.coords - data.anchors[dof])));
-                    col.fixed_rows_mut::<3>(3).copy_from(&z);
+                    let v = z.cross(&(p - data.anchors[dof]));
+                    col[..3].copy_from_slice(v.as_slice());
+                    col[3..].copy_from_slice(z.as_slice());
                 }
             }
         }
+        cols[6 * moving..].fill(0.0);
     }
 
     /// The bias acceleration J̇(q, q̇)·q̇ of the point (`[a; α]`, base frame): the point's
     /// acceleration when q̈ = 0. Needs [`Chain::forward_kinematics`] at the same q first.
     ///
-    /// Each joint axis turns with the angular velocity of the link it is fixed on, and
-    /// each anchor moves with that link; differentiating the Jacobian columns gives
-    /// J̇ᵢ = [ żᵢ × (p − oᵢ) + zᵢ × (ṗ − ȯᵢ) ; żᵢ ] for revolute and [ żᵢ ; 0 ] for
-    /// prismatic joints, with żᵢ = ω₍ᵢ₋₁₎ × zᵢ.
+    /// One pass from the base carries the angular velocity ω and acceleration α of the
+    /// current link and the acceleration of a reference point on it (the last joint
+    /// anchor): moving the reference point by d on a rigid link adds α × d + ω × (ω × d);
+    /// a revolute joint adds α += ω × z q̇ (its axis turns with the parent) and ω += z q̇;
+    /// a prismatic one adds the Coriolis term 2 ω × z q̇ to the point's acceleration.
     pub fn point_bias_acceleration(
         &self,
         data: &mut ChainData,
@@ -286,46 +295,31 @@ impl Chain {
         self.check_q(dq)?;
         let p = (data.link_poses[link.0] * point).coords;
         let moving = self.dofs_before_link[link.0];
-        // Spatial velocity of the moving frame: ω and v0 (velocity of the base origin
-        // carried rigidly by the current link); a point x moves at v0 + ω × x.
         let mut omega = Vector3::zeros();
-        let mut v0 = Vector3::zeros();
+        let mut alpha = Vector3::zeros();
+        // Reference point on the current link, and its acceleration.
+        let mut x = Vector3::zeros();
+        let mut a = Vector3::zeros();
         for dof in 0..moving {
-            data.scratch[dof] = omega;
             let z = data.axes[dof];
+            let o = data.anchors[dof];
+            // Move the reference point to this joint's anchor on the parent link.
+            let d = o - x;
+            a += alpha.cross(&d) + omega.cross(&omega.cross(&d));
+            x = o;
+            let w = z * dq[dof];
             match self.joints[dof].kind {
-                JointKind::Prismatic => v0 += z * dq[dof],
+                // The child's point at the anchor slides along the turning axis: Coriolis.
+                JointKind::Prismatic => a += omega.cross(&w) * 2.0,
                 _ => {
-                    omega += z * dq[dof];
-                    v0 += data.anchors[dof].cross(&z) * dq[dof];
+                    alpha += omega.cross(&w);
+                    omega += w;
                 }
             }
         }
-        let p_dot = v0 + omega.cross(&p);
-        // Second pass: velocities of anchors as points of each joint's parent link.
-        let mut lin = Vector3::zeros();
-        let mut ang = Vector3::zeros();
-        let mut omega_parent;
-        let mut v0_parent = Vector3::zeros();
-        for dof in 0..moving {
-            omega_parent = data.scratch[dof];
-            let z = data.axes[dof];
-            let z_dot = omega_parent.cross(&z);
-            match self.joints[dof].kind {
-                JointKind::Prismatic => {
-                    lin += z_dot * dq[dof];
-                    v0_parent += z * dq[dof];
-                }
-                _ => {
-                    let o = data.anchors[dof];
-                    let o_dot = v0_parent + omega_parent.cross(&o);
-                    lin += (z_dot.cross(&(p - o)) + z.cross(&(p_dot - o_dot))) * dq[dof];
-                    ang += z_dot * dq[dof];
-                    v0_parent += o.cross(&z) * dq[dof];
-                }
-            }
-        }
-        Ok(Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z))
+        let d = p - x;
+        let lin = a + alpha.cross(&d) + omega.cross(&omega.cross(&d));
+        Ok(Vector6::new(lin.x, lin.y, lin.z, alpha.x, alpha.y, alpha.z))
     }
 }
 

@@ -180,8 +180,10 @@ fn build(
                 })
             }
         };
+        let t = origin.translation.vector;
         segments.push(Segment {
-            translation: origin.translation.vector,
+            translation: t,
+            translation_axes: [t.x != 0.0, t.y != 0.0, t.z != 0.0],
             rotation: FixedRotation::new(origin.rotation.matrix()),
             motion,
         });

@@ -486,7 +486,7 @@ fn wrong_joint_vectors_are_errors_not_panics() {
 #[test]
 fn random_urdf_chains_match_finite_differences() {
     let mut rng = Rng::seeded(300);
-    for case in 0..60 {
+    for case in 0..200 {
         let joints = 3 + rng.below(8);
         let mut urdf = String::from("<robot name=\"random\"><link name=\"l0\"/>");
         for j in 0..joints {
@@ -540,9 +540,24 @@ fn random_urdf_chains_match_finite_differences() {
         let an = analytic_jacobian(&chain, &q, chain.tip(), &point);
         let err = (DMatrix::from_iterator(6, chain.dof(), an.iter().copied()) - &fd).amax();
         assert!(err < 1e-6, "case {case}: |J − J_fd| = {err:e}\n{urdf}");
-        // And the pose agrees with composing the URDF transforms directly.
+        // J̇q̇ against central differences of J·q̇ (prismatic joints after revolute ones
+        // exercise the Coriolis term).
+        let h = 1e-6;
+        let dq: Vec<f64> = (0..chain.dof()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let dqv = nalgebra::DVector::from_column_slice(&dq);
+        let step =
+            |sign: f64| -> Vec<f64> { q.iter().zip(&dq).map(|(q, d)| q + sign * h * d).collect() };
+        let fd_bias = (analytic_jacobian(&chain, &step(1.0), chain.tip(), &point) * &dqv
+            - analytic_jacobian(&chain, &step(-1.0), chain.tip(), &point) * &dqv)
+            / (2.0 * h);
         let mut data = chain.new_data();
         chain.forward_kinematics(&q, &mut data).unwrap();
+        let bias = chain
+            .point_bias_acceleration(&mut data, chain.tip(), &point, &dq)
+            .unwrap();
+        let err = (nalgebra::DVector::from_column_slice(bias.as_slice()) - fd_bias).amax();
+        assert!(err < 1e-6, "case {case}: |J̇q̇ − fd| = {err:e}\n{urdf}");
+        // And the pose agrees with composing the URDF transforms directly.
         let robot = urdf_reference_pose(&urdf, &q);
         let ours = data.link_pose(chain.tip()).to_homogeneous();
         assert!(
