@@ -128,6 +128,8 @@ pub struct ChainData {
     axes: Vec<Vector3<f64>>,
     /// A point on each moving joint's axis (the joint frame's origin), base frame.
     anchors: Vec<Vector3<f64>>,
+    /// (sin, cos) of each joint angle, computed before the chain walk.
+    trig: Vec<(f64, f64)>,
 }
 
 impl Chain {
@@ -168,6 +170,7 @@ impl Chain {
             link_poses: vec![IsometryMatrix3::identity(); self.link_names.len()],
             axes: vec![Vector3::zeros(); n],
             anchors: vec![Vector3::zeros(); n],
+            trig: vec![(0.0, 1.0); n],
         }
     }
 
@@ -191,6 +194,12 @@ impl Chain {
         data: &mut ChainData,
     ) -> Result<(), KinematicsError> {
         self.check_q(q)?;
+        // Independent of the chain walk: evaluated together, the polynomials pipeline.
+        for (i, spec) in self.joints.iter().enumerate() {
+            if spec.kind != JointKind::Prismatic {
+                data.trig[i] = crate::trig::sin_cos(q[i]);
+            }
+        }
         let mut r = Matrix3::identity();
         let mut p = Vector3::zeros();
         data.link_poses[0] = IsometryMatrix3::identity();
@@ -215,11 +224,13 @@ impl Chain {
                     match axis {
                         Axis::Coordinate(k, sign) => {
                             data.axes[dof] = r.column(k) * sign;
-                            rotate_about_coordinate(&mut r, k, sign * q[dof]);
+                            let (sn, cs) = data.trig[dof];
+                            rotate_about_coordinate(&mut r, k, sign * sn, cs);
                         }
                         Axis::General(a) => {
                             data.axes[dof] = r * a;
-                            r *= axis_rotation(&a, q[dof]);
+                            let (sn, cs) = data.trig[dof];
+                            r *= axis_rotation(&a, sn, cs);
                         }
                     }
                 }
@@ -335,10 +346,10 @@ impl ChainData {
     }
 }
 
-/// r ← r · R_k(angle), R_k the rotation about coordinate axis k: two columns mix.
+/// r ← r · R_k(θ) for sin θ = `s`, cos θ = `c`, R_k the rotation about coordinate axis
+/// k: two columns mix.
 #[inline]
-fn rotate_about_coordinate(r: &mut Matrix3<f64>, k: usize, angle: f64) {
-    let (s, c) = angle.sin_cos();
+fn rotate_about_coordinate(r: &mut Matrix3<f64>, k: usize, s: f64, c: f64) {
     // R_z mixes columns (0, 1), R_x (1, 2), R_y (2, 0), each as (a, b) → (c a + s b, c b − s a).
     let (a, b) = match k {
         0 => (1, 2),
@@ -352,9 +363,8 @@ fn rotate_about_coordinate(r: &mut Matrix3<f64>, k: usize, angle: f64) {
     }
 }
 
-/// Rotation by `angle` about the unit `axis` (Rodrigues' formula).
-fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
-    let (s, c) = angle.sin_cos();
+/// Rotation about the unit `axis` by the angle with sine `s` and cosine `c` (Rodrigues).
+fn axis_rotation(axis: &Vector3<f64>, s: f64, c: f64) -> Rotation3<f64> {
     let k = axis.cross_matrix();
     Rotation3::from_matrix_unchecked(
         Matrix3::identity() * c + k * s + axis * axis.transpose() * (1.0 - c),

@@ -13,6 +13,7 @@
 mod chain;
 mod error;
 mod load;
+mod trig;
 
 pub use chain::{Chain, ChainData, JointKind, JointSpec, LinkId};
 pub use error::KinematicsError;
