@@ -6,7 +6,11 @@
 //! coefficients are those published with fdlibm's `__kernel_sin` / `__kernel_cos`.
 //! Angles beyond ±1e5 rad (never a joint position) fall back to `f64::sin_cos`.
 
-const TWO_OVER_PI: f64 = 6.366_197_723_675_813_4e-1;
+// The constants are written as published (21 digits); the compiler rounds them to f64.
+#![allow(clippy::excessive_precision)]
+
+use std::f64::consts::FRAC_2_PI as TWO_OVER_PI;
+
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
 const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
 const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
@@ -28,7 +32,7 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// (sin x, cos x).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < 1e5) {
+    if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
     // Round to nearest by the 1.5·2⁵² trick: `f64::round` is a library call on baseline

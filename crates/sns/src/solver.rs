@@ -273,9 +273,17 @@ impl Solver {
             let dx = &task.target;
             let mut residual = 0.0f64;
             let mut dx_max = 0.0f64;
-            for r in 0..j.nrows() {
-                let jdq: f64 = (0..n).map(|i| j[(r, i)] * self.dq[i]).sum();
-                residual = residual.max((jdq - scale * dx[r]).abs());
+            // J q̇ column by column (J is column-major): the row sums proceed side by side.
+            let rows = j.nrows();
+            self.c[..rows].fill(0.0);
+            for (i, col) in j.column_iter().enumerate() {
+                let qi = self.dq[i];
+                for (acc, jri) in self.c[..rows].iter_mut().zip(col.iter()) {
+                    *acc += jri * qi;
+                }
+            }
+            for r in 0..rows {
+                residual = residual.max((self.c[r] - scale * dx[r]).abs());
                 dx_max = dx_max.max(dx[r].abs());
             }
             let status = match self.achieved[k] {
@@ -346,9 +354,15 @@ impl Solver {
                     self.z[(i, c)] = self.basis[(i, self.locked + c)];
                 }
             }
+            // A = J Z, a row of J times the rows of Z: r sums side by side.
             for l in 0..m {
-                for c in 0..r {
-                    self.a[(l, c)] = (0..n).map(|i| self.jac[(l, i)] * self.z[(i, c)]).sum();
+                let out = self.a.row_mut(l);
+                out.fill(0.0);
+                for i in 0..n {
+                    let jli = self.jac[(l, i)];
+                    for (o, zic) in out.iter_mut().zip(self.z.row(i)) {
+                        *o += jli * zic;
+                    }
                 }
             }
         }
