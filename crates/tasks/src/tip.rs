@@ -1,0 +1,69 @@
+//! The tool-tip velocity task (paper eq. (4)).
+
+use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Vector6};
+use pivot_kinematics::{Chain, ChainData, LinkId};
+
+use crate::{find_link, UnknownFrame};
+
+/// Tip task: J = the tip's Jacobian (6 rows, or its 3 linear rows), ẋ = K'_p ẋ_input.
+#[derive(Clone, Debug)]
+pub struct TipTask {
+    tip: LinkId,
+    /// Track only the linear part of the input (the paper's 6-DoF hardware test).
+    pub translation_only: bool,
+    /// K'_p: scaling from the input console's twist to the tip's.
+    pub gain: f64,
+    jac: Matrix6xX<f64>,
+}
+
+impl TipTask {
+    pub fn new(
+        chain: &Chain,
+        tip_link: &str,
+        translation_only: bool,
+        gain: f64,
+    ) -> Result<Self, UnknownFrame> {
+        Ok(Self {
+            tip: find_link(chain, tip_link, "tool tip")?,
+            translation_only,
+            gain,
+            jac: Matrix6xX::zeros(chain.dof()),
+        })
+    }
+
+    /// Task rows: 3 or 6.
+    pub fn rows(&self) -> usize {
+        if self.translation_only {
+            3
+        } else {
+            6
+        }
+    }
+
+    /// Writes J (rows × n) and ẋ for the commanded input twist `[v; ω]` (base frame).
+    pub fn evaluate(
+        &mut self,
+        chain: &Chain,
+        data: &ChainData,
+        input: &Vector6<f64>,
+        jacobian: &mut DMatrix<f64>,
+        target: &mut DVector<f64>,
+    ) {
+        chain.point_jacobian(data, self.tip, &Point3::origin(), &mut self.jac);
+        for r in 0..self.rows() {
+            for c in 0..chain.dof() {
+                jacobian[(r, c)] = self.jac[(r, c)];
+            }
+            target[r] = self.gain * input[r];
+        }
+    }
+
+    /// The tip's achieved twist J q̇ (all 6 components) from the last evaluation.
+    pub fn achieved(&self, dq: &[f64]) -> Vector6<f64> {
+        let mut out = Vector6::zeros();
+        for r in 0..6 {
+            out[r] = (0..dq.len()).map(|c| self.jac[(r, c)] * dq[c]).sum();
+        }
+        out
+    }
+}
