@@ -40,7 +40,9 @@ pub struct TaskReport {
     pub scale: f64,
     /// |J·q̇ − s·ẋ|∞ for the returned q̇.
     pub residual: f64,
-    /// The greedy saturation sequence was not certified optimal and the exact LP was used.
+    /// The exact LP was solved for this task (the greedy answer could not be certified).
+    pub lp_solved: bool,
+    /// ... and its scale replaced the greedy one.
     pub exact_fallback: bool,
 }
 

@@ -98,12 +98,14 @@ pub struct Solver {
     is_sat: Vec<bool>,
     achieved: Vec<Option<f64>>,
     fallback: Vec<bool>,
+    lp_solved: Vec<bool>,
     lsq: DampedSolver,
     lock_qr: PivotedQr,
     kkt_qr: PivotedQr,
     kkt_rhs: Vec<f64>,
     /// Joints at a bound in the candidate: index and side (+1 upper, −1 lower, 0 both).
     active: Vec<(usize, f64)>,
+    free: Vec<usize>,
     lp: BoundedSimplex,
     solution: Solution,
 }
@@ -156,11 +158,13 @@ impl Solver {
             is_sat: Vec::new(),
             achieved: Vec::new(),
             fallback: Vec::new(),
+            lp_solved: Vec::new(),
             lsq: DampedSolver::default(),
             lock_qr: PivotedQr::pivoted(),
             kkt_qr: PivotedQr::default(),
             kkt_rhs: Vec::new(),
             active: Vec::new(),
+            free: Vec::new(),
             lp: BoundedSimplex::default(),
             solution: Solution {
                 dq: DVector::zeros(0),
@@ -218,6 +222,7 @@ impl Solver {
         self.kkt_qr.reserve(n + 1, n + rows);
         ensure_len(&mut self.kkt_rhs, n + 1);
         reserve_total(&mut self.active, n);
+        reserve_total(&mut self.free, n);
         self.lp.reserve(n + rows, n + 1);
         if self.col_of.len() < n {
             self.col_of.resize(n, 0);
@@ -230,6 +235,7 @@ impl Solver {
         reserve_total(&mut self.sat_value, n);
         reserve_total(&mut self.achieved, tasks);
         reserve_total(&mut self.fallback, tasks);
+        reserve_total(&mut self.lp_solved, tasks);
         reserve_total(&mut self.solution.tasks, tasks);
         reserve_total(&mut self.solution.saturated, n);
         if self.solution.dq.len() != n {
@@ -255,9 +261,11 @@ impl Solver {
         self.locked = 0;
         self.achieved.clear();
         self.fallback.clear();
+        self.lp_solved.clear();
         for (k, task) in tasks.iter().enumerate() {
-            let (scale, fallback) = self.solve_task(task, lo, hi, k + 1 == tasks.len());
+            let (scale, lp_solved, fallback) = self.solve_task(task, lo, hi, k + 1 == tasks.len());
             self.achieved.push(scale);
+            self.lp_solved.push(lp_solved);
             self.fallback.push(fallback);
         }
 
@@ -298,6 +306,7 @@ impl Solver {
                 status,
                 scale,
                 residual,
+                lp_solved: self.lp_solved[k],
                 exact_fallback: self.fallback[k],
             });
         }
@@ -312,15 +321,15 @@ impl Solver {
         Ok(&self.solution)
     }
 
-    /// One level of the stack. Returns the achieved scale (None: dropped) and whether the
-    /// exact LP supplied it.
+    /// One level of the stack. Returns the achieved scale (None: dropped), whether the
+    /// exact LP was solved, and whether it supplied the scale.
     fn solve_task(
         &mut self,
         task: &Task,
         lo: &[f64],
         hi: &[f64],
         last: bool,
-    ) -> (Option<f64>, bool) {
+    ) -> (Option<f64>, bool, bool) {
         let n = self.n;
         let m = task.jacobian.nrows();
         let r = n - self.locked;
@@ -515,6 +524,7 @@ impl Solver {
         };
         let full_rank = rank0 == Some(m) && m <= r;
         let mut fallback = false;
+        let mut lp_solved = false;
         let certified = match scale {
             Some(s) if s < 1.0 && full_rank => self.certified_optimal(m, r, lo, hi),
             _ => false,
@@ -528,6 +538,7 @@ impl Solver {
             Some(s) => s < 1.0 && !certified,
         };
         if self.config.exact_scale && full_rank && needs_lp {
+            lp_solved = true;
             if let Some(s_lp) = self.exact_scale(m, lo, hi) {
                 if scale.is_none_or(|s| s_lp > s + 1e-12) {
                     for i in 0..n {
@@ -549,7 +560,7 @@ impl Solver {
                 self.lock(m, r, damping.rank_tol);
             }
         }
-        (scale, fallback)
+        (scale, lp_solved, fallback)
     }
 
     /// Largest s in [0, 1] keeping every free joint of b + s·a in its box.
@@ -568,10 +579,11 @@ impl Solver {
                 }
                 continue;
             }
+            let inv = 1.0 / a;
             let (up, low, bound) = if a > 0.0 {
-                ((hi[i] - b) / a, (lo[i] - b) / a, hi[i])
+                ((hi[i] - b) * inv, (lo[i] - b) * inv, hi[i])
             } else {
-                ((lo[i] - b) / a, (hi[i] - b) / a, lo[i])
+                ((lo[i] - b) * inv, (hi[i] - b) * inv, lo[i])
             };
             if up < s_max {
                 s_max = up;
@@ -632,6 +644,9 @@ impl Solver {
                 (false, false) => {}
             }
         }
+        if self.locked == 0 {
+            return self.certified_primary(m);
+        }
         let unknowns = m + self.active.len();
         let equations = r + 1;
         if unknowns > equations {
@@ -676,6 +691,68 @@ impl Solver {
         (0..unknowns).all(|k| {
             let col = self.kkt_qr.perm[k];
             col < m || self.active[col - m].1 * b[k] >= -1e-9 * scale
+        })
+    }
+
+    /// The KKT check of [`Solver::certified_optimal`] for the primary task, where N = I:
+    /// the free joints' rows give J_Fᵀ y = 0, and each active joint's multiplier is
+    /// μᵢ = (Jᵀ y)ᵢ, so only y (m unknowns) is solved for, from |F| + 1 equations.
+    fn certified_primary(&mut self, m: usize) -> bool {
+        let n = self.n;
+        // Free joints are those not in `active` (ascending in both).
+        self.free.clear();
+        let mut next_active = 0;
+        for i in 0..n {
+            if next_active < self.active.len() && self.active[next_active].0 == i {
+                next_active += 1;
+            } else {
+                self.free.push(i);
+            }
+        }
+        let equations = self.free.len() + 1;
+        if equations < m {
+            return false;
+        }
+        let (jac, free, dx) = (&self.jac, &self.free, &self.dx);
+        self.kkt_qr.pivoting = false;
+        self.kkt_qr.factor(
+            equations,
+            m,
+            |row, col| {
+                if row < free.len() {
+                    jac[(col, free[row])]
+                } else {
+                    dx[col]
+                }
+            },
+            1e-9,
+        );
+        if self.kkt_qr.rank < m {
+            return false;
+        }
+        let b = &mut self.kkt_rhs;
+        b[..equations].fill(0.0);
+        b[equations - 1] = 1.0;
+        self.kkt_qr.apply_qt(&mut b[..equations]);
+        if b[m..equations].iter().any(|v| v.abs() > 1e-9) {
+            return false;
+        }
+        let rr = &self.kkt_qr.a;
+        for k in (0..m).rev() {
+            let mut v = b[k];
+            for j in k + 1..m {
+                v -= rr[(k, j)] * b[j];
+            }
+            b[k] = v / rr[(k, k)];
+        }
+        let y = &b[..m];
+        let mut scale = 1.0f64;
+        for &(i, _) in &self.active {
+            scale = scale.max((0..m).map(|l| self.jac[(l, i)] * y[l]).sum::<f64>().abs());
+        }
+        self.active.iter().all(|&(i, side)| {
+            let mu: f64 = (0..m).map(|l| self.jac[(l, i)] * y[l]).sum();
+            side * mu >= -1e-9 * scale
         })
     }
 

@@ -14,7 +14,7 @@ fn check_against_lp(n: usize, rows: &[usize], seed: u64, wanted: usize) {
         exact_scale: false,
         ..Default::default()
     });
-    let (mut checked, mut drawn, mut greedy_missed, mut fallbacks) = (0, 0, 0, 0);
+    let (mut checked, mut drawn, mut greedy_missed, mut fallbacks, mut lp_runs) = (0, 0, 0, 0, 0);
     while checked < wanted {
         drawn += 1;
         assert!(drawn < 50 * wanted, "too few scaled problems drawn");
@@ -37,6 +37,8 @@ fn check_against_lp(n: usize, rows: &[usize], seed: u64, wanted: usize) {
         );
         assert!(matches!(t.status, TaskStatus::Scaled(_)), "{:?}", t.status);
         fallbacks += usize::from(t.exact_fallback);
+        lp_runs += usize::from(t.lp_solved);
+        assert!(!t.exact_fallback || t.lp_solved);
         let greedy = solve(&mut greedy_only, &p).tasks[0].scale;
         assert!(
             greedy <= lp + 1e-9,
@@ -45,7 +47,18 @@ fn check_against_lp(n: usize, rows: &[usize], seed: u64, wanted: usize) {
         greedy_missed += usize::from(greedy < lp - 1e-7);
     }
     println!(
-        "n = {n}, rows = {rows:?}: {checked} scaled problems; greedy SNS missed the LP optimum in {greedy_missed}, the exact fallback ran in {fallbacks}"
+        "n = {n}, rows = {rows:?}: {checked} scaled problems; greedy SNS missed the LP optimum in {greedy_missed}, \
+         the LP was solved in {lp_runs} and improved the scale in {fallbacks}"
+    );
+    // The KKT certificate spares the LP wherever the greedy answer is already optimal:
+    // the LP runs where the greedy missed, and in few other (degenerate) cases.
+    assert!(
+        fallbacks >= greedy_missed,
+        "every greedy miss must be repaired"
+    );
+    assert!(
+        lp_runs <= greedy_missed + checked / 20,
+        "LP solved {lp_runs} times for {greedy_missed} greedy misses in {checked} problems"
     );
 }
 
