@@ -23,6 +23,9 @@ fn bench(c: &mut Criterion) {
             (q, dq)
         })
         .collect();
+    c.bench_function("calibration/200 dependent multiply-adds", |b| {
+        b.iter(|| pivot_testkit::dependent_chain(200, black_box(1.0)))
+    });
     let tip = chain.tip();
     let origin = Point3::origin();
     let mut k = 0;

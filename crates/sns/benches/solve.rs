@@ -67,6 +67,9 @@ fn bench_set(c: &mut Criterion, name: &str, set: &[StackProblem], config: Solver
 }
 
 fn bench(c: &mut Criterion) {
+    c.bench_function("calibration/200 dependent multiply-adds", |b| {
+        b.iter(|| pivot_testkit::dependent_chain(200, black_box(1.0)))
+    });
     let nine = problems(9, &[2, 6], 11);
     let seven = problems(7, &[6], 12);
     describe("9 joints, tasks of 2 + 6 rows", &nine);

@@ -148,3 +148,14 @@ impl Rng {
         }
     }
 }
+
+/// A fixed chain of `n` dependent multiply-adds: benchmarked beside the real work, it turns
+/// this shared machine's drifting speed into a unit, so runs can be compared by ratio.
+#[inline(never)]
+pub fn dependent_chain(n: usize, seed: f64) -> f64 {
+    let mut x = seed;
+    for _ in 0..n {
+        x = x * 0.999_999_9 + 1e-9;
+    }
+    x
+}
