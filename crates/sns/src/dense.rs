@@ -243,6 +243,25 @@ impl PivotedQr {
         };
     }
 
+    /// Least squares K x ≈ b for a factored K of full column rank: on return the first
+    /// `cols` entries of `b` hold x in pivoted order (x[perm[k]] = b[k]). False when the
+    /// residual exceeds `tol` in some component, i.e. K x = b has no solution.
+    pub fn solve_consistent(&self, b: &mut [f64], tol: f64) -> bool {
+        let (rows, cols) = (self.a.rows(), self.a.cols());
+        self.apply_qt(&mut b[..rows]);
+        if b[cols..rows].iter().any(|v| v.abs() > tol) {
+            return false;
+        }
+        for k in (0..cols).rev() {
+            let mut v = b[k];
+            for j in k + 1..cols {
+                v -= self.a[(k, j)] * b[j];
+            }
+            b[k] = v / self.a[(k, k)];
+        }
+        true
+    }
+
     /// x ← Qᵀ x (x has `rows` entries).
     pub fn apply_qt(&self, x: &mut [f64]) {
         for k in 0..self.steps {

@@ -668,24 +668,11 @@ impl Solver {
         if self.kkt_qr.rank < unknowns {
             return false;
         }
-        // Least squares: Qᵀ b, back substitution on R, residual from the trailing rows.
         let b = &mut self.kkt_rhs;
         b[..equations].fill(0.0);
         b[r] = 1.0;
-        self.kkt_qr.apply_qt(&mut b[..equations]);
-        let residual = b[unknowns..equations]
-            .iter()
-            .fold(0.0f64, |acc, v| acc.max(v.abs()));
-        if residual > 1e-9 {
+        if !self.kkt_qr.solve_consistent(&mut b[..equations], 1e-9) {
             return false;
-        }
-        let rr = &self.kkt_qr.a;
-        for k in (0..unknowns).rev() {
-            let mut v = b[k];
-            for j in k + 1..unknowns {
-                v -= rr[(k, j)] * b[j];
-            }
-            b[k] = v / rr[(k, k)];
         }
         let scale = b[..unknowns].iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
         (0..unknowns).all(|k| {
@@ -733,17 +720,8 @@ impl Solver {
         let b = &mut self.kkt_rhs;
         b[..equations].fill(0.0);
         b[equations - 1] = 1.0;
-        self.kkt_qr.apply_qt(&mut b[..equations]);
-        if b[m..equations].iter().any(|v| v.abs() > 1e-9) {
+        if !self.kkt_qr.solve_consistent(&mut b[..equations], 1e-9) {
             return false;
-        }
-        let rr = &self.kkt_qr.a;
-        for k in (0..m).rev() {
-            let mut v = b[k];
-            for j in k + 1..m {
-                v -= rr[(k, j)] * b[j];
-            }
-            b[k] = v / rr[(k, k)];
         }
         let y = &b[..m];
         let mut scale = 1.0f64;
