@@ -1,44 +1,11 @@
-//! A solve allocates nothing once the solver has been sized: counted by a global
-//! allocator wrapper, on the solving thread only (the test harness's own thread
-//! allocates at times of its choosing).
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+//! A solve allocates nothing once the solver has been sized (counted on the solving
+//! thread by the test kit's allocator wrapper).
 
 use pivot_sns::{Solver, SolverConfig, Task};
-use pivot_testkit::Rng;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use pivot_testkit::{CountingAllocator, Rng};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn solves_allocate_nothing_after_set_up() {
@@ -52,36 +19,27 @@ fn solves_allocate_nothing_after_set_up() {
         })
         .collect();
     let mut solver = Solver::with_capacity(SolverConfig::default(), 9, 2, 7);
-    let mut fallbacks = 0;
-    COUNTING.with(|c| c.set(true));
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for p in &problems {
-        let tasks = [
-            Task::new(&p.jacobians[0], &p.targets[0]),
-            Task::new(&p.jacobians[1], &p.targets[1]),
-        ];
-        let sol = solver.solve(&tasks, &p.lo, &p.hi).unwrap();
-        fallbacks += sol.tasks.iter().filter(|t| t.exact_fallback).count();
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(false));
-    assert_eq!(
-        after - before,
-        0,
-        "{} allocations in 2000 solves",
-        after - before
-    );
+    let (lp_runs, allocations) = CountingAllocator::count(|| {
+        let mut lp_runs = 0;
+        for p in &problems {
+            let tasks = [
+                Task::new(&p.jacobians[0], &p.targets[0]),
+                Task::new(&p.jacobians[1], &p.targets[1]),
+            ];
+            let sol = solver.solve(&tasks, &p.lo, &p.hi).unwrap();
+            lp_runs += sol.tasks.iter().filter(|t| t.lp_solved).count();
+        }
+        lp_runs
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations in 2000 solves");
     assert!(
-        fallbacks > 0,
+        lp_runs > 0,
         "the exact-LP path must be among the solves counted"
     );
     // The counter itself works: a fresh solver's first solve does allocate.
-    COUNTING.with(|c| c.set(true));
     let p = &problems[0];
-    let _ = Solver::default().solve(&[Task::new(&p.jacobians[0], &p.targets[0])], &p.lo, &p.hi);
-    COUNTING.with(|c| c.set(false));
-    assert!(
-        ALLOCATIONS.load(Ordering::SeqCst) > after,
-        "the counting allocator saw nothing"
-    );
+    let (_, first) = CountingAllocator::count(|| {
+        let _ = Solver::default().solve(&[Task::new(&p.jacobians[0], &p.targets[0])], &p.lo, &p.hi);
+    });
+    assert!(first > 0, "the counting allocator saw nothing");
 }

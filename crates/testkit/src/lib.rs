@@ -159,3 +159,49 @@ pub fn dependent_chain(n: usize, seed: f64) -> f64 {
     }
     x
 }
+
+/// A global allocator wrapper that counts allocations made on threads that opted in, so a
+/// test can prove a hot path allocates nothing. Install it in a test binary with
+/// `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
+pub struct CountingAllocator;
+
+static ALLOCATIONS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+impl CountingAllocator {
+    /// Runs `f` with counting on for this thread; returns its result and the allocations
+    /// (and reallocations) it made. Other threads (the test harness's) are not counted.
+    pub fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
+        let before = ALLOCATIONS.load(std::sync::atomic::Ordering::SeqCst);
+        COUNTING.with(|c| c.set(true));
+        let r = f();
+        COUNTING.with(|c| c.set(false));
+        (
+            r,
+            ALLOCATIONS.load(std::sync::atomic::Ordering::SeqCst) - before,
+        )
+    }
+
+    fn note() {
+        if COUNTING.with(std::cell::Cell::get) {
+            ALLOCATIONS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
+}
+
+unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        Self::note();
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        Self::note();
+        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+    }
+}
