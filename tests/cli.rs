@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use nalgebra::{DMatrix, DVector};
 use pivot_sns::{Solver, Task};
 use pivot_testkit::Rng;
 use serde_json::Value;
@@ -304,7 +303,6 @@ fn solve_scales_a_hand_checked_problem() {
             && (dq[1] - 1.0).abs() < 1e-12
             && (dq[2] - 1.0).abs() < 1e-12
     );
-    let _ = (DMatrix::<f64>::zeros(1, 1), DVector::<f64>::zeros(1));
 }
 
 #[test]

@@ -2,52 +2,12 @@
 //! the tip follows the input, and no command ever passes a limit — also when a tight
 //! user-defined limit forces saturation.
 
+mod common;
+
+use common::{chain, config, tight_joint_1, urdf_limits, Q0, T};
 use nalgebra::{Point3, Vector3, Vector6};
-use pivot_control::{ControllerConfig, VelocityController};
-use pivot_kinematics::Chain;
-use pivot_sns::{JointLimits, SolverConfig, TaskStatus};
-
-const T: f64 = 1e-3;
-
-fn chain() -> Chain {
-    let urdf = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../assets/robots/gen3_7dof_instrument.urdf"
-    );
-    Chain::from_urdf_file(urdf, "base_link", "tool_tip_link").unwrap()
-}
-
-fn urdf_limits(chain: &Chain) -> Vec<JointLimits> {
-    chain
-        .joints()
-        .iter()
-        .enumerate()
-        .map(|(i, j)| JointLimits {
-            position_min: j.lower,
-            position_max: j.upper,
-            velocity_max: j.velocity,
-            acceleration_max: if i < 4 { 5.0 } else { 10.0 },
-        })
-        .collect()
-}
-
-fn config() -> ControllerConfig {
-    ControllerConfig {
-        period_s: T,
-        rcm_kp: 50.0,
-        rcm_kv: 0.0,
-        tip_gain: 1.0,
-        translation_only: false,
-        braking: true,
-        solver: SolverConfig::default(),
-        shaft_start: "shaft_start_link".into(),
-        shaft_end: "shaft_end_link".into(),
-        tip: "tool_tip_link".into(),
-    }
-}
-
-/// A bent, working posture with the instrument pointing forward and down.
-const Q0: [f64; 9] = [0.0, 0.7, 0.0, 1.9, 0.0, 0.9, 0.0, 0.0, 0.0];
+use pivot_control::VelocityController;
+use pivot_sns::{JointLimits, TaskStatus};
 
 struct Run {
     max_rcm_error: f64,
@@ -75,7 +35,7 @@ fn run(limits: Vec<JointLimits>, seconds: f64, radius: f64, hz: f64) -> Run {
     let u = axis.cross(&Vector3::z()).normalize();
     let w = axis.cross(&u);
     let check = limits.clone();
-    let mut ctl = VelocityController::new(chain, limits, config()).unwrap();
+    let mut ctl = VelocityController::new(chain, limits, config(0.0)).unwrap();
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut out = Run {
         max_rcm_error: 0.0,
@@ -149,10 +109,7 @@ fn rcm_holds_and_the_tip_tracks_a_circle() {
 #[test]
 fn a_tight_user_limit_saturates_a_joint_but_no_limit_is_crossed() {
     let mut limits = urdf_limits(&chain());
-    // The paper's kind of user-defined limit: joint 1 held within ±0.01 rad at 0.05 rad/s.
-    limits[0].position_min = -0.01;
-    limits[0].position_max = 0.01;
-    limits[0].velocity_max = 0.05;
+    tight_joint_1(&mut limits);
     let r = run(limits, 4.0, 0.03, 0.25);
     println!(
         "limited: max RCM error {:e} m, saturated periods {}, tip scaled periods {}",

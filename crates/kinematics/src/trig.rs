@@ -80,13 +80,10 @@ mod tests {
             let x = (2.0 * u - 1.0) * range;
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
-            // Near a zero of sin or cos, compare in absolute terms (the reduced argument's
-            // own rounding sets the floor there).
-            let ok_s =
-                ulps(s, s0) <= 2 || (s - s0).abs() <= 2.0 * f64::EPSILON * x.abs().max(1.0) * 1e-3;
-            let ok_c =
-                ulps(c, c0) <= 2 || (c - c0).abs() <= 2.0 * f64::EPSILON * x.abs().max(1.0) * 1e-3;
-            assert!(ok_s && ok_c, "x = {x}: ({s}, {c}) vs ({s0}, {c0})");
+            assert!(
+                ulps(s, s0) <= 2 && ulps(c, c0) <= 2,
+                "x = {x}: ({s}, {c}) vs ({s0}, {c0})"
+            );
             worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
         }
         assert!(worst <= 2, "worst {worst} ulp");

@@ -46,8 +46,6 @@ pub(crate) struct DampedSolver {
     /// How many singular values of the last factored matrix are at least ε, i.e. how many
     /// task directions it inverts exactly (damped ones do not count).
     pub rank: usize,
-    /// Whether any singular value was damped (so the solve is not the exact pseudo-inverse).
-    pub damped: bool,
     /// trace(G)·trace(G⁻¹) ≥ cond(G): above the limit a solve is refined once.
     refine: bool,
 }
@@ -80,7 +78,6 @@ impl DampedSolver {
         let m = a.rows();
         self.m = m;
         self.f = f;
-        self.damped = false;
         if f >= m && m > 0 && self.factor_cholesky(a, c0, damping) {
             self.mode = Mode::Cholesky;
             self.rank = m;
@@ -217,7 +214,6 @@ impl DampedSolver {
                 self.rank += 1;
                 1.0 / sigma2
             } else {
-                self.damped = true;
                 let ratio = sigma / damping.threshold;
                 let lambda2 = damping.max * damping.max * (1.0 - ratio * ratio);
                 1.0 / (sigma2 + lambda2)

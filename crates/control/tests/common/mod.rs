@@ -1,0 +1,56 @@
+//! The robot, limits and controller settings shared by the controller tests.
+#![allow(dead_code)]
+
+use pivot_control::ControllerConfig;
+use pivot_kinematics::Chain;
+use pivot_sns::{JointLimits, SolverConfig};
+
+pub const T: f64 = 1e-3;
+
+/// A bent, working posture with the instrument pointing forward and down.
+pub const Q0: [f64; 9] = [0.0, 0.7, 0.0, 1.9, 0.0, 0.9, 0.0, 0.0, 0.0];
+
+pub fn chain() -> Chain {
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/robots/gen3_7dof_instrument.urdf"
+    );
+    Chain::from_urdf_file(urdf, "base_link", "tool_tip_link").unwrap()
+}
+
+/// The URDF's position and speed limits, with 5 rad/s² on the large joints, 10 on the rest.
+pub fn urdf_limits(chain: &Chain) -> Vec<JointLimits> {
+    chain
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| JointLimits {
+            position_min: j.lower,
+            position_max: j.upper,
+            velocity_max: j.velocity,
+            acceleration_max: if i < 4 { 5.0 } else { 10.0 },
+        })
+        .collect()
+}
+
+/// Joint 1 held within ±0.01 rad at 0.05 rad/s: the paper's kind of user-defined limit.
+pub fn tight_joint_1(limits: &mut [JointLimits]) {
+    limits[0].position_min = -0.01;
+    limits[0].position_max = 0.01;
+    limits[0].velocity_max = 0.05;
+}
+
+pub fn config(rcm_kv: f64) -> ControllerConfig {
+    ControllerConfig {
+        period_s: T,
+        rcm_kp: 50.0,
+        rcm_kv,
+        tip_gain: 1.0,
+        translation_only: false,
+        braking: true,
+        solver: SolverConfig::default(),
+        shaft_start: "shaft_start_link".into(),
+        shaft_end: "shaft_end_link".into(),
+        tip: "tool_tip_link".into(),
+    }
+}
