@@ -1,23 +1,15 @@
 //! End-to-end tests of the `pivot` binary: output formats checked against the libraries
 //! and published figures, and bad input refused with exit code 2 and a message naming it.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::PathBuf;
+use std::process::Output;
+
+use common::{pivot, root};
 use pivot_sns::{Solver, Task};
 use pivot_testkit::Rng;
 use serde_json::Value;
-
-fn pivot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args(args)
-        .output()
-        .expect("run pivot")
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn robot(name: &str) -> String {
     root()

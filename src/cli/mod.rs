@@ -2,6 +2,7 @@
 
 mod kinematics;
 mod numbers;
+mod scene;
 mod solve;
 
 use std::fmt;
@@ -26,6 +27,10 @@ enum Command {
     Kinematics(kinematics::KinematicsArgs),
     /// Solve a batch of SNS problems from a JSON file, one JSON line per problem.
     Solve(solve::SolveArgs),
+    /// Run a scene: log.csv, summary.json and figures in the output directory.
+    Run(scene::RunArgs),
+    /// Run scenes headless and check their assertions (exit 1 if any fails).
+    Check(scene::CheckArgs),
 }
 
 /// A failure that ends the program, with the exit code it maps to.
@@ -33,12 +38,21 @@ enum Command {
 pub enum CliError {
     /// Bad input: a file, a field or an argument. Exit code 2.
     Input(String),
+    /// Scene assertions failed (one line each). Exit code 1.
+    Failed(Vec<String>),
+    /// A run could not write its outputs or its controller could not start. Exit code 3.
+    Run(String),
+    /// Stopped by Ctrl-C after flushing what was written. Exit code 130.
+    Interrupted,
 }
 
 impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Input(_) => 2,
+            CliError::Failed(_) => 1,
+            CliError::Run(_) => 3,
+            CliError::Interrupted => 130,
         }
     }
 }
@@ -46,7 +60,15 @@ impl CliError {
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CliError::Input(m) => f.write_str(m),
+            CliError::Input(m) | CliError::Run(m) => f.write_str(m),
+            CliError::Failed(lines) => {
+                write!(f, "{} assertion(s) failed:", lines.len())?;
+                for l in lines {
+                    write!(f, "\n  {l}")?;
+                }
+                Ok(())
+            }
+            CliError::Interrupted => f.write_str("interrupted; outputs so far are flushed"),
         }
     }
 }
@@ -59,6 +81,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     match args.command {
         Command::Kinematics(a) => kinematics::run(a),
         Command::Solve(a) => solve::run(a),
+        Command::Run(a) => scene::run(a),
+        Command::Check(a) => scene::check(a),
     }
 }
 

@@ -19,6 +19,9 @@ pub struct ControllerConfig {
     pub translation_only: bool,
     /// Braking terms in the velocity box (SNS.md §1).
     pub braking: bool,
+    /// Also keep each joint's commanded acceleration within its limit (SNS.md §1, the
+    /// acceleration-aware window around the previous command).
+    pub acceleration_window: bool,
     pub solver: SolverConfig,
     /// Link names: shaft start and end (the RCM task) and the tool tip.
     pub shaft_start: String,
@@ -60,6 +63,8 @@ pub struct StepReport<'a> {
     pub saturated: &'a [usize],
     /// Where the shaft met the port, from the controller's model.
     pub rcm: RcmState,
+    /// The tip twist J_tip q̇ this command achieves at the measured q (base frame).
+    pub tip_twist: Vector6<f64>,
 }
 
 /// The controller: model, limits, tasks, solver, and the commanded joint state.
@@ -182,7 +187,7 @@ impl VelocityController {
         let box_cfg = VelocityBoxConfig {
             period_s: self.config.period_s,
             braking: self.config.braking,
-            acceleration_aware: false,
+            acceleration_aware: self.config.acceleration_window,
         };
         let crossed = velocity_box(
             &self.limits,
@@ -211,6 +216,7 @@ impl VelocityController {
             tasks: &solution.tasks,
             saturated: &solution.saturated,
             rcm,
+            tip_twist: self.tip.achieved(&self.dq_command),
         })
     }
 

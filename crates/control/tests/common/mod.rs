@@ -48,6 +48,7 @@ pub fn config(rcm_kv: f64) -> ControllerConfig {
         tip_gain: 1.0,
         translation_only: false,
         braking: true,
+        acceleration_window: false,
         solver: SolverConfig::default(),
         shaft_start: "shaft_start_link".into(),
         shaft_end: "shaft_end_link".into(),

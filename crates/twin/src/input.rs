@@ -1,0 +1,360 @@
+//! The surgeon's input: a commanded tip twist `[v; ω]` (base frame) every period, from an
+//! analytic path or a recorded CSV. As in the paper, a path is only used to make a
+//! velocity: the twist is its time derivative, and the controller tracks the twist, not
+//! the path.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{Vector3, Vector6};
+
+use crate::scene::SceneError;
+
+/// Analytic path shapes, all starting at the tip's initial position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// p(θ) = r((cos θ − 1) u + sin θ w).
+    Circle,
+    /// Lemniscate of Gerono through the start: p(θ) = r(sin θ u + ½ sin 2θ w).
+    FigureEight,
+    /// Circle advancing `pitch_m` along the normal per lap.
+    Helix { pitch_m: f64 },
+}
+
+/// A path traversed with a smooth start and stop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathMotion {
+    pub shape: Shape,
+    pub radius_m: f64,
+    /// One lap at full speed (s).
+    pub lap_s: f64,
+    /// Unit vectors: the path plane (u, w) and its normal n = u × w.
+    pub u: Vector3<f64>,
+    pub w: Vector3<f64>,
+    pub normal: Vector3<f64>,
+    pub timing: Timing,
+    pub angular_rad_s: Vector3<f64>,
+}
+
+/// When the motion runs: from `start_s` for `duration_s`, with smoothstep speed ramps of
+/// `ramp_s` at both ends (2 ramp_s ≤ duration_s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    pub start_s: f64,
+    pub duration_s: f64,
+    pub ramp_s: f64,
+}
+
+impl Timing {
+    /// Speed factor g(t) ∈ [0, 1] and path time τ(t) = ∫ g.
+    pub fn warp(&self, t: f64) -> (f64, f64) {
+        let s = t - self.start_s;
+        let (d, r) = (self.duration_s, self.ramp_s);
+        if s <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let full = d - r; // τ at the end
+        if s >= d {
+            return (0.0, full);
+        }
+        // F(x) = ∫₀ˣ (3y² − 2y³) dy = x³ − x⁴/2
+        let smooth = |x: f64| x * x * (3.0 - 2.0 * x);
+        let integral = |x: f64| x * x * x * (1.0 - 0.5 * x);
+        if r > 0.0 && s < r {
+            let x = s / r;
+            (smooth(x), r * integral(x))
+        } else if r > 0.0 && s > d - r {
+            let x = (d - s) / r;
+            (smooth(x), full - r * integral(x))
+        } else {
+            (1.0, s - 0.5 * r)
+        }
+    }
+}
+
+impl PathMotion {
+    /// Tip position relative to the start (m) at path time τ (s).
+    pub fn position(&self, tau: f64) -> Vector3<f64> {
+        let th = TAU * tau / self.lap_s;
+        let r = self.radius_m;
+        match self.shape {
+            Shape::Circle => (self.u * (th.cos() - 1.0) + self.w * th.sin()) * r,
+            Shape::FigureEight => (self.u * th.sin() + self.w * (0.5 * (2.0 * th).sin())) * r,
+            Shape::Helix { pitch_m } => {
+                (self.u * (th.cos() - 1.0) + self.w * th.sin()) * r
+                    + self.normal * (pitch_m * th / TAU)
+            }
+        }
+    }
+
+    /// The commanded twist at time t: d/dt position(τ(t)), and the angular rate.
+    pub fn twist(&self, t: f64) -> Vector6<f64> {
+        let (g, tau) = self.timing.warp(t);
+        let rate = TAU / self.lap_s; // dθ/dτ
+        let th = rate * tau;
+        let r = self.radius_m;
+        let dp_dth = match self.shape {
+            Shape::Circle => (self.u * -th.sin() + self.w * th.cos()) * r,
+            Shape::FigureEight => (self.u * th.cos() + self.w * (2.0 * th).cos()) * r,
+            Shape::Helix { pitch_m } => {
+                (self.u * -th.sin() + self.w * th.cos()) * r + self.normal * (pitch_m / TAU)
+            }
+        };
+        let v = dp_dth * (rate * g);
+        let w = self.angular_rad_s * g;
+        Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+    }
+}
+
+/// Timestamped twists, interpolated linearly between samples; zero before the first
+/// sample and after the last (no console input).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedTwists {
+    pub times_s: Vec<f64>,
+    pub twists: Vec<Vector6<f64>>,
+}
+
+pub const CSV_COLUMNS: [&str; 7] = ["t_s", "vx", "vy", "vz", "wx", "wy", "wz"];
+
+impl RecordedTwists {
+    /// Parses the CSV text of `file`; every fault names the file, line and column.
+    pub fn parse(file: &str, text: &str) -> Result<Self, SceneError> {
+        let err = |line: usize, col: Option<&str>, msg: String| {
+            let e = SceneError::new(file, msg).at_line(Some(line));
+            match col {
+                Some(c) => e.key(format!("column {c}")),
+                None => e,
+            }
+        };
+        let mut lines = text.lines().enumerate();
+        let header = loop {
+            match lines.next() {
+                Some((_, l)) if l.trim().is_empty() || l.trim_start().starts_with('#') => {}
+                Some((i, l)) => break (i + 1, l),
+                None => return Err(SceneError::new(file, "empty file: expected a header")),
+            }
+        };
+        let names: Vec<&str> = header.1.split(',').map(str::trim).collect();
+        if names != CSV_COLUMNS {
+            return Err(err(
+                header.0,
+                None,
+                format!(
+                    "header is \"{}\", expected \"{}\"",
+                    header.1.trim(),
+                    CSV_COLUMNS.join(",")
+                ),
+            ));
+        }
+        let (mut times_s, mut twists) = (Vec::new(), Vec::new());
+        for (i, l) in lines {
+            let line = i + 1;
+            if l.trim().is_empty() || l.trim_start().starts_with('#') {
+                continue;
+            }
+            let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+            if cells.len() != CSV_COLUMNS.len() {
+                return Err(err(
+                    line,
+                    None,
+                    format!("{} values, expected {}", cells.len(), CSV_COLUMNS.len()),
+                ));
+            }
+            let mut row = [0.0; 7];
+            for (k, cell) in cells.iter().enumerate() {
+                let v: f64 = cell.parse().map_err(|_| {
+                    err(
+                        line,
+                        Some(CSV_COLUMNS[k]),
+                        format!("\"{cell}\" is not a number"),
+                    )
+                })?;
+                if !v.is_finite() {
+                    return Err(err(
+                        line,
+                        Some(CSV_COLUMNS[k]),
+                        format!("{cell} is not a finite number"),
+                    ));
+                }
+                row[k] = v;
+            }
+            if let Some(&last) = times_s.last() {
+                if row[0] <= last {
+                    return Err(err(
+                        line,
+                        Some("t_s"),
+                        format!("time {} does not increase (previous {last})", row[0]),
+                    ));
+                }
+            }
+            times_s.push(row[0]);
+            twists.push(Vector6::from_column_slice(&row[1..]));
+        }
+        if times_s.is_empty() {
+            return Err(err(header.0, None, "no samples after the header".into()));
+        }
+        Ok(Self { times_s, twists })
+    }
+}
+
+/// Any input source, evaluated with a monotone cursor (no search, no allocation).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Input {
+    Path(PathMotion),
+    Recorded(RecordedTwists),
+}
+
+/// Per-run reading state of an [`Input`].
+#[derive(Clone, Debug, Default)]
+pub struct InputCursor {
+    next: usize,
+}
+
+impl Input {
+    /// The twist commanded at time t (s); calls must come with non-decreasing t.
+    pub fn twist(&self, t: f64, cursor: &mut InputCursor) -> Vector6<f64> {
+        match self {
+            Input::Path(p) => p.twist(t),
+            Input::Recorded(r) => {
+                let times = &r.times_s;
+                while cursor.next < times.len() && times[cursor.next] <= t {
+                    cursor.next += 1;
+                }
+                match cursor.next {
+                    0 => Vector6::zeros(),
+                    k if k == times.len() => {
+                        if t == times[k - 1] {
+                            r.twists[k - 1]
+                        } else {
+                            Vector6::zeros()
+                        }
+                    }
+                    k => {
+                        let a = (t - times[k - 1]) / (times[k] - times[k - 1]);
+                        r.twists[k - 1] * (1.0 - a) + r.twists[k] * a
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn motion(shape: Shape) -> PathMotion {
+        PathMotion {
+            shape,
+            radius_m: 0.02,
+            lap_s: 3.0,
+            u: Vector3::x(),
+            w: Vector3::y(),
+            normal: Vector3::z(),
+            timing: Timing {
+                start_s: 0.5,
+                duration_s: 6.0,
+                ramp_s: 1.0,
+            },
+            angular_rad_s: Vector3::new(0.0, 0.0, 0.1),
+        }
+    }
+
+    /// The twist is the derivative of the path (central differences of position(τ(t))).
+    #[test]
+    fn twist_is_the_time_derivative_of_the_path() {
+        for shape in [
+            Shape::Circle,
+            Shape::FigureEight,
+            Shape::Helix { pitch_m: 0.01 },
+        ] {
+            let m = motion(shape);
+            let h = 1e-6;
+            for k in 0..800 {
+                let t = k as f64 * 0.01;
+                let p = |t: f64| m.position(m.timing.warp(t).1);
+                let fd = (p(t + h) - p(t - h)) / (2.0 * h);
+                let v = m.twist(t).fixed_rows::<3>(0).into_owned();
+                assert!((fd - v).amax() < 1e-8, "{shape:?} t={t}: {fd} vs {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn warp_starts_and_ends_at_rest_and_is_continuous() {
+        let timing = motion(Shape::Circle).timing;
+        assert_eq!(timing.warp(0.5), (0.0, 0.0));
+        assert_eq!(timing.warp(6.5).0, 0.0);
+        assert!((timing.warp(7.0).1 - 5.0).abs() < 1e-12);
+        let mut prev = timing.warp(0.0).1;
+        for k in 1..=8000 {
+            let (g, tau) = timing.warp(k as f64 * 1e-3);
+            assert!((0.0..=1.0).contains(&g));
+            assert!(tau >= prev && tau - prev <= 1e-3 + 1e-15);
+            prev = tau;
+        }
+    }
+
+    #[test]
+    fn circle_closes_after_a_lap() {
+        let m = motion(Shape::Circle);
+        assert!(m.position(0.0).norm() < 1e-15);
+        assert!(m.position(3.0).norm() < 1e-15);
+        assert!((m.position(1.5).norm() - 0.04).abs() < 1e-15);
+    }
+
+    #[test]
+    fn recorded_twists_interpolate_between_samples() {
+        let text = "t_s,vx,vy,vz,wx,wy,wz\n0.1,1,0,0,0,0,0\n0.2,2,0,0,0,0,-4\n";
+        let input = Input::Recorded(RecordedTwists::parse("x.csv", text).unwrap());
+        let mut c = InputCursor::default();
+        let got: Vec<(f64, f64)> = [0.0, 0.1, 0.125, 0.15, 0.2, 0.2001, 5.0]
+            .iter()
+            .map(|&t| {
+                let v = input.twist(t, &mut c);
+                (v[0], v[5])
+            })
+            .collect();
+        let want = [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (1.25, -1.0),
+            (1.5, -2.0),
+            (2.0, -4.0),
+            (0.0, 0.0),
+            (0.0, 0.0),
+        ];
+        for (g, w) in got.iter().zip(want) {
+            assert!(
+                (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12,
+                "{got:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn bad_csv_names_file_line_and_column() {
+        let cases = [
+            (
+                "t_s,vx,vy,vz,wx,wy,wz\n0,0,NaN,0,0,0,0\n",
+                "x.csv:2: column vy",
+            ),
+            (
+                "t_s,vx,vy,vz,wx,wy,wz\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n",
+                "x.csv:3: column t_s",
+            ),
+            (
+                "t_s,vx,vy,vz,wx,wy,wz\n0,0,abc,0,0,0,0\n",
+                "x.csv:2: column vy",
+            ),
+            ("t_s,vx,vy,vz,wx,wy,wz\n0,0,0\n", "x.csv:2: 3 values"),
+            ("t,vx\n", "x.csv:1: header"),
+            ("", "x.csv: empty"),
+        ];
+        for (text, want) in cases {
+            let e = RecordedTwists::parse("x.csv", text)
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(want), "{e:?} should start with {want:?}");
+        }
+    }
+}

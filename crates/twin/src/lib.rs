@@ -1,0 +1,20 @@
+//! The digital twin around the controller: scene files, the surgeon's input motion, the
+//! plant interface, the control loop, and what a run leaves behind (trace, log.csv,
+//! summary.json with assertion verdicts, figures).
+//!
+//! Kinematics and the SNS solver stay IO-free in their own crates; everything that reads
+//! or writes files is here.
+
+pub mod assertions;
+pub mod input;
+pub mod log;
+pub mod plant;
+pub mod plot;
+pub mod run;
+pub mod scene;
+pub mod summary;
+pub mod trace;
+
+pub use run::{run, RunError, RunOptions, RunResult};
+pub use scene::{Scene, SceneError};
+pub use summary::Summary;

@@ -1,0 +1,68 @@
+//! log.csv: one row per control period, written as the run goes (buffered; flushed at the
+//! end and whenever a run stops early). Numbers print in Rust's shortest round-trip form,
+//! so the log of a scene is the same byte for byte on every run except `solve_us`.
+
+use std::io::{self, Write};
+
+use crate::assertions::TASK_NAMES;
+use crate::trace::Trace;
+
+const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
+
+/// The header: per-joint columns are `<quantity>.<joint name>`.
+pub fn header(joint_names: &[String]) -> String {
+    let mut cols = vec!["t_s".to_string()];
+    for q in ["q_cmd", "dq_cmd", "dq_lo", "dq_hi"] {
+        cols.extend(joint_names.iter().map(|j| format!("{q}.{j}")));
+    }
+    for t in TASK_NAMES {
+        cols.push(format!("scale.{t}"));
+        cols.push(format!("status.{t}"));
+    }
+    cols.push("saturated".into());
+    cols.push("rcm_error_m".into());
+    cols.push("insertion_depth_m".into());
+    for w in ["cmd", "ach"] {
+        cols.extend(TWIST.iter().map(|c| format!("tip_{w}.{c}")));
+    }
+    cols.push("deviation_rad".into());
+    cols.push("solve_us".into());
+    cols.join(",")
+}
+
+/// Writes period `k` of the trace as one CSV row.
+pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> {
+    let n = trace.joints;
+    write!(w, "{}", trace.t_s[k])?;
+    for series in [&trace.q_cmd, &trace.dq_cmd, &trace.dq_lo, &trace.dq_hi] {
+        for v in &series[k * n..(k + 1) * n] {
+            write!(w, ",{v}")?;
+        }
+    }
+    for t in 0..TASK_NAMES.len() {
+        write!(w, ",{},{}", trace.scale[k][t], trace.status[k][t].name())?;
+    }
+    w.write_all(b",")?;
+    let mask = trace.saturated[k];
+    let mut first = true;
+    for j in 0..n {
+        if (mask >> j) & 1 == 1 {
+            if !first {
+                w.write_all(b";")?;
+            }
+            write!(w, "{j}")?;
+            first = false;
+        }
+    }
+    write!(
+        w,
+        ",{},{}",
+        trace.rcm_error_m[k], trace.insertion_depth_m[k]
+    )?;
+    for tw in [&trace.twist_cmd[k], &trace.twist_ach[k]] {
+        for v in tw.iter() {
+            write!(w, ",{v}")?;
+        }
+    }
+    writeln!(w, ",{},{}", trace.deviation_rad[k], trace.solve_us[k])
+}

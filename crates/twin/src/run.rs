@@ -1,0 +1,178 @@
+//! The loop: input → plant reading → controller → plant command, once per period, with the
+//! trace, the log and (at the end) the summary and plots.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use pivot_control::{ControllerError, VelocityController};
+
+use crate::input::InputCursor;
+use crate::plant::{IdealPlant, Plant};
+use crate::scene::Scene;
+use crate::summary::{RunFacts, Summary};
+use crate::trace::Trace;
+use crate::{log, plot};
+
+/// What to write and how to report progress.
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// Output directory; `None` writes nothing.
+    pub out_dir: Option<PathBuf>,
+    pub log: bool,
+    pub plots: bool,
+    /// Set from outside (Ctrl-C) to stop after the current period.
+    pub stop: Option<&'a AtomicBool>,
+    /// Called with (periods done, periods planned) about a hundred times per run.
+    pub progress: Option<&'a mut dyn FnMut(usize, usize)>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("controller: {0}")]
+    Controller(#[from] ControllerError),
+    #[error("plot {}: {message}", path.display())]
+    Plot { path: PathBuf, message: String },
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+pub struct RunResult {
+    pub summary: Summary,
+    pub trace: Trace,
+}
+
+/// Runs a scene. A run cut short (Ctrl-C, a controller error mid-run) still flushes its
+/// log and writes a summary with `completed = false`.
+pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError> {
+    let n = scene.chain.dof();
+    let period = scene.controller.period_s;
+    let mut ctl = VelocityController::new(
+        scene.chain.clone(),
+        scene.limits.clone(),
+        scene.controller.clone(),
+    )?;
+    let mut plant = IdealPlant::new(&scene.initial_q);
+
+    let mut log_out = None;
+    if let Some(dir) = &options.out_dir {
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        // A directory with an old summary would look like a finished run of this one.
+        let summary_path = dir.join("summary.json");
+        if summary_path.exists() {
+            std::fs::remove_file(&summary_path).map_err(io_error(&summary_path))?;
+        }
+        if options.log {
+            let path = dir.join("log.csv");
+            let mut w = BufWriter::new(File::create(&path).map_err(io_error(&path))?);
+            let names: Vec<String> = scene
+                .chain
+                .joints()
+                .iter()
+                .map(|j| j.name.clone())
+                .collect();
+            writeln!(w, "{}", log::header(&names)).map_err(io_error(&path))?;
+            log_out = Some((w, path));
+        }
+    }
+
+    let mut trace = Trace::with_capacity(n, scene.steps);
+    let (mut q, mut dq, mut dq_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut cursor = InputCursor::default();
+    let mut stopped = None;
+    let every = (scene.steps / 100).max(1);
+    let started = Instant::now();
+    for k in 0..scene.steps {
+        if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            stopped = Some(format!("interrupted at t = {} s", k as f64 * period));
+            break;
+        }
+        let t = k as f64 * period;
+        let input = scene.input.twist(t, &mut cursor);
+        plant.read(&mut q, &mut dq);
+        let clock = Instant::now();
+        let report = match ctl.step(&q, &dq, &scene.trocar, &input) {
+            Ok(r) => r,
+            Err(e) => {
+                stopped = Some(format!("controller failed at t = {t} s: {e}"));
+                break;
+            }
+        };
+        let solve_us = clock.elapsed().as_secs_f64() * 1e6;
+        let mut commanded = input * scene.controller.tip_gain;
+        if scene.controller.translation_only {
+            commanded.fixed_rows_mut::<3>(3).fill(0.0);
+        }
+        trace.push(
+            t,
+            &report,
+            &dq_prev,
+            &scene.limits,
+            period,
+            commanded,
+            report.tip_twist,
+            solve_us,
+        );
+        plant.command(report.q_command, report.dq);
+        dq_prev.copy_from_slice(report.dq);
+        if let Some((w, path)) = &mut log_out {
+            log::write_row(w, &trace, k).map_err(io_error(path))?;
+        }
+        if let Some(p) = options.progress.as_mut() {
+            if (k + 1) % every == 0 || k + 1 == scene.steps {
+                p(k + 1, scene.steps);
+            }
+        }
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    if let Some((mut w, path)) = log_out {
+        w.flush().map_err(io_error(&path))?;
+    }
+
+    let summary = Summary::new(
+        RunFacts {
+            scene: &scene.name,
+            scene_file: &scene.path.display().to_string(),
+            joints: scene
+                .chain
+                .joints()
+                .iter()
+                .map(|j| j.name.clone())
+                .collect(),
+            limits: &scene.limits,
+            period_s: period,
+            planned_steps: scene.steps,
+            wall_s,
+            stopped,
+        },
+        &trace,
+        &scene.assertions,
+    );
+    if let Some(dir) = &options.out_dir {
+        if options.plots && !trace.is_empty() {
+            plot::run_figures(&trace, &summary, dir)?;
+        }
+        write_json(&dir.join("summary.json"), &summary)?;
+    }
+    Ok(RunResult { summary, trace })
+}
+
+/// Writes pretty JSON with a trailing newline.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), RunError> {
+    let mut text = serde_json::to_string_pretty(value).expect("summaries serialize");
+    text.push('\n');
+    std::fs::write(path, text).map_err(io_error(path))
+}

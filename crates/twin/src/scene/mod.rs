@@ -1,0 +1,10 @@
+//! Scene files: the format (`schema`), locating faults in them (`source`), and resolving a
+//! file into a runnable [`Scene`] (`resolve`).
+
+mod error;
+mod resolve;
+pub mod schema;
+pub mod source;
+
+pub use error::SceneError;
+pub use resolve::{Scene, DEFAULT_ACCELERATION};

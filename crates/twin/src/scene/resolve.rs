@@ -1,0 +1,528 @@
+//! From a scene file on disk (plus `--set` overrides) to a runnable [`Scene`]: the URDF
+//! chain, the limits in force, the start state, the trocar point, the controller settings
+//! and the input motion, each fault located at its file, line and key.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Point3, Vector3};
+use pivot_control::ControllerConfig;
+use pivot_kinematics::Chain;
+use pivot_sns::{JointLimits, SolverConfig};
+use serde::Deserialize;
+
+use super::schema::{InputKind, Level, SceneFile};
+use super::source::{KeyPath, Seg, SourceMap};
+use super::SceneError;
+use crate::assertions::{Assertion, Metric};
+use crate::input::{Input, PathMotion, RecordedTwists, Shape, Timing};
+
+/// A scene ready to run.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    /// The scene file, as given.
+    pub path: PathBuf,
+    /// The file's content after overrides.
+    pub file: SceneFile,
+    pub chain: Chain,
+    /// Limits in force, chain order.
+    pub limits: Vec<JointLimits>,
+    pub initial_q: Vec<f64>,
+    /// The registered trocar point (base frame, m).
+    pub trocar: Point3<f64>,
+    pub controller: ControllerConfig,
+    pub input: Input,
+    pub assertions: Vec<Assertion>,
+    /// Control periods to run.
+    pub steps: usize,
+    /// Where outputs go unless the caller says otherwise.
+    pub out_dir: PathBuf,
+}
+
+/// Default acceleration limit when neither the joint nor the scene gives one (rad/s²).
+pub const DEFAULT_ACCELERATION: f64 = 10.0;
+
+impl Scene {
+    /// Loads and checks a scene. `overrides` are `key.path=value` strings; the value is read
+    /// as a TOML value, or as a string when it is not one.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let file_name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::new(&file_name, format!("cannot read: {e}")))?;
+        let map = SourceMap::new(&text);
+        let at_offset = |e: &toml::de::Error| {
+            let mut err = SceneError::new(&file_name, e.message().trim_end());
+            if let Some(span) = e.span() {
+                let (line, col) = map.line_col(span.start);
+                err = err.at_line(Some(line)).at_column(Some(col));
+                if let Some(key) = map.key_at(span.start) {
+                    err = err.key(key.to_string());
+                }
+            }
+            err
+        };
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| at_offset(&e))?;
+        let mut overridden = Vec::new();
+        for arg in overrides {
+            let key = apply_override(&mut table, arg)
+                .map_err(|m| SceneError::new(&file_name, m).key(format!("--set {arg}")))?;
+            overridden.push((key, arg.clone()));
+        }
+        let file = match SceneFile::deserialize(table) {
+            Ok(f) => f,
+            Err(e) => {
+                // Report with the file's own spans when the file alone is at fault.
+                if let Err(e) = toml::from_str::<SceneFile>(&text) {
+                    return Err(at_offset(&e));
+                }
+                return Err(SceneError::new(&file_name, e.message().trim_end())
+                    .key(format!("--set {}", overrides.join(" --set "))));
+            }
+        };
+        let locate = Locator {
+            file: &file_name,
+            map: &map,
+            overridden: &overridden,
+        };
+        resolve(path, file, &locate)
+    }
+}
+
+/// Turns key paths into located errors.
+struct Locator<'a> {
+    file: &'a str,
+    map: &'a SourceMap<'a>,
+    overridden: &'a [(KeyPath, String)],
+}
+
+impl Locator<'_> {
+    fn error(&self, key: &str, message: impl Into<String>) -> SceneError {
+        let path = KeyPath::parse(key).unwrap_or_default();
+        let err = SceneError::new(self.file, message);
+        if let Some((_, arg)) = self
+            .overridden
+            .iter()
+            .find(|(k, _)| path.starts_with(k) || k.starts_with(&path))
+        {
+            return err.key(format!("{key} (from --set {arg})"));
+        }
+        err.at_line(self.map.line_of(&path)).key(key)
+    }
+}
+
+fn apply_override(table: &mut toml::Table, arg: &str) -> Result<KeyPath, String> {
+    let (key, value) = arg
+        .split_once('=')
+        .ok_or_else(|| "expected key.path=value".to_string())?;
+    let path = KeyPath::parse(key.trim()).ok_or_else(|| format!("bad key path \"{key}\""))?;
+    let value = value.trim();
+    let parsed: toml::Value = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let mut slot: &mut toml::Value = table
+        .entry(match &path.0[0] {
+            Seg::Key(k) => k.clone(),
+            Seg::Index(_) => unreachable!("paths start with a key"),
+        })
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    for seg in &path.0[1..] {
+        slot = match (seg, slot) {
+            (Seg::Key(k), toml::Value::Table(t)) => t
+                .entry(k.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            (Seg::Index(i), toml::Value::Array(a)) => {
+                let len = a.len();
+                a.get_mut(*i)
+                    .ok_or_else(|| format!("index {i} is past the end ({len} elements)"))?
+            }
+            (_, other) => {
+                return Err(format!(
+                    "cannot go into a {} value at {key}",
+                    other.type_str()
+                ))
+            }
+        };
+    }
+    *slot = parsed;
+    Ok(path)
+}
+
+fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let positive = |key: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(at.error(key, format!("{v} must be a positive number")))
+        }
+    };
+    positive("duration_s", file.duration_s)?;
+    let c = &file.controller;
+    let period = positive("controller.period_s", c.period_s)?;
+    if c.level == Level::Acceleration {
+        return Err(at.error(
+            "controller.level",
+            "the acceleration level is not implemented yet; use \"velocity\"",
+        ));
+    }
+    for (key, v) in [
+        ("controller.rcm_kp", c.rcm_kp),
+        ("controller.rcm_kv", c.rcm_kv),
+        ("controller.tip_gain", c.tip_gain),
+        ("controller.damping_max", c.damping_max),
+        ("controller.damping_threshold", c.damping_threshold),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(at.error(key, format!("{v} must be a finite non-negative number")));
+        }
+    }
+
+    let urdf = dir.join(&file.robot.urdf);
+    let r = &file.robot;
+    let chain = Chain::from_urdf_file(&urdf, &r.base, &r.tip)
+        .map_err(|e| at.error("robot.urdf", e.to_string()))?;
+    for (key, link) in [
+        ("robot.shaft_start", &r.shaft_start),
+        ("robot.shaft_end", &r.shaft_end),
+    ] {
+        if chain.link(link).is_none() {
+            return Err(at.error(
+                key,
+                format!(
+                    "no link \"{link}\" on the chain {} → {}; links: {}",
+                    r.base,
+                    r.tip,
+                    chain.link_names().join(", ")
+                ),
+            ));
+        }
+    }
+
+    let limits = joint_limits(&chain, &file, at)?;
+    let n = chain.dof();
+    if r.initial_q.len() != n {
+        return Err(at.error(
+            "robot.initial_q",
+            format!("{} values, the chain has {n} joints", r.initial_q.len()),
+        ));
+    }
+    for (i, (&q, l)) in r.initial_q.iter().zip(&limits).enumerate() {
+        let name = &chain.joints()[i].name;
+        if !q.is_finite() {
+            return Err(at.error(
+                &format!("robot.initial_q[{i}]"),
+                format!("{q} is not finite"),
+            ));
+        }
+        if q < l.position_min || q > l.position_max {
+            return Err(at.error(
+                &format!("robot.initial_q[{i}]"),
+                format!(
+                    "{name} starts at {q}, outside its position limits [{}, {}]",
+                    l.position_min, l.position_max
+                ),
+            ));
+        }
+    }
+
+    let mut data = chain.new_data();
+    chain
+        .forward_kinematics(&r.initial_q, &mut data)
+        .map_err(|e| at.error("robot.initial_q", e.to_string()))?;
+    let origin = |link: &str| data.link_pose(chain.link(link).unwrap()).translation.vector;
+    let (ps, pe) = (origin(&r.shaft_start), origin(&r.shaft_end));
+    let shaft = pe - ps;
+    if shaft.norm() < 1e-6 {
+        return Err(at.error("robot.shaft_end", "the shaft start and end coincide"));
+    }
+    let axis = shaft.normalize();
+    let trocar = match (file.trocar.position_m, file.trocar.insertion_depth_m) {
+        (Some(p), None) => finite3("trocar.position_m", p, at).map(Point3::from)?,
+        (None, Some(d)) => {
+            if !(d.is_finite() && d >= 0.0 && d <= shaft.norm()) {
+                return Err(at.error(
+                    "trocar.insertion_depth_m",
+                    format!("{d} must lie within the shaft (0 to {} m)", shaft.norm()),
+                ));
+            }
+            Point3::from(pe - axis * d)
+        }
+        _ => {
+            return Err(at.error(
+                "trocar",
+                "give exactly one of position_m or insertion_depth_m",
+            ))
+        }
+    };
+
+    let input = input(&file, dir, &axis, at)?;
+
+    let mut assertions = Vec::new();
+    for (i, a) in file.assertions.iter().enumerate() {
+        let metric = Metric::parse(&a.metric).ok_or_else(|| {
+            let names: Vec<String> = Metric::all().iter().map(Metric::name).collect();
+            at.error(
+                &format!("assert[{i}].metric"),
+                format!(
+                    "unknown metric \"{}\"; known: {}",
+                    a.metric,
+                    names.join(", ")
+                ),
+            )
+        })?;
+        if a.max.is_none() && a.min.is_none() {
+            return Err(at.error(&format!("assert[{i}]"), "give max, min or both"));
+        }
+        for (k, v) in [("max", a.max), ("min", a.min)] {
+            if v.is_some_and(f64::is_nan) {
+                return Err(at.error(&format!("assert[{i}].{k}"), "NaN is not a bound"));
+            }
+        }
+        assertions.push(Assertion {
+            metric,
+            max: a.max,
+            min: a.min,
+        });
+    }
+    if let Some(sweep) = &file.sweep {
+        if KeyPath::parse(&sweep.key).is_none() || sweep.values.is_empty() {
+            return Err(at.error("sweep", "needs a key path and at least one value"));
+        }
+    }
+
+    let name = file.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+    });
+    if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+        return Err(at.error("name", format!("\"{name}\" cannot name a directory")));
+    }
+    let out_dir = file
+        .outputs
+        .dir
+        .as_ref()
+        .map_or_else(|| Path::new("out").join(&name), PathBuf::from);
+    let steps = (file.duration_s / period).round() as usize;
+    let controller = ControllerConfig {
+        period_s: period,
+        rcm_kp: c.rcm_kp,
+        rcm_kv: c.rcm_kv,
+        tip_gain: c.tip_gain,
+        translation_only: c.translation_only,
+        braking: c.braking,
+        acceleration_window: c.acceleration_window,
+        solver: SolverConfig {
+            damping_threshold: c.damping_threshold,
+            max_damping: c.damping_max,
+            exact_scale: c.exact_scale,
+            ..SolverConfig::default()
+        },
+        shaft_start: r.shaft_start.clone(),
+        shaft_end: r.shaft_end.clone(),
+        tip: r.tip.clone(),
+    };
+    Ok(Scene {
+        name,
+        path: path.to_path_buf(),
+        initial_q: r.initial_q.clone(),
+        chain,
+        limits,
+        trocar,
+        controller,
+        input,
+        assertions,
+        steps,
+        out_dir,
+        file,
+    })
+}
+
+fn finite3(key: &str, v: [f64; 3], at: &Locator) -> Result<Vector3<f64>, SceneError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(Vector3::from(v))
+    } else {
+        Err(at.error(key, format!("{v:?} is not a finite vector")))
+    }
+}
+
+/// URDF limits, then the scene's default acceleration, then per-joint overrides.
+fn joint_limits(
+    chain: &Chain,
+    file: &SceneFile,
+    at: &Locator,
+) -> Result<Vec<JointLimits>, SceneError> {
+    let default_acc = file
+        .limits
+        .acceleration_rad_s2
+        .unwrap_or(DEFAULT_ACCELERATION);
+    let names: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
+    for name in file.limits.joints.keys() {
+        if !names.contains(&name.as_str()) {
+            return Err(at.error(
+                &format!("limits.joints.{name}"),
+                format!(
+                    "no joint \"{name}\" on the chain; joints: {}",
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut out = Vec::with_capacity(chain.dof());
+    for j in chain.joints() {
+        let mut l = JointLimits {
+            position_min: j.lower,
+            position_max: j.upper,
+            velocity_max: j.velocity,
+            acceleration_max: default_acc,
+        };
+        let key = format!("limits.joints.{}", j.name);
+        if let Some(o) = file.limits.joints.get(&j.name) {
+            if let Some([lo, hi]) = o.position {
+                l.position_min = lo;
+                l.position_max = hi;
+            }
+            if let Some(v) = o.velocity {
+                l.velocity_max = v;
+            }
+            if let Some(a) = o.acceleration {
+                l.acceleration_max = a;
+            }
+        }
+        if !(l.velocity_max.is_finite() && l.velocity_max > 0.0) {
+            return Err(at.error(
+                &format!("{key}.velocity"),
+                format!(
+                    "{}: velocity limit {} must be positive (the URDF gives none?)",
+                    j.name, l.velocity_max
+                ),
+            ));
+        }
+        l.validate()
+            .map_err(|m| at.error(&key, format!("{}: {m}", j.name)))?;
+        if !l.acceleration_max.is_finite() {
+            return Err(at.error(&key, format!("{}: acceleration must be finite", j.name)));
+        }
+        out.push(l);
+    }
+    Ok(out)
+}
+
+fn input(
+    file: &SceneFile,
+    dir: &Path,
+    shaft_axis: &Vector3<f64>,
+    at: &Locator,
+) -> Result<Input, SceneError> {
+    let s = &file.input;
+    let only_for = |key: &str, present: bool, kinds: &str| {
+        if present {
+            Err(at.error(
+                &format!("input.{key}"),
+                format!("only used by {kinds} inputs"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    if s.kind == InputKind::Csv {
+        for (key, present) in [
+            ("radius_m", s.radius_m.is_some()),
+            ("period_s", s.period_s.is_some()),
+            ("pitch_m", s.pitch_m.is_some()),
+            ("normal", s.normal.is_some()),
+            ("start_s", s.start_s.is_some()),
+            ("duration_s", s.duration_s.is_some()),
+            ("ramp_s", s.ramp_s.is_some()),
+            ("angular_rad_s", s.angular_rad_s.is_some()),
+        ] {
+            only_for(key, present, "path (circle, figure-eight, helix)")?;
+        }
+        let name = s
+            .file
+            .as_ref()
+            .ok_or_else(|| at.error("input.file", "a csv input needs file = \"...\""))?;
+        let csv = dir.join(name);
+        let text = std::fs::read_to_string(&csv)
+            .map_err(|e| at.error("input.file", format!("cannot read {}: {e}", csv.display())))?;
+        return RecordedTwists::parse(&csv.display().to_string(), &text)
+            .map(Input::Recorded)
+            .map_err(|e| at.error("input.file", e.to_string()));
+    }
+    only_for("file", s.file.is_some(), "csv")?;
+    if s.kind != InputKind::Helix {
+        only_for("pitch_m", s.pitch_m.is_some(), "helix")?;
+    }
+    let need = |key: &str, v: Option<f64>| {
+        let v = v.ok_or_else(|| at.error(&format!("input.{key}"), "missing"))?;
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(at.error(&format!("input.{key}"), format!("{v} must be positive")))
+        }
+    };
+    let radius_m = need("radius_m", s.radius_m)?;
+    let lap_s = need("period_s", s.period_s)?;
+    let start_s = s.start_s.unwrap_or(0.0);
+    if !(start_s.is_finite() && start_s >= 0.0) {
+        return Err(at.error("input.start_s", format!("{start_s} must be ≥ 0")));
+    }
+    let duration_s = match s.duration_s {
+        Some(d) => need("duration_s", Some(d))?,
+        None => (file.duration_s - start_s).max(0.0),
+    };
+    let ramp_s = s.ramp_s.unwrap_or(0.0);
+    if !(ramp_s.is_finite() && ramp_s >= 0.0 && 2.0 * ramp_s <= duration_s) {
+        return Err(at.error(
+            "input.ramp_s",
+            format!("{ramp_s} must be ≥ 0 and at most half the motion's duration ({duration_s} s)"),
+        ));
+    }
+    let normal = match s.normal {
+        Some(v) => {
+            let v = finite3("input.normal", v, at)?;
+            if v.norm() < 1e-9 {
+                return Err(at.error("input.normal", "must not be zero"));
+            }
+            v.normalize()
+        }
+        None => *shaft_axis,
+    };
+    // u: the base axis least aligned with the normal, made orthogonal to it.
+    let mut reference = Vector3::zeros();
+    reference[normal.iamin()] = 1.0;
+    let u = (reference - normal * normal.dot(&reference)).normalize();
+    let w = normal.cross(&u);
+    let shape = match s.kind {
+        InputKind::Circle => Shape::Circle,
+        InputKind::FigureEight => Shape::FigureEight,
+        InputKind::Helix => Shape::Helix {
+            pitch_m: s.pitch_m.unwrap_or(0.0),
+        },
+        InputKind::Csv => unreachable!("handled above"),
+    };
+    if let Shape::Helix { pitch_m } = shape {
+        if !pitch_m.is_finite() {
+            return Err(at.error("input.pitch_m", "must be finite"));
+        }
+    }
+    let angular_rad_s = match s.angular_rad_s {
+        Some(v) => finite3("input.angular_rad_s", v, at)?,
+        None => Vector3::zeros(),
+    };
+    Ok(Input::Path(PathMotion {
+        shape,
+        radius_m,
+        lap_s,
+        u,
+        w,
+        normal,
+        timing: Timing {
+            start_s,
+            duration_s,
+            ramp_s,
+        },
+        angular_rad_s,
+    }))
+}

@@ -1,0 +1,291 @@
+//! summary.json: the run in numbers. Every field is documented in scenes/README.md.
+
+use pivot_sns::{JointLimits, TaskStatus};
+use serde::Serialize;
+
+use crate::assertions::{Assertion, Metric, Reading, Verdict, TASK_NAMES};
+use crate::trace::Trace;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub scene: String,
+    pub scene_file: String,
+    /// False when the run stopped early; `stopped` says why.
+    pub completed: bool,
+    pub stopped: Option<String>,
+    pub duration_s: f64,
+    pub period_s: f64,
+    pub steps: usize,
+    pub wall_s: f64,
+    pub realtime_factor: f64,
+    pub joints: Vec<String>,
+    pub limits: Limits,
+    pub violations: Violations,
+    pub rcm: Rcm,
+    pub tip: Tip,
+    pub scaling: Scaling,
+    pub saturation: Saturation,
+    pub solver_us: Timing,
+    pub assertions: Vec<Verdict>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Limits {
+    pub position_min: Vec<f64>,
+    pub position_max: Vec<f64>,
+    pub velocity_max: Vec<f64>,
+    pub acceleration_max: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Violations {
+    pub position: usize,
+    pub velocity: usize,
+    pub acceleration: usize,
+    pub first_s: [Option<f64>; 3],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Rcm {
+    pub model_max_m: f64,
+    pub model_max_at_s: f64,
+    pub model_rms_m: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Tip {
+    pub deviation_max_rad: f64,
+    pub deviation_max_at_s: f64,
+    pub deviation_rms_rad: f64,
+    pub commanded_path_m: f64,
+    pub achieved_path_m: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Scaling {
+    pub tasks: Vec<&'static str>,
+    pub min_scale: Vec<f64>,
+    pub min_scale_at_s: Vec<f64>,
+    pub scaled_periods: Vec<usize>,
+    pub infeasible_periods: Vec<usize>,
+    pub conflict_periods: Vec<usize>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Saturation {
+    pub periods_with_saturation: usize,
+    pub joints_saturated: Vec<usize>,
+    /// Per joint, the number of periods it was saturated.
+    pub periods_per_joint: Vec<usize>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Timing {
+    pub median: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+/// Where in the run something peaked: the value and its time.
+fn peak(values: &[f64], times: &[f64]) -> (f64, f64) {
+    values.iter().zip(times).fold(
+        (0.0, 0.0),
+        |(v, at), (&x, &t)| if x > v { (x, t) } else { (v, at) },
+    )
+}
+
+fn rms(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    (values.iter().map(|x| x * x).sum::<f64>() / values.len() as f64).sqrt()
+}
+
+/// The nearest-rank percentile of unsorted samples.
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+/// The facts of a run before assertions are judged.
+pub struct RunFacts<'a> {
+    pub scene: &'a str,
+    pub scene_file: &'a str,
+    pub joints: Vec<String>,
+    pub limits: &'a [JointLimits],
+    pub period_s: f64,
+    pub planned_steps: usize,
+    pub wall_s: f64,
+    pub stopped: Option<String>,
+}
+
+impl Summary {
+    pub fn new(facts: RunFacts, trace: &Trace, assertions: &[Assertion]) -> Summary {
+        let n = trace.joints;
+        let steps = trace.len();
+        let duration_s = steps as f64 * facts.period_s;
+        let (rcm_max, rcm_at) = peak(&trace.rcm_error_m, &trace.t_s);
+        let (dev_max, dev_at) = peak(&trace.deviation_rad, &trace.t_s);
+        let path = |tw: &[nalgebra::Vector6<f64>]| {
+            tw.iter()
+                .map(|v| v.fixed_rows::<3>(0).norm() * facts.period_s)
+                .sum::<f64>()
+        };
+        let mut scaling = Scaling {
+            tasks: TASK_NAMES.to_vec(),
+            min_scale: vec![1.0; 2],
+            min_scale_at_s: vec![0.0; 2],
+            scaled_periods: vec![0; 2],
+            infeasible_periods: vec![0; 2],
+            conflict_periods: vec![0; 2],
+        };
+        for k in 0..steps {
+            for task in 0..2 {
+                let s = trace.scale[k][task];
+                if s < scaling.min_scale[task] {
+                    scaling.min_scale[task] = s;
+                    scaling.min_scale_at_s[task] = trace.t_s[k];
+                }
+                match trace.status[k][task] {
+                    TaskStatus::Scaled(_) => scaling.scaled_periods[task] += 1,
+                    TaskStatus::Infeasible => {
+                        scaling.scaled_periods[task] += 1;
+                        scaling.infeasible_periods[task] += 1;
+                    }
+                    TaskStatus::Conflict => scaling.conflict_periods[task] += 1,
+                    TaskStatus::Met => {}
+                }
+            }
+        }
+        let mut per_joint = vec![0; n];
+        for mask in &trace.saturated {
+            for (j, c) in per_joint.iter_mut().enumerate() {
+                *c += ((mask >> j) & 1) as usize;
+            }
+        }
+        let mut times = trace.solve_us.clone();
+        times.sort_by(f64::total_cmp);
+        let v = &trace.violations;
+        let mut summary = Summary {
+            scene: facts.scene.to_string(),
+            scene_file: facts.scene_file.to_string(),
+            completed: facts.stopped.is_none() && steps == facts.planned_steps,
+            stopped: facts.stopped,
+            duration_s,
+            period_s: facts.period_s,
+            steps,
+            wall_s: facts.wall_s,
+            realtime_factor: if facts.wall_s > 0.0 {
+                duration_s / facts.wall_s
+            } else {
+                0.0
+            },
+            joints: facts.joints,
+            limits: Limits {
+                position_min: facts.limits.iter().map(|l| l.position_min).collect(),
+                position_max: facts.limits.iter().map(|l| l.position_max).collect(),
+                velocity_max: facts.limits.iter().map(|l| l.velocity_max).collect(),
+                acceleration_max: facts.limits.iter().map(|l| l.acceleration_max).collect(),
+            },
+            violations: Violations {
+                position: v[0].periods,
+                velocity: v[1].periods,
+                acceleration: v[2].periods,
+                first_s: [v[0].first_s, v[1].first_s, v[2].first_s],
+            },
+            rcm: Rcm {
+                model_max_m: rcm_max,
+                model_max_at_s: rcm_at,
+                model_rms_m: rms(&trace.rcm_error_m),
+            },
+            tip: Tip {
+                deviation_max_rad: dev_max,
+                deviation_max_at_s: dev_at,
+                deviation_rms_rad: rms(&trace.deviation_rad),
+                commanded_path_m: path(&trace.twist_cmd),
+                achieved_path_m: path(&trace.twist_ach),
+            },
+            scaling,
+            saturation: Saturation {
+                periods_with_saturation: trace.saturated.iter().filter(|&&m| m != 0).count(),
+                joints_saturated: (0..n).filter(|&j| per_joint[j] > 0).collect(),
+                periods_per_joint: per_joint,
+            },
+            solver_us: Timing {
+                median: percentile(&times, 50.0),
+                p99: percentile(&times, 99.0),
+                max: times.last().copied().unwrap_or(0.0),
+            },
+            assertions: Vec::new(),
+        };
+        summary.assertions = assertions
+            .iter()
+            .map(|a| a.judge(summary.reading(a.metric)))
+            .collect();
+        summary
+    }
+
+    /// A metric's value in this summary.
+    pub fn reading(&self, metric: Metric) -> Reading {
+        let count = |n: usize, first: Option<f64>| Reading {
+            value: n as f64,
+            at_s: first,
+        };
+        match metric {
+            Metric::RcmModelMax => Reading {
+                value: self.rcm.model_max_m,
+                at_s: Some(self.rcm.model_max_at_s),
+            },
+            Metric::RcmModelRms => Reading {
+                value: self.rcm.model_rms_m,
+                at_s: None,
+            },
+            Metric::TipDeviationMax => Reading {
+                value: self.tip.deviation_max_rad,
+                at_s: Some(self.tip.deviation_max_at_s),
+            },
+            Metric::TipDeviationRms => Reading {
+                value: self.tip.deviation_rms_rad,
+                at_s: None,
+            },
+            Metric::ViolationsPosition => {
+                count(self.violations.position, self.violations.first_s[0])
+            }
+            Metric::ViolationsVelocity => {
+                count(self.violations.velocity, self.violations.first_s[1])
+            }
+            Metric::ViolationsAcceleration => {
+                count(self.violations.acceleration, self.violations.first_s[2])
+            }
+            Metric::MinScale(t) => Reading {
+                value: self.scaling.min_scale[t],
+                at_s: Some(self.scaling.min_scale_at_s[t]),
+            },
+            Metric::ScaledPeriods(t) => count(self.scaling.scaled_periods[t], None),
+            Metric::PeriodsWithSaturation => count(self.saturation.periods_with_saturation, None),
+        }
+    }
+
+    pub fn passed(&self) -> bool {
+        self.completed && self.assertions.iter().all(|a| a.passed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_by_nearest_rank() {
+        let s: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(percentile(&s, 50.0), 50.0);
+        assert_eq!(percentile(&s, 99.0), 99.0);
+        assert_eq!(percentile(&s, 100.0), 100.0);
+        assert_eq!(percentile(&[3.0], 99.0), 3.0);
+        assert_eq!(rms(&[3.0, 4.0]), (12.5f64).sqrt());
+        assert_eq!(peak(&[1.0, 3.0, 2.0], &[0.0, 0.1, 0.2]), (3.0, 0.1));
+    }
+}

@@ -1,0 +1,168 @@
+//! Everything the loop decided and measured, one row per control period, kept in memory
+//! (capacity reserved up front, so recording allocates nothing) for the summary and plots.
+
+use nalgebra::Vector6;
+use pivot_control::StepReport;
+use pivot_sns::{JointLimits, TaskStatus};
+
+/// A commanded value counts as beyond its limit when past it by more than this.
+pub const VIOLATION_TOLERANCE: f64 = 1e-9;
+/// Below this commanded tip speed (m/s) the deviation angle is taken as 0 (undefined).
+pub const DEVIATION_MIN_SPEED: f64 = 1e-6;
+
+/// Per-period series; joint quantities are row-major (period × joint).
+#[derive(Clone, Debug)]
+pub struct Trace {
+    pub joints: usize,
+    pub t_s: Vec<f64>,
+    pub q_cmd: Vec<f64>,
+    pub dq_cmd: Vec<f64>,
+    /// The velocity box in force that period.
+    pub dq_lo: Vec<f64>,
+    pub dq_hi: Vec<f64>,
+    pub scale: Vec<[f64; 2]>,
+    pub status: Vec<[TaskStatus; 2]>,
+    /// Bit i set: joint i saturated.
+    pub saturated: Vec<u64>,
+    pub rcm_error_m: Vec<f64>,
+    pub insertion_depth_m: Vec<f64>,
+    /// Commanded (K'_p × input) and achieved (J q̇) tip twists.
+    pub twist_cmd: Vec<Vector6<f64>>,
+    pub twist_ach: Vec<Vector6<f64>>,
+    pub deviation_rad: Vec<f64>,
+    pub solve_us: Vec<f64>,
+    /// Periods with a commanded value beyond its limit, and the first such time.
+    pub violations: [Count; 3],
+}
+
+/// A count of offending periods and when the first happened.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Count {
+    pub periods: usize,
+    pub first_s: Option<f64>,
+}
+
+impl Count {
+    fn add(&mut self, hit: bool, t: f64) {
+        if hit {
+            self.periods += 1;
+            self.first_s.get_or_insert(t);
+        }
+    }
+}
+
+/// Angle between the linear parts of two twists (rad); 0 when the first is ~zero.
+pub fn deviation_angle(commanded: &Vector6<f64>, achieved: &Vector6<f64>) -> f64 {
+    let a = commanded.fixed_rows::<3>(0);
+    let b = achieved.fixed_rows::<3>(0);
+    if a.norm() < DEVIATION_MIN_SPEED {
+        return 0.0;
+    }
+    a.cross(&b).norm().atan2(a.dot(&b))
+}
+
+impl Trace {
+    /// Room for `steps` periods of a `joints`-joint robot (at most 64 joints).
+    pub fn with_capacity(joints: usize, steps: usize) -> Self {
+        assert!(joints <= 64, "saturation masks hold 64 joints");
+        let per_joint = joints * steps;
+        Self {
+            joints,
+            t_s: Vec::with_capacity(steps),
+            q_cmd: Vec::with_capacity(per_joint),
+            dq_cmd: Vec::with_capacity(per_joint),
+            dq_lo: Vec::with_capacity(per_joint),
+            dq_hi: Vec::with_capacity(per_joint),
+            scale: Vec::with_capacity(steps),
+            status: Vec::with_capacity(steps),
+            saturated: Vec::with_capacity(steps),
+            rcm_error_m: Vec::with_capacity(steps),
+            insertion_depth_m: Vec::with_capacity(steps),
+            twist_cmd: Vec::with_capacity(steps),
+            twist_ach: Vec::with_capacity(steps),
+            deviation_rad: Vec::with_capacity(steps),
+            solve_us: Vec::with_capacity(steps),
+            violations: [Count::default(); 3],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.t_s.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t_s.is_empty()
+    }
+
+    /// Joint `j` of series `s` at period `k`.
+    pub fn at(&self, s: &[f64], k: usize, j: usize) -> f64 {
+        s[k * self.joints + j]
+    }
+
+    /// Records one period. `dq_prev` is the previous command (zeros at the start), for
+    /// the commanded acceleration.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        t: f64,
+        report: &StepReport,
+        dq_prev: &[f64],
+        limits: &[JointLimits],
+        period_s: f64,
+        twist_cmd: Vector6<f64>,
+        twist_ach: Vector6<f64>,
+        solve_us: f64,
+    ) {
+        self.t_s.push(t);
+        self.q_cmd.extend_from_slice(report.q_command);
+        self.dq_cmd.extend_from_slice(report.dq);
+        self.dq_lo.extend_from_slice(report.lo);
+        self.dq_hi.extend_from_slice(report.hi);
+        let task = |i: usize| {
+            report
+                .tasks
+                .get(i)
+                .map_or((1.0, TaskStatus::Met), |r| (r.scale, r.status))
+        };
+        let (s0, st0) = task(0);
+        let (s1, st1) = task(1);
+        self.scale.push([s0, s1]);
+        self.status.push([st0, st1]);
+        self.saturated
+            .push(report.saturated.iter().fold(0u64, |m, &j| m | (1 << j)));
+        self.rcm_error_m.push(report.rcm.error.norm());
+        self.insertion_depth_m.push(report.rcm.depth);
+        self.deviation_rad
+            .push(deviation_angle(&twist_cmd, &twist_ach));
+        self.twist_cmd.push(twist_cmd);
+        self.twist_ach.push(twist_ach);
+        self.solve_us.push(solve_us);
+        let (mut pos, mut vel, mut acc) = (false, false, false);
+        for (j, l) in limits.iter().enumerate() {
+            let q = report.q_command[j];
+            let dq = report.dq[j];
+            pos |= q < l.position_min - VIOLATION_TOLERANCE
+                || q > l.position_max + VIOLATION_TOLERANCE;
+            vel |= dq.abs() > l.velocity_max + VIOLATION_TOLERANCE;
+            acc |= ((dq - dq_prev[j]) / period_s).abs() > l.acceleration_max + VIOLATION_TOLERANCE;
+        }
+        self.violations[0].add(pos, t);
+        self.violations[1].add(vel, t);
+        self.violations[2].add(acc, t);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deviation_is_the_angle_between_linear_velocities() {
+        let a = Vector6::new(1.0, 0.0, 0.0, 5.0, 0.0, 0.0);
+        let b = Vector6::new(1.0, 1.0, 0.0, 0.0, 0.0, 0.0);
+        assert!((deviation_angle(&a, &b) - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+        assert_eq!(deviation_angle(&a, &(a * 3.0)), 0.0);
+        assert!((deviation_angle(&a, &-a) - std::f64::consts::PI).abs() < 1e-15);
+        assert_eq!(deviation_angle(&Vector6::zeros(), &b), 0.0);
+    }
+}

@@ -1,0 +1,102 @@
+//! Every bundled scene runs headless, passes its assertions and never commands a joint
+//! beyond a limit (checked here again from the trace, independently of the summary); the
+//! paper-velocity scene shows what it claims to show.
+
+use std::path::{Path, PathBuf};
+
+use pivot_sns::TaskStatus;
+use pivot_twin::trace::Trace;
+use pivot_twin::{run, RunOptions, Scene};
+
+fn scenes_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
+}
+
+fn bundled() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(scenes_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 3, "bundled scenes: {v:?}");
+    v
+}
+
+/// The scene and, for a sweep, one scene per value.
+fn variants(path: &Path) -> Vec<Scene> {
+    let scene = Scene::load(path, &[]).unwrap();
+    match &scene.file.sweep {
+        None => vec![scene],
+        Some(s) => s
+            .values
+            .iter()
+            .map(|v| Scene::load(path, &[format!("{}={v}", s.key)]).unwrap())
+            .collect(),
+    }
+}
+
+/// No commanded position, velocity or acceleration beyond its limit, recomputed from the
+/// trace with the scene's own limits.
+fn assert_within_limits(scene: &Scene, trace: &Trace) {
+    let n = trace.joints;
+    let t = scene.controller.period_s;
+    for k in 0..trace.len() {
+        for (j, l) in scene.limits.iter().enumerate() {
+            let q = trace.at(&trace.q_cmd, k, j);
+            let dq = trace.at(&trace.dq_cmd, k, j);
+            let prev = if k == 0 {
+                0.0
+            } else {
+                trace.at(&trace.dq_cmd, k - 1, j)
+            };
+            let at = trace.t_s[k];
+            assert!(
+                q >= l.position_min - 1e-9 && q <= l.position_max + 1e-9,
+                "{}: t = {at}: joint {j} at {q} beyond [{}, {}]",
+                scene.name,
+                l.position_min,
+                l.position_max
+            );
+            assert!(
+                dq.abs() <= l.velocity_max + 1e-9,
+                "{}: t = {at}: joint {j} speed {dq}",
+                scene.name
+            );
+            let acc = (dq - prev) / t;
+            assert!(
+                acc.abs() <= l.acceleration_max + 1e-6,
+                "{}: t = {at}: joint {j} acceleration {acc}",
+                scene.name
+            );
+        }
+        assert_eq!(trace.dq_cmd.len(), trace.len() * n);
+    }
+}
+
+#[test]
+fn every_bundled_scene_passes_and_stays_within_its_limits() {
+    for path in bundled() {
+        for scene in variants(&path) {
+            let result = run(&scene, RunOptions::default()).unwrap();
+            let s = &result.summary;
+            assert!(s.completed, "{}: {:?}", scene.name, s.stopped);
+            assert_eq!(s.steps, scene.steps);
+            for a in &s.assertions {
+                assert!(a.passed, "{}: {a:?}", scene.name);
+            }
+            assert!(!s.assertions.is_empty(), "{} asserts nothing", scene.name);
+            assert_eq!(
+                (
+                    s.violations.position,
+                    s.violations.velocity,
+                    s.violations.acceleration
+                ),
+                (0, 0, 0),
+                "{}",
+                scene.name
+            );
+            assert_within_limits(&scene, &result.trace);
+        }
+    }
+}

@@ -1,0 +1,333 @@
+//! `pivot run` and `pivot check`: scenes end to end, with a progress bar, outputs, the
+//! terminal summary and exit codes.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use pivot_twin::assertions::TASK_NAMES;
+use pivot_twin::run::write_json;
+use pivot_twin::{plot, RunOptions, RunResult, Scene, Summary};
+
+use super::{input_error, CliError};
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// The scene file (TOML; format in scenes/README.md).
+    scene: PathBuf,
+    /// Output directory (default: the scene's `outputs.dir`, else out/<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a scene value, e.g. --set controller.rcm_kp=2.5 (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    set: Vec<String>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// Scene files to run headless, without logs or plots.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    /// Override a value in every scene (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    set: Vec<String>,
+}
+
+/// Set by Ctrl-C; runs stop after the current period and keep what they wrote.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn install_interrupt() {
+    // Only the first call can install; later ones fail harmlessly.
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+}
+
+/// One run of a scene, or one per value of its sweep: (label, scene).
+fn variants(path: &Path, set: &[String]) -> Result<Vec<(Option<String>, Scene)>, CliError> {
+    let base = Scene::load(path, set).map_err(|e| input_error(e.to_string()))?;
+    let Some(sweep) = base.file.sweep.clone() else {
+        return Ok(vec![(None, base)]);
+    };
+    let mut out = Vec::new();
+    for v in &sweep.values {
+        let label = format!("{}={v}", sweep.key);
+        let mut overrides = set.to_vec();
+        overrides.push(label.clone());
+        let mut scene = Scene::load(path, &overrides).map_err(|e| input_error(e.to_string()))?;
+        scene.file.sweep = None;
+        out.push((Some(label), scene));
+    }
+    Ok(out)
+}
+
+fn run_one(
+    scene: &Scene,
+    out_dir: Option<PathBuf>,
+    progress: bool,
+    label: &str,
+) -> Result<RunResult, CliError> {
+    let bar = progress.then(|| {
+        let bar = ProgressBar::new(scene.steps as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{prefix} [{bar:36}] {pos}/{len} periods  {elapsed_precise} (eta {eta})",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(label.to_string());
+        bar
+    });
+    let mut tick = |done: usize, _total: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let options = RunOptions {
+        log: scene.file.outputs.log,
+        plots: scene.file.outputs.plots,
+        out_dir,
+        stop: Some(&STOP),
+        progress: Some(&mut tick),
+    };
+    let result = pivot_twin::run(scene, options).map_err(|e| CliError::Run(e.to_string()));
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    result
+}
+
+fn fmt_at(at: Option<f64>) -> String {
+    at.map_or(String::new(), |t| format!(" at t = {t:.3} s"))
+}
+
+/// The short table printed after a run.
+fn print_table(s: &Summary, out: Option<&Path>) {
+    println!(
+        "{}: {:.3} s simulated in {:.3} s ({:.1}x real time), {} periods{}",
+        s.scene,
+        s.duration_s,
+        s.wall_s,
+        s.realtime_factor,
+        s.steps,
+        s.stopped
+            .as_ref()
+            .map_or(String::new(), |r| format!(" — STOPPED: {r}"))
+    );
+    let rows = [
+        (
+            "limit violations pos/vel/acc".to_string(),
+            format!(
+                "{} / {} / {}",
+                s.violations.position, s.violations.velocity, s.violations.acceleration
+            ),
+        ),
+        (
+            "RCM error max / rms (model)".into(),
+            format!(
+                "{:.3e} m{} / {:.3e} m",
+                s.rcm.model_max_m,
+                fmt_at(Some(s.rcm.model_max_at_s)),
+                s.rcm.model_rms_m
+            ),
+        ),
+        (
+            "tip deviation max / rms".into(),
+            format!(
+                "{:.3e} rad{} / {:.3e} rad",
+                s.tip.deviation_max_rad,
+                fmt_at(Some(s.tip.deviation_max_at_s)),
+                s.tip.deviation_rms_rad
+            ),
+        ),
+        (
+            "min scale (scaled periods)".into(),
+            (0..TASK_NAMES.len())
+                .map(|t| {
+                    format!(
+                        "{} {:.4} ({})",
+                        TASK_NAMES[t], s.scaling.min_scale[t], s.scaling.scaled_periods[t]
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+        (
+            "saturation".into(),
+            format!(
+                "{} periods, joints {:?}",
+                s.saturation.periods_with_saturation, s.saturation.joints_saturated
+            ),
+        ),
+        (
+            "controller step median / p99 / max".into(),
+            format!(
+                "{:.1} / {:.1} / {:.1} us",
+                s.solver_us.median, s.solver_us.p99, s.solver_us.max
+            ),
+        ),
+    ];
+    for (k, v) in rows {
+        println!("  {k:<36} {v}");
+    }
+    for a in &s.assertions {
+        println!(
+            "  {:<36} {:.6e} {} {}{}",
+            a.name,
+            a.value,
+            a.bound,
+            if a.passed { "ok" } else { "FAILED" },
+            fmt_at(a.at_s)
+        );
+    }
+    if let Some(dir) = out {
+        println!("  outputs in {}", dir.display());
+    }
+}
+
+/// Lines naming each failed assertion: which, when, by how much.
+fn failures(s: &Summary) -> Vec<String> {
+    let mut v: Vec<String> = s
+        .assertions
+        .iter()
+        .filter(|a| !a.passed)
+        .map(|a| {
+            format!(
+                "{}: {} = {:.6e}{}, bound {} (off by {:.3e})",
+                s.scene,
+                a.name,
+                a.value,
+                fmt_at(a.at_s),
+                a.bound,
+                a.excess
+            )
+        })
+        .collect();
+    if let Some(r) = &s.stopped {
+        v.push(format!("{}: did not complete: {r}", s.scene));
+    }
+    v
+}
+
+pub fn run(args: RunArgs) -> Result<(), CliError> {
+    install_interrupt();
+    let runs = variants(&args.scene, &args.set)?;
+    let base_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| runs[0].1.out_dir.clone());
+    let sweep = runs[0].0.is_some();
+    let mut failed = Vec::new();
+    let mut results = Vec::new();
+    for (label, scene) in &runs {
+        let dir = match label {
+            Some(l) => base_dir.join(l),
+            None => base_dir.clone(),
+        };
+        let shown = label.as_deref().unwrap_or(&scene.name).to_string();
+        let result = run_one(scene, Some(dir.clone()), !args.quiet, &shown)?;
+        print_table(&result.summary, Some(&dir));
+        failed.extend(failures(&result.summary));
+        let interrupted = STOP.load(Ordering::Relaxed);
+        results.push((label.clone().unwrap_or_default(), result));
+        if interrupted {
+            return Err(CliError::Interrupted);
+        }
+    }
+    if sweep {
+        write_sweep(&base_dir, &runs[0].1, &results)?;
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(failed))
+    }
+}
+
+/// The sweep's overlay figure (RCM error per value, as the paper's Fig. 13) and index.
+fn write_sweep(dir: &Path, scene: &Scene, results: &[(String, RunResult)]) -> Result<(), CliError> {
+    let lines = results
+        .iter()
+        .enumerate()
+        .map(|(i, (label, r))| plot::Line {
+            label: label.clone(),
+            color: plot::color(i),
+            dashed: false,
+            points: plot::thin(
+                &r.trace
+                    .t_s
+                    .iter()
+                    .zip(&r.trace.rcm_error_m)
+                    .map(|(&t, &e)| (t, e * 1e3))
+                    .collect::<Vec<_>>(),
+                2400,
+            ),
+        })
+        .collect();
+    let panel = plot::Panel {
+        title: "RCM error (controller model)".into(),
+        y_label: "|e_rcm| (mm)".into(),
+        lines,
+    };
+    let name = &scene.name;
+    plot::save(
+        &dir.join("sweep_rcm_error"),
+        &format!("{name}: RCM error per value"),
+        &[panel],
+        1,
+        (1000, 450),
+    )
+    .map_err(|e| CliError::Run(e.to_string()))?;
+    let index: Vec<serde_json::Value> = results
+        .iter()
+        .map(|(label, r)| {
+            serde_json::json!({
+                "run": label,
+                "dir": label,
+                "rcm_model_max_m": r.summary.rcm.model_max_m,
+                "rcm_model_rms_m": r.summary.rcm.model_rms_m,
+                "passed": r.summary.passed(),
+            })
+        })
+        .collect();
+    write_json(&dir.join("sweep.json"), &index).map_err(|e| CliError::Run(e.to_string()))
+}
+
+pub fn check(args: CheckArgs) -> Result<(), CliError> {
+    install_interrupt();
+    // Every scene is read before any runs: bad input is reported at once.
+    let mut all = Vec::new();
+    for path in &args.scenes {
+        all.extend(variants(path, &args.set)?);
+    }
+    let mut failed = Vec::new();
+    for (label, scene) in &all {
+        let result = run_one(scene, None, false, &scene.name)?;
+        let s = &result.summary;
+        let shown = match label {
+            Some(l) => format!("{} [{l}]", s.scene),
+            None => s.scene.clone(),
+        };
+        let f = failures(s);
+        println!(
+            "{} {shown}: {} assertions, {:.1}x real time",
+            if f.is_empty() { "PASS" } else { "FAIL" },
+            s.assertions.len(),
+            s.realtime_factor
+        );
+        for line in &f {
+            println!("  {line}");
+        }
+        failed.extend(f);
+        if STOP.load(Ordering::Relaxed) {
+            return Err(CliError::Interrupted);
+        }
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(failed))
+    }
+}

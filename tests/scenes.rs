@@ -1,0 +1,355 @@
+//! `pivot run` and `pivot check` end to end: the files a run leaves, their agreement with
+//! each other, determinism, exit codes, and bad scenes refused with file, line and key.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::{pivot, root};
+use serde_json::Value;
+
+fn scene(name: &str) -> String {
+    root().join("scenes").join(name).display().to_string()
+}
+
+/// A fresh directory for one test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pivot-scenes-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// The paper-velocity scene with its URDF made absolute, so it can live anywhere.
+fn paper_scene_text() -> String {
+    let text = std::fs::read_to_string(scene("paper-velocity.toml")).unwrap();
+    let urdf = root().join("assets/robots/gen3_7dof_instrument.urdf");
+    text.replace(
+        "\"../assets/robots/gen3_7dof_instrument.urdf\"",
+        &format!("{:?}", urdf.display().to_string()),
+    )
+}
+
+/// The 1-based line of the first occurrence of `needle` in `text`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).expect(needle) + 1
+}
+
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn run_writes_log_summary_and_figures_that_agree() {
+    let dir = scratch("run");
+    let out_dir = dir.join("out");
+    let out = pivot(&[
+        "run",
+        &scene("paper-velocity.toml"),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--set",
+        "duration_s=1.5",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("limit violations pos/vel/acc"), "{table}");
+    for f in [
+        "log.csv",
+        "summary.json",
+        "fig3_rcm_deviation.png",
+        "fig3_rcm_deviation.svg",
+        "fig4_scales_speed.png",
+        "fig4_scales_speed.svg",
+        "fig5_joints.png",
+        "fig5_joints.svg",
+    ] {
+        let meta = std::fs::metadata(out_dir.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(meta.len() > 1000, "{f} is nearly empty");
+    }
+    let png = std::fs::read(out_dir.join("fig5_joints.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["scene"], "paper-velocity");
+    assert_eq!(summary["completed"], true);
+    assert_eq!(summary["steps"], 1500);
+    for key in [
+        "duration_s",
+        "wall_s",
+        "realtime_factor",
+        "violations",
+        "rcm",
+        "tip",
+        "scaling",
+        "saturation",
+        "solver_us",
+        "assertions",
+    ] {
+        assert!(!summary[key].is_null(), "summary lacks {key}");
+    }
+
+    // The summary's numbers, recomputed from the log.
+    let (header, rows) = csv(&out_dir.join("log.csv"));
+    assert_eq!(rows.len(), 1500);
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let num = |r: &Vec<String>, c: usize| r[c].parse::<f64>().unwrap();
+    let rcm = col("rcm_error_m");
+    let max = rows.iter().map(|r| num(r, rcm)).fold(0.0, f64::max);
+    assert_eq!(summary["rcm"]["model_max_m"].as_f64().unwrap(), max);
+    let rms = (rows.iter().map(|r| num(r, rcm).powi(2)).sum::<f64>() / 1500.0).sqrt();
+    let logged = summary["rcm"]["model_rms_m"].as_f64().unwrap();
+    assert!(
+        (logged - rms).abs() <= 1e-12 * rms.max(1e-12),
+        "{logged} vs {rms}"
+    );
+    let sat = col("saturated");
+    let saturated = rows.iter().filter(|r| !r[sat].is_empty()).count();
+    assert_eq!(
+        summary["saturation"]["periods_with_saturation"]
+            .as_u64()
+            .unwrap(),
+        saturated as u64
+    );
+    let scale = col("scale.tip");
+    let min_scale = rows.iter().map(|r| num(r, scale)).fold(1.0, f64::min);
+    assert_eq!(
+        summary["scaling"]["min_scale"][1].as_f64().unwrap(),
+        min_scale
+    );
+    // The box logged each period holds the command.
+    let joints = summary["joints"].as_array().unwrap();
+    for r in &rows {
+        for j in joints {
+            let j = j.as_str().unwrap();
+            let dq = num(r, col(&format!("dq_cmd.{j}")));
+            let lo = num(r, col(&format!("dq_lo.{j}")));
+            let hi = num(r, col(&format!("dq_hi.{j}")));
+            assert!(
+                dq >= lo - 1e-12 && dq <= hi + 1e-12,
+                "{j}: {dq} outside [{lo}, {hi}]"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_same_scene_gives_the_same_log() {
+    let dir = scratch("determinism");
+    let mut logs = Vec::new();
+    for k in 0..2 {
+        let out_dir = dir.join(format!("run{k}"));
+        let out = pivot(&[
+            "run",
+            &scene("gen3-6dof-translation.toml"),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--set",
+            "duration_s=2",
+            "--set",
+            "outputs.plots=false",
+            "-q",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let (header, rows) = csv(&out_dir.join("log.csv"));
+        let timing = header.iter().position(|h| h == "solve_us").unwrap();
+        let rows: Vec<Vec<String>> = rows
+            .into_iter()
+            .map(|mut r| {
+                r.remove(timing);
+                r
+            })
+            .collect();
+        assert!(!out_dir.join("fig3_rcm_deviation.png").exists());
+        logs.push(rows);
+    }
+    assert_eq!(logs[0].len(), 2000);
+    assert!(logs[0] == logs[1], "two runs of one scene differ");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn check_passes_the_bundled_scenes_and_fails_a_broken_bound() {
+    let out = pivot(&[
+        "check",
+        &scene("paper-velocity.toml"),
+        &scene("gen3-6dof-translation.toml"),
+        "--set",
+        "duration_s=1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.matches("PASS").count(), 2, "{text}");
+
+    // An impossible bound fails with the metric, its value, when and by how much.
+    let out = pivot(&[
+        "check",
+        &scene("paper-velocity.toml"),
+        "--set",
+        "duration_s=1",
+        "--set",
+        "assert[0].metric=\"rcm.model_max_m\"",
+        "--set",
+        "assert[0].max=1e-12",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("FAIL paper-velocity"), "{text}");
+    assert!(
+        text.contains("rcm.model_max_m = ") && text.contains("at t = ") && text.contains("off by"),
+        "{text}"
+    );
+}
+
+/// Each bad scene is refused with exit code 2, a message naming the file, the line and the
+/// key, and no output directory.
+#[test]
+fn bad_scenes_are_refused_with_file_line_and_key() {
+    let dir = scratch("bad");
+    let good = paper_scene_text();
+    let csv_path = dir.join("twists.csv");
+    std::fs::write(
+        &csv_path,
+        "t_s,vx,vy,vz,wx,wy,wz\n0,0,0,0,0,0,0\n0.5,0.01,NaN,0,0,0,0\n",
+    )
+    .unwrap();
+    let input_csv = format!(
+        "[input]\nkind = \"csv\"\nfile = {:?}\n",
+        csv_path.display().to_string()
+    );
+    let with_csv = {
+        let start = good.find("[input]").unwrap();
+        let end = good[start..].find("\n\n").map_or(good.len(), |e| start + e);
+        format!("{}{}{}", &good[..start], input_csv, &good[end..])
+    };
+    let limit = "[limits.joints.joint_1]\nposition = [-0.3, 0.3]\n";
+    struct Case {
+        name: &'static str,
+        text: String,
+        /// Text on the offending line.
+        line_of: Option<&'static str>,
+        needles: Vec<String>,
+    }
+    let cases = vec![
+        Case {
+            name: "syntax",
+            text: good.replacen("duration_s = ", "duration_s = = ", 1),
+            line_of: Some("duration_s = = "),
+            needles: vec![],
+        },
+        Case {
+            name: "unknown-key",
+            text: good.replacen("rcm_kp = ", "rcm_kpp = ", 1),
+            line_of: Some("rcm_kpp"),
+            needles: vec!["controller.rcm_kpp".into(), "unknown field".into()],
+        },
+        Case {
+            name: "wrong-type",
+            text: good.replacen("period_s = 0.001", "period_s = \"fast\"", 1),
+            line_of: Some("\"fast\""),
+            needles: vec!["controller.period_s".into()],
+        },
+        Case {
+            name: "missing-urdf",
+            text: good.replacen("gen3_7dof_instrument.urdf", "no_such_robot.urdf", 1),
+            line_of: Some("no_such_robot.urdf"),
+            needles: vec!["robot.urdf".into(), "cannot read".into()],
+        },
+        Case {
+            name: "nan-csv",
+            text: with_csv,
+            line_of: Some("file = "),
+            needles: vec![
+                "input.file".into(),
+                format!("{}:3", csv_path.display()),
+                "column vy".into(),
+                "finite".into(),
+            ],
+        },
+        Case {
+            name: "outside-limits",
+            text: good.replacen("[0.0, 0.7,", "[0.5, 0.7,", 1).replacen(
+                "[controller]",
+                &format!("{limit}\n[controller]"),
+                1,
+            ),
+            line_of: Some("initial_q"),
+            needles: vec![
+                "robot.initial_q[0]".into(),
+                "joint_1".into(),
+                "outside".into(),
+            ],
+        },
+    ];
+    for case in cases {
+        let path = dir.join(format!("{}.toml", case.name));
+        std::fs::write(&path, &case.text).unwrap();
+        let out_dir = dir.join(format!("out-{}", case.name));
+        let out = pivot(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "-q",
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{}: {err}", case.name);
+        let mut needles = case.needles;
+        match case.line_of {
+            Some(l) => needles.push(format!("{}:{}", path.display(), line_of(&case.text, l))),
+            None => needles.push(path.display().to_string()),
+        }
+        for n in &needles {
+            assert!(
+                err.contains(n.as_str()),
+                "{}: message lacks {n:?}: {err}",
+                case.name
+            );
+        }
+        assert!(
+            !out_dir.exists(),
+            "{}: an output directory was left",
+            case.name
+        );
+        // `check` refuses it the same way.
+        let out = pivot(&["check", path.to_str().unwrap()]);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{}: {}",
+            case.name,
+            stderr(&out)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_overrides_name_the_set_argument() {
+    for (arg, needle) in [
+        ("controller.period_s=\"slow\"", "--set controller.period_s"),
+        ("robot.initial_q[20]=0", "--set robot.initial_q[20]=0"),
+        ("no_equals_sign", "--set no_equals_sign"),
+        ("controller.rcm_kp=-1", "from --set controller.rcm_kp=-1"),
+    ] {
+        let out = pivot(&["check", &scene("paper-velocity.toml"), "--set", arg]);
+        assert_eq!(out.status.code(), Some(2), "{arg}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{arg}: {}", stderr(&out));
+    }
+}
