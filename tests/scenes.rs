@@ -353,3 +353,108 @@ fn bad_overrides_name_the_set_argument() {
         assert!(stderr(&out).contains(needle), "{arg}: {}", stderr(&out));
     }
 }
+
+/// Runs of consecutive periods where `mask` holds, allowing gaps of up to `gap` periods,
+/// as (first, last) period indices.
+fn episodes(mask: &[bool], gap: usize) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for (k, _) in mask.iter().enumerate().filter(|(_, &m)| m) {
+        match out.last_mut() {
+            Some(last) if k <= last.1 + gap + 1 => last.1 = k,
+            _ => out.push((k, k)),
+        }
+    }
+    out
+}
+
+/// The paper-velocity scene shows, in its own log, what the paper's Figs. 4–5 show: a joint
+/// at its position limit for a while with the tip task fully met (saturation without
+/// scaling), then a velocity limit followed by a position limit on that joint, with a
+/// velocity limit on another, forcing the tip task to scale down; afterwards it recovers.
+#[test]
+fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
+    let dir = scratch("paper");
+    let out = pivot(&[
+        "run",
+        &scene("paper-velocity.toml"),
+        "--out",
+        dir.to_str().unwrap(),
+        "--set",
+        "outputs.plots=false",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let limits = &summary["limits"];
+    let lim = |key: &str, j: usize| limits[key][j].as_f64().unwrap();
+    let (header, rows) = csv(&dir.join("log.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let num = |r: &Vec<String>, c: usize| r[c].parse::<f64>().unwrap();
+    let t: Vec<f64> = rows.iter().map(|r| num(r, col("t_s"))).collect();
+    let saturated =
+        |r: &Vec<String>, j: usize| r[col("saturated")].split(';').any(|s| s == j.to_string());
+    // Joint 1 (index 0) and joint 6 (index 5), as in the paper.
+    let (q1, dq1, dq6) = (
+        col("q_cmd.joint_1"),
+        col("dq_cmd.joint_1"),
+        col("dq_cmd.joint_6"),
+    );
+    let at_position_limit: Vec<bool> = rows
+        .iter()
+        .map(|r| {
+            let q = num(r, q1);
+            saturated(r, 0)
+                && ((q - lim("position_min", 0)).abs() < 2e-3
+                    || (q - lim("position_max", 0)).abs() < 2e-3)
+        })
+        .collect();
+    let at_velocity_limit = |r: &Vec<String>, c: usize, j: usize| {
+        saturated(r, j) && (num(r, c).abs() - lim("velocity_max", j)).abs() < 1e-9
+    };
+    let scaled: Vec<bool> = rows
+        .iter()
+        .map(|r| num(r, col("scale.tip")) < 1.0 - 1e-9)
+        .collect();
+
+    // Saturation without scaling: ≥ 0.3 s at the position limit, the tip task met throughout.
+    let held: Vec<bool> = (0..rows.len())
+        .map(|k| at_position_limit[k] && !scaled[k])
+        .collect();
+    let longest = episodes(&held, 0)
+        .into_iter()
+        .map(|(a, b)| t[b] - t[a])
+        .fold(0.0, f64::max);
+    assert!(
+        longest >= 0.3,
+        "joint 1 held at its limit unscaled for only {longest} s"
+    );
+
+    // A scaled episode of ≥ 0.25 s (gaps under 15 ms bridged) in which joint 6 is at its
+    // velocity limit, preceded within 1 s by joint 1 at its velocity limit and within
+    // 0.5 s by joint 1 at its position limit.
+    let long: Vec<(usize, usize)> = episodes(&scaled, 15)
+        .into_iter()
+        .filter(|&(a, b)| t[b] - t[a] >= 0.25)
+        .collect();
+    let shown = long.iter().any(|&(a, b)| {
+        let from = |s: f64| t.iter().position(|&x| x >= t[a] - s).unwrap();
+        (a..=b).any(|k| at_velocity_limit(&rows[k], dq6, 5))
+            && (from(1.0)..=b).any(|k| at_velocity_limit(&rows[k], dq1, 0))
+            && (from(0.5)..=b).any(|k| at_position_limit[k])
+    });
+    assert!(
+        shown,
+        "no scaled episode driven by joints 1 and 6: {long:?}"
+    );
+    let min_scale = summary["scaling"]["min_scale"][1].as_f64().unwrap();
+    assert!(min_scale < 0.9, "the scale barely moved: {min_scale}");
+    // It recovers: the last scaled period is well before the end.
+    let last = scaled.iter().rposition(|&s| s).unwrap();
+    assert!(
+        t[last] < t[t.len() - 1] - 0.5,
+        "still scaled at {}",
+        t[last]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

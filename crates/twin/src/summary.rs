@@ -167,7 +167,7 @@ impl Summary {
             }
         }
         let mut times = trace.solve_us.clone();
-        times.sort_by(f64::total_cmp);
+        times.sort_unstable_by(f64::total_cmp);
         let v = &trace.violations;
         let mut summary = Summary {
             scene: facts.scene.to_string(),

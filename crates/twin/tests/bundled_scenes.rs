@@ -100,3 +100,27 @@ fn every_bundled_scene_passes_and_stays_within_its_limits() {
         }
     }
 }
+
+/// The paper's Fig. 13: a higher RCM gain gives a lower RCM error (RMS), run by run.
+#[test]
+fn fig13_sweep_lowers_the_rcm_error_as_the_gain_rises() {
+    let path = scenes_dir().join("fig13-rcm-gain.toml");
+    let runs = variants(&path);
+    assert!(runs.len() >= 3);
+    let mut last: Option<(f64, f64)> = None;
+    for scene in runs {
+        let kp = scene.controller.rcm_kp;
+        let rms = run(&scene, RunOptions::default())
+            .unwrap()
+            .summary
+            .rcm
+            .model_rms_m;
+        if let Some((kp0, rms0)) = last {
+            assert!(
+                kp > kp0 && rms < rms0,
+                "K_p {kp0} -> {kp}: RMS {rms0} -> {rms}"
+            );
+        }
+        last = Some((kp, rms));
+    }
+}

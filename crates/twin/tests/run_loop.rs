@@ -1,0 +1,98 @@
+//! The loop itself: it allocates nothing per period (the count of allocations of a run does
+//! not grow with its length), and a run cut short keeps a flushed log and says so.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use pivot_testkit::CountingAllocator;
+use pivot_twin::{run, RunOptions, Scene};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn scene(seconds: f64) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
+    // Tight speed limits on two joints, so saturation and scaling are among the periods.
+    let overrides = [
+        format!("duration_s={seconds}"),
+        "limits.joints.joint_1.velocity=0.05".to_string(),
+        "limits.joints.joint_7.velocity=0.05".to_string(),
+    ];
+    Scene::load(&path, &overrides).unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pivot-loop-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn periods_allocate_nothing_with_the_log_on() {
+    let dir = scratch("alloc");
+    let mut counts = Vec::new();
+    for seconds in [2.0, 6.0] {
+        let s = scene(seconds);
+        let options = RunOptions {
+            out_dir: Some(dir.clone()),
+            log: true,
+            plots: false,
+            ..RunOptions::default()
+        };
+        let (result, allocations) = CountingAllocator::count(|| run(&s, options).unwrap());
+        assert!(result.summary.saturation.periods_with_saturation > 0);
+        assert!(result.summary.scaling.scaled_periods[1] > 0);
+        // The summary's own vectors depend on which joints saturated: keep that equal.
+        counts.push((
+            allocations,
+            result.summary.saturation.joints_saturated.clone(),
+        ));
+    }
+    // Same set-up and wrap-up, three times the periods: no more allocations.
+    assert_eq!(counts[0], counts[1], "allocations: {counts:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_cut_short_flushes_its_log_and_reports_it() {
+    let dir = scratch("stop");
+    let s = scene(2.0);
+    let stop = AtomicBool::new(false);
+    let mut calls = 0;
+    let mut progress = |done: usize, _total: usize| {
+        calls += 1;
+        if done >= 500 {
+            stop.store(true, Ordering::Relaxed);
+        }
+    };
+    let result = run(
+        &s,
+        RunOptions {
+            out_dir: Some(dir.clone()),
+            log: true,
+            plots: false,
+            stop: Some(&stop),
+            progress: Some(&mut progress),
+        },
+    )
+    .unwrap();
+    let summary = &result.summary;
+    assert!(!summary.completed);
+    assert!(summary.stopped.as_deref().unwrap().contains("interrupted"));
+    assert!(
+        summary.steps >= 500 && summary.steps < 2000,
+        "{}",
+        summary.steps
+    );
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    assert_eq!(
+        log.lines().count(),
+        summary.steps + 1,
+        "header + one row per period run"
+    );
+    assert!(log.ends_with('\n'));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["completed"], false);
+    let _ = std::fs::remove_dir_all(&dir);
+}
