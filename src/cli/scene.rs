@@ -15,7 +15,7 @@ use super::{input_error, CliError};
 pub struct RunArgs {
     /// The scene file (TOML; format in scenes/README.md).
     scene: PathBuf,
-    /// Output directory (default: the scene's `outputs.dir`, else out/<scene name>).
+    /// Output directory (default: the scene's `outputs.dir`, else `out/<scene name>`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Override a scene value, e.g. --set controller.rcm_kp=2.5 (repeatable).
