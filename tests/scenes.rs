@@ -54,9 +54,10 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 fn run_writes_log_summary_and_figures_that_agree() {
     let dir = scratch("run");
     let out_dir = dir.join("out");
+    // Its assertions (no limit crossed) hold for a shortened run too.
     let out = pivot(&[
         "run",
-        &scene("paper-velocity.toml"),
+        &scene("gen3-6dof-translation.toml"),
         "--out",
         out_dir.to_str().unwrap(),
         "--set",
@@ -85,7 +86,7 @@ fn run_writes_log_summary_and_figures_that_agree() {
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(summary["scene"], "paper-velocity");
+    assert_eq!(summary["scene"], "gen3-6dof-translation");
     assert_eq!(summary["completed"], true);
     assert_eq!(summary["steps"], 1500);
     for key in [
@@ -186,21 +187,23 @@ fn the_same_scene_gives_the_same_log() {
 
 #[test]
 fn check_passes_the_bundled_scenes_and_fails_a_broken_bound() {
+    // Shortened runs of scenes whose assertions hold for any duration; the sweep runs
+    // once per value.
     let out = pivot(&[
         "check",
-        &scene("paper-velocity.toml"),
         &scene("gen3-6dof-translation.toml"),
+        &scene("fig13-rcm-gain.toml"),
         "--set",
         "duration_s=1",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(text.matches("PASS").count(), 2, "{text}");
+    assert_eq!(text.matches("PASS").count(), 4, "{text}");
 
     // An impossible bound fails with the metric, its value, when and by how much.
     let out = pivot(&[
         "check",
-        &scene("paper-velocity.toml"),
+        &scene("gen3-6dof-translation.toml"),
         "--set",
         "duration_s=1",
         "--set",
@@ -210,7 +213,7 @@ fn check_passes_the_bundled_scenes_and_fails_a_broken_bound() {
     ]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("FAIL paper-velocity"), "{text}");
+    assert!(text.contains("FAIL gen3-6dof-translation"), "{text}");
     assert!(
         text.contains("rcm.model_max_m = ") && text.contains("at t = ") && text.contains("off by"),
         "{text}"
@@ -238,7 +241,6 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
         let end = good[start..].find("\n\n").map_or(good.len(), |e| start + e);
         format!("{}{}{}", &good[..start], input_csv, &good[end..])
     };
-    let limit = "[limits.joints.joint_1]\nposition = [-0.3, 0.3]\n";
     struct Case {
         name: &'static str,
         text: String,
@@ -284,11 +286,8 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
         },
         Case {
             name: "outside-limits",
-            text: good.replacen("[0.0, 0.7,", "[0.5, 0.7,", 1).replacen(
-                "[controller]",
-                &format!("{limit}\n[controller]"),
-                1,
-            ),
+            // joint_1's user-defined range is [-0.194, 0.423].
+            text: good.replacen("[0.0, 0.7,", "[0.5, 0.7,", 1),
             line_of: Some("initial_q"),
             needles: vec![
                 "robot.initial_q[0]".into(),
