@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use pivot_sns::TaskStatus;
 use pivot_twin::trace::Trace;
 use pivot_twin::{run, RunOptions, Scene};
 
