@@ -173,6 +173,10 @@ fn print_table(s: &Summary, out: Option<&Path>) {
         println!("  {k:<36} {v}");
     }
     for a in &s.assertions {
+        if a.skipped {
+            println!("  {:<36} skipped (not measured on this plant)", a.name);
+            continue;
+        }
         println!(
             "  {:<36} {:.6e} {} {}{}",
             a.name,

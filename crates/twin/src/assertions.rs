@@ -19,6 +19,14 @@ pub enum Metric {
     MinScale(usize),
     ScaledPeriods(usize),
     PeriodsWithSaturation,
+    // Measured on the physics plant.
+    RcmMeasuredMax,
+    RcmMeasuredRms,
+    TrocarMaxForce,
+    TrocarMaxDisplacement,
+    TrackingMaxJointError,
+    MeasuredViolationsPosition,
+    MeasuredViolationsVelocity,
 }
 
 impl Metric {
@@ -39,7 +47,30 @@ impl Metric {
             v.push(Metric::ScaledPeriods(t));
         }
         v.push(Metric::PeriodsWithSaturation);
+        v.extend([
+            Metric::RcmMeasuredMax,
+            Metric::RcmMeasuredRms,
+            Metric::TrocarMaxForce,
+            Metric::TrocarMaxDisplacement,
+            Metric::TrackingMaxJointError,
+            Metric::MeasuredViolationsPosition,
+            Metric::MeasuredViolationsVelocity,
+        ]);
         v
+    }
+
+    /// Whether the metric exists only with the physics plant.
+    pub fn needs_physics(&self) -> bool {
+        matches!(
+            self,
+            Metric::RcmMeasuredMax
+                | Metric::RcmMeasuredRms
+                | Metric::TrocarMaxForce
+                | Metric::TrocarMaxDisplacement
+                | Metric::TrackingMaxJointError
+                | Metric::MeasuredViolationsPosition
+                | Metric::MeasuredViolationsVelocity
+        )
     }
 
     /// The name as in summary.json (`scaling.min_scale.tip` for element 1 of the array).
@@ -55,6 +86,13 @@ impl Metric {
             Metric::MinScale(t) => format!("scaling.min_scale.{}", TASK_NAMES[*t]),
             Metric::ScaledPeriods(t) => format!("scaling.scaled_periods.{}", TASK_NAMES[*t]),
             Metric::PeriodsWithSaturation => "saturation.periods_with_saturation".into(),
+            Metric::RcmMeasuredMax => "rcm.measured_max_m".into(),
+            Metric::RcmMeasuredRms => "rcm.measured_rms_m".into(),
+            Metric::TrocarMaxForce => "trocar.max_force_n".into(),
+            Metric::TrocarMaxDisplacement => "trocar.max_displacement_m".into(),
+            Metric::TrackingMaxJointError => "tracking.max_joint_error_rad".into(),
+            Metric::MeasuredViolationsPosition => "measured_violations.position".into(),
+            Metric::MeasuredViolationsVelocity => "measured_violations.velocity".into(),
         }
     }
 
@@ -90,6 +128,9 @@ pub struct Verdict {
     pub passed: bool,
     /// How far beyond the bound (0 when passed).
     pub excess: f64,
+    /// Not judged: the metric is measured on the physics plant and this run used the ideal
+    /// one (e.g. `--set plant="ideal"`).
+    pub skipped: bool,
 }
 
 impl Assertion {
@@ -104,8 +145,20 @@ impl Assertion {
         parts.join(" and ")
     }
 
-    pub fn judge(&self, reading: Reading) -> Verdict {
+    /// The verdict on a reading; `measured` says whether the run had the physics plant.
+    pub fn judge(&self, reading: Reading, measured: bool) -> Verdict {
         let v = reading.value;
+        if self.metric.needs_physics() && !measured {
+            return Verdict {
+                name: self.metric.name(),
+                bound: self.bound_text(),
+                value: v,
+                at_s: None,
+                passed: true,
+                excess: 0.0,
+                skipped: true,
+            };
+        }
         let over = self.max.map_or(0.0, |m| (v - m).max(0.0));
         let under = self.min.map_or(0.0, |m| (m - v).max(0.0));
         let passed = !v.is_nan() && over == 0.0 && under == 0.0;
@@ -116,6 +169,7 @@ impl Assertion {
             at_s: reading.at_s,
             passed,
             excess: if v.is_nan() { f64::NAN } else { over + under },
+            skipped: false,
         }
     }
 }
@@ -140,13 +194,22 @@ mod tests {
             min: Some(0.5),
         };
         let r = |value| Reading { value, at_s: None };
-        assert!(a.judge(r(0.7)).passed);
-        assert!(a.judge(r(1.0)).passed);
-        let v = a.judge(r(1.25));
+        let judge = |r: Reading| a.judge(r, true);
+        assert!(judge(r(0.7)).passed);
+        assert!(judge(r(1.0)).passed);
+        let v = judge(r(1.25));
         assert!(!v.passed && v.excess == 0.25);
-        let v = a.judge(r(0.25));
+        let v = judge(r(0.25));
         assert!(!v.passed && v.excess == 0.25);
-        assert!(!a.judge(r(f64::NAN)).passed);
+        assert!(!judge(r(f64::NAN)).passed);
         assert_eq!(a.bound_text(), "<= 1 and >= 0.5");
+        let measured = Assertion {
+            metric: Metric::RcmMeasuredMax,
+            max: Some(1e-3),
+            min: None,
+        };
+        let v = measured.judge(r(f64::NAN), false);
+        assert!(v.skipped && v.passed);
+        assert!(!measured.judge(r(f64::NAN), true).passed);
     }
 }

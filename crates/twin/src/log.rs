@@ -8,9 +8,16 @@ use crate::assertions::TASK_NAMES;
 use crate::trace::Trace;
 
 const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
+const MEASURED: [&str; 4] = [
+    "rcm_measured_m",
+    "port_depth_m",
+    "contact_force_n",
+    "trocar_displacement_m",
+];
 
-/// The header: per-joint columns are `<quantity>.<joint name>`.
-pub fn header(joint_names: &[String]) -> String {
+/// The header: per-joint columns are `<quantity>.<joint name>`; `measured` adds the physics
+/// plant's truth.
+pub fn header(joint_names: &[String], measured: bool) -> String {
     let mut cols = vec!["t_s".to_string()];
     for q in ["q_cmd", "dq_cmd", "dq_lo", "dq_hi"] {
         cols.extend(joint_names.iter().map(|j| format!("{q}.{j}")));
@@ -27,6 +34,14 @@ pub fn header(joint_names: &[String]) -> String {
     }
     cols.push("deviation_rad".into());
     cols.push("solve_us".into());
+    if measured {
+        for q in ["q_meas", "dq_meas"] {
+            cols.extend(joint_names.iter().map(|j| format!("{q}.{j}")));
+        }
+        for c in MEASURED {
+            cols.push(c.into());
+        }
+    }
     cols.join(",")
 }
 
@@ -64,5 +79,19 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
             write!(w, ",{v}")?;
         }
     }
-    writeln!(w, ",{},{}", trace.deviation_rad[k], trace.solve_us[k])
+    write!(w, ",{},{}", trace.deviation_rad[k], trace.solve_us[k])?;
+    if trace.measured() {
+        for series in [&trace.q_true, &trace.dq_true] {
+            for v in &series[k * n..(k + 1) * n] {
+                write!(w, ",{v}")?;
+            }
+        }
+        let p = &trace.port[k];
+        write!(
+            w,
+            ",{},{},{},{}",
+            p.lateral_offset_m, p.insertion_depth_m, p.contact_force_n, p.trocar_displacement_m
+        )?;
+    }
+    writeln!(w)
 }

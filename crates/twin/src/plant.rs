@@ -1,5 +1,17 @@
 //! The plant behind one small interface: what the controller reads each period and what it
-//! commands. The ideal plant is exact; the physics twin plugs in here too.
+//! commands. The ideal plant is exact; the physics twin (`physics_plant`) measures what
+//! really happened as well.
+
+use pivot_physics::PortMeasurement;
+
+/// The twin's truth after a period: never shown to the controller.
+#[derive(Clone, Copy, Debug)]
+pub struct Truth<'a> {
+    /// True joint positions and velocities (rad, rad/s).
+    pub q: &'a [f64],
+    pub dq: &'a [f64],
+    pub port: PortMeasurement,
+}
 
 /// A robot the loop can drive with joint position commands.
 pub trait Plant {
@@ -7,6 +19,10 @@ pub trait Plant {
     fn read(&mut self, q: &mut [f64], dq: &mut [f64]);
     /// Takes the position command (with its velocity feed-forward) and advances one period.
     fn command(&mut self, q_command: &[f64], dq_command: &[f64]);
+    /// What really happened in the last period, if this plant can tell.
+    fn truth(&self) -> Option<Truth<'_>> {
+        None
+    }
 }
 
 /// Measured = commanded: the robot reaches each command exactly within the period.

@@ -10,9 +10,11 @@ use std::time::Instant;
 use pivot_control::{ControllerError, VelocityController};
 
 use crate::input::InputCursor;
+use crate::physics_plant::PhysicsPlant;
 use crate::plant::{IdealPlant, Plant};
 use crate::scene::Scene;
 use crate::summary::{RunFacts, Summary};
+use crate::trace::Tolerances;
 use crate::trace::Trace;
 use crate::{log, plot};
 
@@ -41,6 +43,8 @@ pub enum RunError {
     Controller(#[from] ControllerError),
     #[error("plot {}: {message}", path.display())]
     Plot { path: PathBuf, message: String },
+    #[error("physics plant: {0}")]
+    Plant(#[from] pivot_physics::PlantError),
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -65,7 +69,14 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         scene.limits.clone(),
         scene.controller.clone(),
     )?;
-    let mut plant = IdealPlant::new(&scene.initial_q);
+    let mut plant: Box<dyn Plant> = match &scene.physics {
+        Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.chain, &scene.initial_q)?),
+        None => Box::new(IdealPlant::new(&scene.initial_q)),
+    };
+    let tolerances = scene.physics.as_ref().map(|p| Tolerances {
+        position_rad: p.position_tolerance_rad,
+        velocity: p.velocity_tolerance,
+    });
 
     let mut log_out = None;
     if let Some(dir) = &options.out_dir {
@@ -84,12 +95,13 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 .iter()
                 .map(|j| j.name.clone())
                 .collect();
-            writeln!(w, "{}", log::header(&names)).map_err(io_error(&path))?;
+            writeln!(w, "{}", log::header(&names, tolerances.is_some()))
+                .map_err(io_error(&path))?;
             log_out = Some((w, path));
         }
     }
 
-    let mut trace = Trace::with_capacity(n, scene.steps);
+    let mut trace = Trace::with_capacity(n, scene.steps, tolerances.is_some());
     let (mut q, mut dq, mut dq_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut cursor = InputCursor::default();
     let mut stopped = None;
@@ -128,6 +140,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         );
         plant.command(report.q_command, report.dq);
         dq_prev.copy_from_slice(report.dq);
+        if let (Some(truth), Some(tol)) = (plant.truth(), tolerances) {
+            trace.push_truth(&truth, &scene.limits, tol);
+        }
         if let Some((w, path)) = &mut log_out {
             log::write_row(w, &trace, k).map_err(io_error(path))?;
         }
@@ -157,6 +172,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             planned_steps: scene.steps,
             wall_s,
             stopped,
+            tolerances,
         },
         &trace,
         &scene.assertions,

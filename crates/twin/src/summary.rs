@@ -26,7 +26,35 @@ pub struct Summary {
     pub scaling: Scaling,
     pub saturation: Saturation,
     pub solver_us: Timing,
+    /// Physics plant only (null otherwise).
+    pub trocar: Option<TrocarSummary>,
+    pub tracking: Option<Tracking>,
+    pub measured_violations: Option<MeasuredViolations>,
     pub assertions: Vec<Verdict>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct TrocarSummary {
+    pub max_force_n: f64,
+    pub max_force_at_s: f64,
+    pub max_displacement_m: f64,
+    pub max_displacement_at_s: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Tracking {
+    pub max_joint_error_rad: f64,
+    pub max_joint_error_at_s: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MeasuredViolations {
+    pub position: usize,
+    pub velocity: usize,
+    pub first_s: [Option<f64>; 2],
+    /// The tolerances used: rad, and a fraction of each speed limit.
+    pub position_tolerance_rad: f64,
+    pub velocity_tolerance: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -50,6 +78,10 @@ pub struct Rcm {
     pub model_max_m: f64,
     pub model_max_at_s: f64,
     pub model_rms_m: f64,
+    /// Parry-measured offset of the shaft from the cannula's actual centre (physics plant).
+    pub measured_max_m: Option<f64>,
+    pub measured_max_at_s: Option<f64>,
+    pub measured_rms_m: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -120,6 +152,8 @@ pub struct RunFacts<'a> {
     pub planned_steps: usize,
     pub wall_s: f64,
     pub stopped: Option<String>,
+    /// Physics plant tolerances for `measured_violations`.
+    pub tolerances: Option<crate::trace::Tolerances>,
 }
 
 impl Summary {
@@ -166,6 +200,20 @@ impl Summary {
                 *c += ((mask >> j) & 1) as usize;
             }
         }
+        let measured = trace.measured().then(|| {
+            let series = |f: fn(&pivot_physics::PortMeasurement) -> f64| -> Vec<f64> {
+                trace.port.iter().map(f).collect()
+            };
+            let offset = series(|p| p.lateral_offset_m);
+            let force = series(|p| p.contact_force_n);
+            let shift = series(|p| p.trocar_displacement_m);
+            (
+                peak(&offset, &trace.t_s),
+                rms(&offset),
+                peak(&force, &trace.t_s),
+                peak(&shift, &trace.t_s),
+            )
+        });
         let mut times = trace.solve_us.clone();
         times.sort_unstable_by(f64::total_cmp);
         let v = &trace.violations;
@@ -200,6 +248,9 @@ impl Summary {
                 model_max_m: rcm_max,
                 model_max_at_s: rcm_at,
                 model_rms_m: rms(&trace.rcm_error_m),
+                measured_max_m: measured.map(|m| m.0 .0),
+                measured_max_at_s: measured.map(|m| m.0 .1),
+                measured_rms_m: measured.map(|m| m.1),
             },
             tip: Tip {
                 deviation_max_rad: dev_max,
@@ -219,11 +270,34 @@ impl Summary {
                 p99: percentile(&times, 99.0),
                 max: times.last().copied().unwrap_or(0.0),
             },
+            trocar: measured.map(|m| TrocarSummary {
+                max_force_n: m.2 .0,
+                max_force_at_s: m.2 .1,
+                max_displacement_m: m.3 .0,
+                max_displacement_at_s: m.3 .1,
+            }),
+            tracking: measured.map(|_| Tracking {
+                max_joint_error_rad: trace.tracking_error_rad.0,
+                max_joint_error_at_s: trace.tracking_error_rad.1,
+            }),
+            measured_violations: match (measured, facts.tolerances) {
+                (Some(_), Some(tol)) => Some(MeasuredViolations {
+                    position: trace.measured_violations[0].periods,
+                    velocity: trace.measured_violations[1].periods,
+                    first_s: [
+                        trace.measured_violations[0].first_s,
+                        trace.measured_violations[1].first_s,
+                    ],
+                    position_tolerance_rad: tol.position_rad,
+                    velocity_tolerance: tol.velocity,
+                }),
+                _ => None,
+            },
             assertions: Vec::new(),
         };
         summary.assertions = assertions
             .iter()
-            .map(|a| a.judge(summary.reading(a.metric)))
+            .map(|a| a.judge(summary.reading(a.metric), trace.measured()))
             .collect();
         summary
     }
@@ -266,6 +340,47 @@ impl Summary {
             },
             Metric::ScaledPeriods(t) => count(self.scaling.scaled_periods[t], None),
             Metric::PeriodsWithSaturation => count(self.saturation.periods_with_saturation, None),
+            // NaN (never passes) when the plant measured nothing; scenes are checked for this.
+            Metric::RcmMeasuredMax => Reading {
+                value: self.rcm.measured_max_m.unwrap_or(f64::NAN),
+                at_s: self.rcm.measured_max_at_s,
+            },
+            Metric::RcmMeasuredRms => Reading {
+                value: self.rcm.measured_rms_m.unwrap_or(f64::NAN),
+                at_s: None,
+            },
+            Metric::TrocarMaxForce => Reading {
+                value: self.trocar.as_ref().map_or(f64::NAN, |t| t.max_force_n),
+                at_s: self.trocar.as_ref().map(|t| t.max_force_at_s),
+            },
+            Metric::TrocarMaxDisplacement => Reading {
+                value: self
+                    .trocar
+                    .as_ref()
+                    .map_or(f64::NAN, |t| t.max_displacement_m),
+                at_s: self.trocar.as_ref().map(|t| t.max_displacement_at_s),
+            },
+            Metric::TrackingMaxJointError => Reading {
+                value: self
+                    .tracking
+                    .as_ref()
+                    .map_or(f64::NAN, |t| t.max_joint_error_rad),
+                at_s: self.tracking.as_ref().map(|t| t.max_joint_error_at_s),
+            },
+            Metric::MeasuredViolationsPosition => match &self.measured_violations {
+                Some(m) => count(m.position, m.first_s[0]),
+                None => Reading {
+                    value: f64::NAN,
+                    at_s: None,
+                },
+            },
+            Metric::MeasuredViolationsVelocity => match &self.measured_violations {
+                Some(m) => count(m.velocity, m.first_s[1]),
+                None => Reading {
+                    value: f64::NAN,
+                    at_s: None,
+                },
+            },
         }
     }
 

@@ -3,7 +3,10 @@
 
 use nalgebra::Vector6;
 use pivot_control::StepReport;
+use pivot_physics::PortMeasurement;
 use pivot_sns::{JointLimits, TaskStatus};
+
+use crate::plant::Truth;
 
 /// A commanded value counts as beyond its limit when past it by more than this.
 pub const VIOLATION_TOLERANCE: f64 = 1e-9;
@@ -33,6 +36,22 @@ pub struct Trace {
     pub solve_us: Vec<f64>,
     /// Periods with a commanded value beyond its limit, and the first such time.
     pub violations: [Count; 3],
+    /// The plant's truth (physics plant only; empty otherwise): joint state after the
+    /// period and the port measurement.
+    pub q_true: Vec<f64>,
+    pub dq_true: Vec<f64>,
+    pub port: Vec<PortMeasurement>,
+    /// Largest |q_true − q_cmd| and when.
+    pub tracking_error_rad: (f64, f64),
+    /// Periods with a plant joint beyond its position or velocity limit (with tolerance).
+    pub measured_violations: [Count; 2],
+}
+
+/// How far plant joint values may pass a limit before it counts: rad, fraction of speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    pub position_rad: f64,
+    pub velocity: f64,
 }
 
 /// A count of offending periods and when the first happened.
@@ -62,8 +81,10 @@ pub fn deviation_angle(commanded: &Vector6<f64>, achieved: &Vector6<f64>) -> f64
 }
 
 impl Trace {
-    /// Room for `steps` periods of a `joints`-joint robot (at most 64 joints).
-    pub fn with_capacity(joints: usize, steps: usize) -> Self {
+    /// Room for `steps` periods of a `joints`-joint robot (at most 64 joints), and for the
+    /// plant's truth when `measured`.
+    pub fn with_capacity(joints: usize, steps: usize, measured: bool) -> Self {
+        let truth = if measured { joints * steps } else { 0 };
         assert!(joints <= 64, "saturation masks hold 64 joints");
         let per_joint = joints * steps;
         Self {
@@ -83,7 +104,38 @@ impl Trace {
             deviation_rad: Vec::with_capacity(steps),
             solve_us: Vec::with_capacity(steps),
             violations: [Count::default(); 3],
+            q_true: Vec::with_capacity(truth),
+            dq_true: Vec::with_capacity(truth),
+            port: Vec::with_capacity(if measured { steps } else { 0 }),
+            tracking_error_rad: (0.0, 0.0),
+            measured_violations: [Count::default(); 2],
         }
+    }
+
+    /// Whether the plant's truth is recorded.
+    pub fn measured(&self) -> bool {
+        !self.port.is_empty()
+    }
+
+    /// Records the plant's truth for the period just pushed.
+    pub fn push_truth(&mut self, truth: &Truth, limits: &[JointLimits], tol: Tolerances) {
+        let k = self.len() - 1;
+        let t = self.t_s[k];
+        self.q_true.extend_from_slice(truth.q);
+        self.dq_true.extend_from_slice(truth.dq);
+        self.port.push(truth.port);
+        let (mut pos, mut vel) = (false, false);
+        for (j, l) in limits.iter().enumerate() {
+            let (q, dq) = (truth.q[j], truth.dq[j]);
+            pos |= q < l.position_min - tol.position_rad || q > l.position_max + tol.position_rad;
+            vel |= dq.abs() > l.velocity_max * (1.0 + tol.velocity);
+            let e = (q - self.q_cmd[k * self.joints + j]).abs();
+            if e > self.tracking_error_rad.0 {
+                self.tracking_error_rad = (e, t);
+            }
+        }
+        self.measured_violations[0].add(pos, t);
+        self.measured_violations[1].add(vel, t);
     }
 
     pub fn len(&self) -> usize {

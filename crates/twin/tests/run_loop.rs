@@ -13,8 +13,11 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 fn scene(seconds: f64) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
     // Tight speed limits on two joints, so saturation and scaling are among the periods.
+    // The ideal plant: Rapier's own step allocates (about 8 times per step, measured), which
+    // is outside what this loop controls.
     let overrides = [
         format!("duration_s={seconds}"),
+        "plant=\"ideal\"".to_string(),
         "limits.joints.joint_1.velocity=0.05".to_string(),
         "limits.joints.joint_7.velocity=0.05".to_string(),
     ];

@@ -7,4 +7,4 @@ pub mod schema;
 pub mod source;
 
 pub use error::SceneError;
-pub use resolve::{Scene, DEFAULT_ACCELERATION};
+pub use resolve::{PhysicsSetup, Scene, DEFAULT_ACCELERATION};

@@ -10,7 +10,10 @@ use pivot_kinematics::Chain;
 use pivot_sns::{JointLimits, SolverConfig};
 use serde::Deserialize;
 
-use super::schema::{InputKind, Level, SceneFile};
+use pivot_physics::model::Primitive;
+use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, RobotModel, TrocarConfig};
+
+use super::schema::{InputKind, Level, PlantKind, SceneFile};
 use super::source::{KeyPath, Seg, SourceMap};
 use super::SceneError;
 use crate::assertions::{Assertion, Metric};
@@ -37,6 +40,25 @@ pub struct Scene {
     pub steps: usize,
     /// Where outputs go unless the caller says otherwise.
     pub out_dir: PathBuf,
+    /// The physics twin's set-up, with `plant = "physics"`.
+    pub physics: Option<PhysicsSetup>,
+}
+
+/// Everything the physics plant needs, checked.
+#[derive(Clone, Debug)]
+pub struct PhysicsSetup {
+    pub model: RobotModel,
+    pub plant: PlantConfig,
+    pub encoder: EncoderConfig,
+    pub trocar: TrocarConfig,
+    /// Link indices (in `model`) of the shaft's start and end.
+    pub shaft: (usize, usize),
+    pub push_n: Vector3<f64>,
+    pub push_start_s: f64,
+    pub push_duration_s: f64,
+    /// Tolerances for counting plant joint values beyond limits: rad, fraction of speed.
+    pub position_tolerance_rad: f64,
+    pub velocity_tolerance: f64,
 }
 
 /// Default acceleration limit when neither the joint nor the scene gives one (rad/s²).
@@ -259,6 +281,13 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
 
     let input = input(&file, dir, &axis, at)?;
 
+    let physics = match file.plant {
+        PlantKind::Ideal => None,
+        PlantKind::Physics => Some(physics_setup(
+            &file, &urdf, &chain, period, &trocar, &axis, at,
+        )?),
+    };
+
     let mut assertions = Vec::new();
     for (i, a) in file.assertions.iter().enumerate() {
         let metric = Metric::parse(&a.metric).ok_or_else(|| {
@@ -335,7 +364,178 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         assertions,
         steps,
         out_dir,
+        physics,
         file,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn physics_setup(
+    file: &SceneFile,
+    urdf: &Path,
+    chain: &Chain,
+    period: f64,
+    registered: &Point3<f64>,
+    shaft_axis: &Vector3<f64>,
+    at: &Locator,
+) -> Result<PhysicsSetup, SceneError> {
+    let r = &file.robot;
+    let p = &file.physics;
+    let model = RobotModel::from_urdf_file(urdf, &r.base, &r.tip)
+        .map_err(|e| at.error("robot.urdf", e.to_string()))?;
+    let names: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
+    for name in p.joints.keys() {
+        if !names.contains(&name.as_str()) {
+            return Err(at.error(
+                &format!("physics.joints.{name}"),
+                format!(
+                    "no joint \"{name}\" on the chain; joints: {}",
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
+    if p.solver_iterations == 0 {
+        return Err(at.error("physics.solver_iterations", "must be at least 1"));
+    }
+    let gravity = finite3("physics.gravity_m_s2", p.gravity_m_s2, at)?;
+    let mut gains = Vec::new();
+    for (k, (_, j)) in model.moving_joints().enumerate() {
+        let o = p.joints.get(&j.name).cloned().unwrap_or_default();
+        let key = format!("physics.joints.{}", j.name);
+        let g = MotorGains {
+            stiffness: o.stiffness.unwrap_or(p.stiffness),
+            damping: o.damping.unwrap_or(p.damping),
+            max_force: o.max_force.unwrap_or(j.effort),
+        };
+        for (what, v) in [
+            ("stiffness", g.stiffness),
+            ("damping", g.damping),
+            ("max_force", g.max_force),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                let hint = if what == "max_force" {
+                    " (the URDF effort is 0?)"
+                } else {
+                    ""
+                };
+                return Err(at.error(
+                    &format!("{key}.{what}"),
+                    format!("{v} must be positive{hint}"),
+                ));
+            }
+        }
+        debug_assert_eq!(names[k], j.name);
+        gains.push(g);
+    }
+    for (key, v) in [
+        ("physics.position_tolerance_rad", p.position_tolerance_rad),
+        ("physics.velocity_tolerance", p.velocity_tolerance),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(at.error(key, format!("{v} must be ≥ 0")));
+        }
+    }
+    let e = &file.encoder;
+    for (key, v) in [
+        ("encoder.noise_rad", e.noise_rad),
+        ("encoder.quantum_rad", e.quantum_rad),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(at.error(key, format!("{v} must be ≥ 0")));
+        }
+    }
+    let shaft = match (
+        model.link_index(&r.shaft_start),
+        model.link_index(&r.shaft_end),
+    ) {
+        (Some(a), Some(b)) => (a, b),
+        _ => return Err(at.error("robot.shaft_start", "the shaft links are not on the chain")),
+    };
+    let shaft_radius = model.links[shaft.0]
+        .collisions
+        .iter()
+        .find_map(|(_, c)| match c {
+            Primitive::Cylinder { radius, .. } => Some(*radius),
+            _ => None,
+        })
+        .ok_or_else(|| {
+            at.error(
+                "robot.shaft_start",
+                format!(
+                    "link \"{}\" has no collision cylinder to be the shaft",
+                    r.shaft_start
+                ),
+            )
+        })?;
+    let b = &file.trocar.body;
+    let offset = finite3("trocar.body.offset_m", b.offset_m, at)?;
+    for (key, v) in [
+        ("trocar.body.clearance_m", b.clearance_m),
+        ("trocar.body.length_m", b.length_m),
+        ("trocar.body.capsule_radius_m", b.capsule_radius_m),
+        ("trocar.body.mass_kg", b.mass_kg),
+        ("trocar.body.stiffness_n_m", b.stiffness_n_m),
+        ("trocar.body.damping_n_s_m", b.damping_n_s_m),
+        (
+            "trocar.body.tilt_stiffness_n_m_rad",
+            b.tilt_stiffness_n_m_rad,
+        ),
+        (
+            "trocar.body.tilt_damping_n_m_s_rad",
+            b.tilt_damping_n_m_s_rad,
+        ),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(at.error(key, format!("{v} must be positive")));
+        }
+    }
+    if b.capsules < 3 {
+        return Err(at.error("trocar.body.capsules", "a ring needs at least 3 capsules"));
+    }
+    let push_n = finite3("trocar.body.push_n", b.push_n, at)?;
+    for (key, v) in [
+        ("trocar.body.push_start_s", b.push_start_s),
+        ("trocar.body.push_duration_s", b.push_duration_s),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(at.error(key, format!("{v} must be ≥ 0")));
+        }
+    }
+    Ok(PhysicsSetup {
+        plant: PlantConfig {
+            dt_s: period,
+            gravity,
+            solver_iterations: p.solver_iterations,
+            gains,
+        },
+        encoder: EncoderConfig {
+            noise_rad: e.noise_rad,
+            quantum_rad: e.quantum_rad,
+            delay: e.delay,
+            seed: e.seed,
+        },
+        trocar: TrocarConfig {
+            centre: registered + offset,
+            axis: *shaft_axis,
+            clearance_m: b.clearance_m,
+            shaft_radius_m: shaft_radius,
+            length_m: b.length_m,
+            capsules: b.capsules,
+            capsule_radius_m: b.capsule_radius_m,
+            mass_kg: b.mass_kg,
+            stiffness_n_m: b.stiffness_n_m,
+            damping_n_s_m: b.damping_n_s_m,
+            tilt_stiffness_n_m_rad: b.tilt_stiffness_n_m_rad,
+            tilt_damping_n_m_s_rad: b.tilt_damping_n_m_s_rad,
+        },
+        shaft,
+        push_n,
+        push_start_s: b.push_start_s,
+        push_duration_s: b.push_duration_s,
+        position_tolerance_rad: p.position_tolerance_rad,
+        velocity_tolerance: p.velocity_tolerance,
+        model,
     })
 }
 

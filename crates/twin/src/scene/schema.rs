@@ -13,9 +13,14 @@ pub struct SceneFile {
     pub description: Option<String>,
     /// Simulated time (s).
     pub duration_s: f64,
-    /// `"ideal"`: the measured joint state is the command.
+    /// `"physics"` (the Rapier twin) or `"ideal"` (the measured joint state is the command).
     #[serde(default)]
     pub plant: PlantKind,
+    /// Physics plant settings (used with `plant = "physics"`).
+    #[serde(default)]
+    pub physics: PhysicsSection,
+    #[serde(default)]
+    pub encoder: EncoderSection,
     pub robot: RobotSection,
     pub trocar: TrocarSection,
     #[serde(default)]
@@ -35,6 +40,58 @@ pub struct SceneFile {
 pub enum PlantKind {
     #[default]
     Ideal,
+    Physics,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhysicsSection {
+    pub solver_iterations: usize,
+    /// Base frame (m/s²).
+    pub gravity_m_s2: [f64; 3],
+    /// Motor gains for every joint: N m/rad and N m s/rad.
+    pub stiffness: f64,
+    pub damping: f64,
+    /// Per-joint overrides (stiffness, damping, max_force; default max_force: URDF effort).
+    pub joints: BTreeMap<String, MotorOverride>,
+    /// Plant joint values count as beyond a limit when past it by more than these: position
+    /// (rad) and velocity (fraction of the limit).
+    pub position_tolerance_rad: f64,
+    pub velocity_tolerance: f64,
+}
+
+impl Default for PhysicsSection {
+    fn default() -> Self {
+        Self {
+            solver_iterations: 1,
+            gravity_m_s2: [0.0, 0.0, -9.81],
+            stiffness: 2e4,
+            damping: 2e2,
+            joints: BTreeMap::new(),
+            position_tolerance_rad: 2e-3,
+            velocity_tolerance: 0.05,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorOverride {
+    pub stiffness: Option<f64>,
+    pub damping: Option<f64>,
+    pub max_force: Option<f64>,
+}
+
+/// Joint readings as the controller gets them from the physics plant.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EncoderSection {
+    /// Position noise standard deviation (rad) and resolution (rad; 0 = exact).
+    pub noise_rad: f64,
+    pub quantum_rad: f64,
+    /// Readings one period old.
+    pub delay: bool,
+    pub seed: u64,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -50,7 +107,8 @@ pub struct RobotSection {
     pub initial_q: Vec<f64>,
 }
 
-/// The registered trocar point, as the controller knows it.
+/// The registered trocar point, as the controller knows it, and (physics plant) the
+/// cannula in the body wall.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrocarSection {
@@ -58,6 +116,54 @@ pub struct TrocarSection {
     pub position_m: Option<[f64; 3]>,
     /// Or: on the shaft at the start, this far from the shaft end towards its start (m).
     pub insertion_depth_m: Option<f64>,
+    #[serde(default)]
+    pub body: TrocarBodySection,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrocarBodySection {
+    /// Where the cannula really is relative to the registered point (m): a registration
+    /// error the controller does not know about.
+    pub offset_m: [f64; 3],
+    /// Gap between the shaft and the cannula rings (m).
+    pub clearance_m: f64,
+    /// Distance between the two rings (m), capsules per ring, their radius (m).
+    pub length_m: f64,
+    pub capsules: usize,
+    pub capsule_radius_m: f64,
+    pub mass_kg: f64,
+    /// Body wall: lateral stiffness (N/m) and damping (N s/m); tilt stiffness (N m/rad)
+    /// and damping (N m s/rad).
+    pub stiffness_n_m: f64,
+    pub damping_n_s_m: f64,
+    pub tilt_stiffness_n_m_rad: f64,
+    pub tilt_damping_n_m_s_rad: f64,
+    /// An external push on the body wall (N, base frame) from `push_start_s` for
+    /// `push_duration_s`.
+    pub push_n: [f64; 3],
+    pub push_start_s: f64,
+    pub push_duration_s: f64,
+}
+
+impl Default for TrocarBodySection {
+    fn default() -> Self {
+        Self {
+            offset_m: [0.0; 3],
+            clearance_m: 5e-4,
+            length_m: 0.04,
+            capsules: 12,
+            capsule_radius_m: 2e-3,
+            mass_kg: 0.05,
+            stiffness_n_m: 500.0,
+            damping_n_s_m: 5.0,
+            tilt_stiffness_n_m_rad: 0.05,
+            tilt_damping_n_m_s_rad: 1e-3,
+            push_n: [0.0; 3],
+            push_start_s: 0.0,
+            push_duration_s: 0.0,
+        }
+    }
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]

@@ -1,0 +1,134 @@
+//! The trocar: a cannula through the body wall. Parry has no torus, so each end of the
+//! cannula is a ring of capsules around the port axis, on one dynamic body that a compliant
+//! body wall (a spring-damper in translation and in tilt) holds where it was placed. The
+//! shaft runs through it with clearance and pushes it when it presses on a ring.
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::*;
+
+use crate::convert;
+use crate::plant::{ENVIRONMENT_GROUP, ROBOT_GROUP};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrocarConfig {
+    /// Where the cannula's centre really is (base frame, m); the controller's registered
+    /// point may differ.
+    pub centre: Point3<f64>,
+    /// Port axis (unit, base frame): the shaft direction at insertion.
+    pub axis: Vector3<f64>,
+    /// Gap between the shaft and the ring's inner surface (m).
+    pub clearance_m: f64,
+    pub shaft_radius_m: f64,
+    /// Distance between the two rings (m).
+    pub length_m: f64,
+    /// Capsules per ring and their radius (m).
+    pub capsules: usize,
+    pub capsule_radius_m: f64,
+    pub mass_kg: f64,
+    /// Body wall: lateral stiffness (N/m) and damping (N s/m), tilt stiffness (N m/rad)
+    /// and damping (N m s/rad).
+    pub stiffness_n_m: f64,
+    pub damping_n_s_m: f64,
+    pub tilt_stiffness_n_m_rad: f64,
+    pub tilt_damping_n_m_s_rad: f64,
+}
+
+/// The cannula body in a physics world.
+#[derive(Clone, Debug)]
+pub struct Trocar {
+    pub body: RigidBodyHandle,
+    pub colliders: Vec<ColliderHandle>,
+    rest: Isometry3<f64>,
+    config: TrocarConfig,
+}
+
+impl Trocar {
+    pub fn insert(world: &mut PhysicsWorld, config: &TrocarConfig) -> Trocar {
+        let axis = config.axis.normalize();
+        let rotation =
+            UnitQuaternion::rotation_between(&Vector3::z(), &axis).unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
+        let rest = Isometry3::from_parts(Translation3::from(config.centre.coords), rotation);
+        let inertia = config.mass_kg * config.length_m.powi(2) / 12.0;
+        let body = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(convert::pose(&rest))
+                .gravity_scale(0.0)
+                .can_sleep(false)
+                .additional_mass_properties(MassProperties::new(
+                    rapier3d_f64::glamx::DVec3::ZERO,
+                    config.mass_kg,
+                    rapier3d_f64::glamx::DVec3::splat(inertia.max(1e-7)),
+                )),
+        );
+        let groups =
+            InteractionGroups::new(ENVIRONMENT_GROUP, ROBOT_GROUP, InteractionTestMode::And);
+        // Capsule centre-line circle: the shaft surface + clearance + the capsule's radius.
+        let ring = config.shaft_radius_m + config.clearance_m + config.capsule_radius_m;
+        let mut colliders = Vec::new();
+        for z in [-config.length_m / 2.0, config.length_m / 2.0] {
+            for i in 0..config.capsules {
+                let at = |k: usize| {
+                    let a = std::f64::consts::TAU * k as f64 / config.capsules as f64;
+                    rapier3d_f64::glamx::DVec3::new(ring * a.cos(), ring * a.sin(), z)
+                };
+                let c = ColliderBuilder::capsule_from_endpoints(
+                    at(i),
+                    at(i + 1),
+                    config.capsule_radius_m,
+                )
+                .density(0.0)
+                .friction(0.2)
+                .collision_groups(groups);
+                colliders.push(world.insert_collider(c, Some(body)));
+            }
+        }
+        Trocar {
+            body,
+            colliders,
+            rest,
+            config: config.clone(),
+        }
+    }
+
+    /// The body wall's pull back towards rest, applied before each step.
+    pub fn apply_body_wall(&self, world: &mut PhysicsWorld, external_force: &Vector3<f64>) {
+        let rb = &mut world.bodies[self.body];
+        let pose = convert::to_isometry(rb.position());
+        let c = &self.config;
+        let dx = pose.translation.vector - self.rest.translation.vector;
+        let v = nalgebra::Vector3::new(rb.linvel().x, rb.linvel().y, rb.linvel().z);
+        let w = nalgebra::Vector3::new(rb.angvel().x, rb.angvel().y, rb.angvel().z);
+        let tilt = (pose.rotation * self.rest.rotation.inverse()).scaled_axis();
+        let force = -dx * c.stiffness_n_m - v * c.damping_n_s_m + external_force;
+        let torque = -tilt * c.tilt_stiffness_n_m_rad - w * c.tilt_damping_n_m_s_rad;
+        rb.reset_forces(false);
+        rb.reset_torques(false);
+        rb.add_force(convert::vec(&force), true);
+        rb.add_torque(convert::vec(&torque), true);
+    }
+
+    /// Where the cannula's centre is now (base frame).
+    pub fn centre(&self, world: &PhysicsWorld) -> Point3<f64> {
+        let t = world.bodies[self.body].translation();
+        Point3::new(t.x, t.y, t.z)
+    }
+
+    /// Where it was placed.
+    pub fn rest_centre(&self) -> Point3<f64> {
+        Point3::from(self.rest.translation.vector)
+    }
+
+    /// Magnitude of the contact force the robot exerts on the cannula in the last step (N).
+    pub fn contact_force(&self, world: &PhysicsWorld) -> f64 {
+        let mut impulse = rapier3d_f64::glamx::DVec3::ZERO;
+        for &c in &self.colliders {
+            for pair in world.narrow_phase.contact_pairs_with(c) {
+                let sign = if pair.collider1 == c { 1.0 } else { -1.0 };
+                impulse += pair.total_impulse() * sign;
+            }
+        }
+        impulse.length() / world.integration_parameters.dt
+    }
+}

@@ -1,0 +1,96 @@
+//! The physics twin as a [`Plant`]: the Rapier robot and cannula, joint encoders between
+//! them and the controller, the body-wall push of a fault scene, and the Parry measurement
+//! at the port after every step.
+
+use nalgebra::Vector3;
+use pivot_kinematics::Chain;
+use pivot_physics::{port_geometry, Encoder, PlantError, PortMeasurement, RobotPlant, Trocar};
+
+use crate::plant::{Plant, Truth};
+use crate::scene::PhysicsSetup;
+
+pub struct PhysicsPlant {
+    robot: RobotPlant,
+    trocar: Trocar,
+    encoder: Encoder,
+    setup_shaft: (usize, usize),
+    push: (Vector3<f64>, f64, f64),
+    period_s: f64,
+    t_s: f64,
+    q: Vec<f64>,
+    dq: Vec<f64>,
+    port: PortMeasurement,
+}
+
+impl PhysicsPlant {
+    pub fn new(setup: &PhysicsSetup, chain: &Chain, q0: &[f64]) -> Result<Self, PlantError> {
+        let mut robot = RobotPlant::new(&setup.model, q0, &setup.plant)?;
+        robot.compensate_gravity(chain.clone(), &setup.model)?;
+        let trocar = Trocar::insert(&mut robot.world, &setup.trocar);
+        let n = robot.dof();
+        let mut plant = Self {
+            robot,
+            trocar,
+            encoder: Encoder::new(setup.encoder, n),
+            setup_shaft: setup.shaft,
+            push: (setup.push_n, setup.push_start_s, setup.push_duration_s),
+            period_s: setup.plant.dt_s,
+            t_s: 0.0,
+            q: vec![0.0; n],
+            dq: vec![0.0; n],
+            port: PortMeasurement::default(),
+        };
+        plant.measure();
+        Ok(plant)
+    }
+
+    fn measure(&mut self) {
+        self.robot.joint_state(&mut self.q, &mut self.dq);
+        let start = self
+            .robot
+            .link_pose(self.setup_shaft.0)
+            .translation
+            .vector
+            .into();
+        let end = self
+            .robot
+            .link_pose(self.setup_shaft.1)
+            .translation
+            .vector
+            .into();
+        let centre = self.trocar.centre(&self.robot.world);
+        let (offset, depth) = port_geometry(&start, &end, &centre);
+        self.port = PortMeasurement {
+            lateral_offset_m: offset,
+            insertion_depth_m: depth,
+            contact_force_n: self.trocar.contact_force(&self.robot.world),
+            trocar_displacement_m: (centre - self.trocar.rest_centre()).norm(),
+        };
+    }
+}
+
+impl Plant for PhysicsPlant {
+    fn read(&mut self, q: &mut [f64], dq: &mut [f64]) {
+        self.encoder.read(&self.q, &self.dq, q, dq);
+    }
+
+    fn command(&mut self, q_command: &[f64], dq_command: &[f64]) {
+        self.robot.command(q_command, dq_command);
+        let (force, start, duration) = self.push;
+        let pushing = self.t_s >= start && self.t_s < start + duration;
+        let external = if pushing { force } else { Vector3::zeros() };
+        self.trocar
+            .apply_body_wall(&mut self.robot.world, &external);
+        self.robot.step();
+        self.t_s += self.period_s;
+        self.measure();
+    }
+
+    fn truth(&self) -> Option<Truth<'_>> {
+        Some(Truth {
+            q: &self.q,
+            dq: &self.dq,
+            port: self.port,
+        })
+    }
+}
