@@ -457,3 +457,47 @@ fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A trocar registered 2 mm from where the cannula really is: the controller's own model
+/// error stays small, the Parry-measured offset does not, and the measured-offset
+/// assertion catches it.
+#[test]
+fn a_misregistered_trocar_is_caught_by_the_measured_offset() {
+    let dir = scratch("fault");
+    let out = pivot(&[
+        "run",
+        &scene("faults/trocar-registered-off.toml"),
+        "--out",
+        dir.to_str().unwrap(),
+        "--set",
+        "outputs.plots=false",
+        "-q",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("rcm.measured_max_m"),
+        "{}",
+        stderr(&out)
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let model = summary["rcm"]["model_max_m"].as_f64().unwrap();
+    let measured = summary["rcm"]["measured_max_m"].as_f64().unwrap();
+    assert!(model < 1e-4, "the model saw the fault: {model} m");
+    assert!(measured > 1.5e-3, "the measurement missed it: {measured} m");
+    assert!(summary["trocar"]["max_displacement_m"].as_f64().unwrap() > 1e-3);
+    assert!(summary["completed"].as_bool().unwrap());
+    // The same scene, registered right, passes.
+    let out = pivot(&[
+        "check",
+        &scene("faults/trocar-registered-off.toml"),
+        "--set",
+        "trocar.body.offset_m=[0,0,0]",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

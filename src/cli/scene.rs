@@ -252,27 +252,39 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
 
 /// The sweep's overlay figure (RCM error per value, as the paper's Fig. 13) and index.
 fn write_sweep(dir: &Path, scene: &Scene, results: &[(String, RunResult)]) -> Result<(), CliError> {
+    // As in the paper's Fig. 13: the measured error where the plant measures it.
+    let measured = results.iter().all(|(_, r)| r.trace.measured());
     let lines = results
         .iter()
         .enumerate()
-        .map(|(i, (label, r))| plot::Line {
-            label: label.clone(),
-            color: plot::color(i),
-            dashed: false,
-            points: plot::thin(
-                &r.trace
-                    .t_s
-                    .iter()
-                    .zip(&r.trace.rcm_error_m)
-                    .map(|(&t, &e)| (t, e * 1e3))
-                    .collect::<Vec<_>>(),
-                2400,
-            ),
+        .map(|(i, (label, r))| {
+            let error = |k: usize| match measured {
+                true => r.trace.port[k].lateral_offset_m,
+                false => r.trace.rcm_error_m[k],
+            };
+            plot::Line {
+                label: label.clone(),
+                color: plot::color(i),
+                dashed: false,
+                points: plot::thin(
+                    &r.trace
+                        .t_s
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &t)| (t, error(k) * 1e3))
+                        .collect::<Vec<_>>(),
+                    2400,
+                ),
+            }
         })
         .collect();
     let panel = plot::Panel {
-        title: "RCM error (controller model)".into(),
-        y_label: "|e_rcm| (mm)".into(),
+        title: if measured {
+            "RCM error (measured on the twin)".into()
+        } else {
+            "RCM error (controller model)".into()
+        },
+        y_label: "offset (mm)".into(),
         lines,
     };
     let name = &scene.name;
@@ -292,6 +304,8 @@ fn write_sweep(dir: &Path, scene: &Scene, results: &[(String, RunResult)]) -> Re
                 "dir": label,
                 "rcm_model_max_m": r.summary.rcm.model_max_m,
                 "rcm_model_rms_m": r.summary.rcm.model_rms_m,
+                "rcm_measured_max_m": r.summary.rcm.measured_max_m,
+                "rcm_measured_rms_m": r.summary.rcm.measured_rms_m,
                 "passed": r.summary.passed(),
             })
         })

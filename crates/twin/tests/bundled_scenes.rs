@@ -70,7 +70,32 @@ fn assert_within_limits(scene: &Scene, trace: &Trace) {
             );
         }
         assert_eq!(trace.dq_cmd.len(), trace.len() * n);
+        // On the physics twin: the shaft within 1 mm of the cannula's real centre, every
+        // joint's real speed within 5 % of its limit.
+        if trace.measured() {
+            let offset = trace.port[k].lateral_offset_m;
+            assert!(
+                offset < 1e-3,
+                "{}: t = {}: offset {offset} m",
+                scene.name,
+                trace.t_s[k]
+            );
+            for (j, l) in scene.limits.iter().enumerate() {
+                let dq = trace.at(&trace.dq_true, k, j);
+                assert!(
+                    dq.abs() <= 1.05 * l.velocity_max,
+                    "{}: t = {}: joint {j} really at {dq} rad/s",
+                    scene.name,
+                    trace.t_s[k]
+                );
+            }
+        }
     }
+    assert!(
+        scene.physics.is_none() || trace.measured(),
+        "{}: physics plant without measurements",
+        scene.name
+    );
 }
 
 #[test]
@@ -100,26 +125,45 @@ fn every_bundled_scene_passes_and_stays_within_its_limits() {
     }
 }
 
-/// The paper's Fig. 13: a higher RCM gain gives a lower RCM error (RMS), run by run.
+/// The paper's Fig. 13: a higher RCM gain gives a lower RCM error (RMS), run by run, in the
+/// model and as measured on the twin.
 #[test]
 fn fig13_sweep_lowers_the_rcm_error_as_the_gain_rises() {
     let path = scenes_dir().join("fig13-rcm-gain.toml");
     let runs = variants(&path);
     assert!(runs.len() >= 3);
-    let mut last: Option<(f64, f64)> = None;
+    let mut last: Option<(f64, (f64, f64))> = None;
     for scene in runs {
         let kp = scene.controller.rcm_kp;
-        let rms = run(&scene, RunOptions::default())
-            .unwrap()
-            .summary
-            .rcm
-            .model_rms_m;
+        let rcm = run(&scene, RunOptions::default()).unwrap().summary.rcm;
+        // Both the controller's model error and the error measured on the twin.
+        let rms = (rcm.model_rms_m, rcm.measured_rms_m.unwrap());
         if let Some((kp0, rms0)) = last {
             assert!(
-                kp > kp0 && rms < rms0,
-                "K_p {kp0} -> {kp}: RMS {rms0} -> {rms}"
+                kp > kp0 && rms.0 < rms0.0 && rms.1 < rms0.1,
+                "K_p {kp0} -> {kp}: RMS {rms0:?} -> {rms:?}"
             );
         }
         last = Some((kp, rms));
     }
+}
+
+/// The complete example in scenes/README.md is a valid scene that runs.
+#[test]
+fn the_documented_example_scene_loads_and_runs() {
+    let doc = std::fs::read_to_string(scenes_dir().join("README.md")).unwrap();
+    let start = doc.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let end = start + doc[start..].find("```").unwrap();
+    let urdf = scenes_dir().join("../assets/robots/gen3_7dof_instrument.urdf");
+    let text = doc[start..end].replace(
+        "\"../assets/robots/gen3_7dof_instrument.urdf\"",
+        &format!("{:?}", urdf.display().to_string()),
+    );
+    let path = std::env::temp_dir().join(format!("pivot-doc-example-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let scene = Scene::load(&path, &["duration_s=1.5".to_string()]).unwrap();
+    assert!(scene.physics.is_some());
+    let result = run(&scene, RunOptions::default()).unwrap();
+    assert!(result.summary.completed);
+    let _ = std::fs::remove_file(&path);
 }

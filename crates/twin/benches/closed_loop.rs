@@ -1,0 +1,81 @@
+//! The whole loop per control period on the paper-velocity scene (issue goal: ≥ 15× real
+//! time without rendering, i.e. ≤ 66.7 µs per 1 ms period), and its stages measured in the
+//! same run: the physics plant's period (gravity compensation, Rapier step, Parry
+//! measurement), the controller's step (kinematics, tasks, box, SNS), and the same loop on
+//! the ideal plant.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pivot_control::VelocityController;
+use pivot_twin::input::InputCursor;
+use pivot_twin::physics_plant::PhysicsPlant;
+use pivot_twin::plant::Plant;
+use pivot_twin::{run, RunOptions, Scene};
+
+const SECONDS: f64 = 2.0;
+
+fn scene(plant: &str) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
+    Scene::load(
+        &path,
+        &[
+            format!("duration_s={SECONDS}"),
+            format!("plant=\"{plant}\""),
+        ],
+    )
+    .unwrap()
+}
+
+fn whole_runs(c: &mut Criterion) {
+    c.bench_function("calibration/200 dependent multiply-adds", |b| {
+        b.iter(|| pivot_testkit::dependent_chain(200, black_box(1.0)))
+    });
+    let mut g = c.benchmark_group("run 2 s of paper-velocity (2000 periods)");
+    g.sample_size(10);
+    for plant in ["physics", "ideal"] {
+        let s = scene(plant);
+        g.bench_function(plant, |b| {
+            b.iter(|| black_box(run(&s, RunOptions::default()).unwrap().summary.steps))
+        });
+    }
+    g.finish();
+}
+
+/// One period's stages, stepping a live scene forward (wrapping round its input).
+fn stages(c: &mut Criterion) {
+    let s = scene("physics");
+    let setup = s.physics.as_ref().unwrap();
+    let mut plant = PhysicsPlant::new(setup, &s.chain, &s.initial_q).unwrap();
+    let mut ctl =
+        VelocityController::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
+    let n = s.chain.dof();
+    let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
+    let (mut q_cmd, mut dq_cmd) = (s.initial_q.clone(), vec![0.0; n]);
+    let mut k = 0usize;
+    let mut cursor = InputCursor::default();
+    let mut g = c.benchmark_group("one period's stages");
+    g.bench_function("controller step (kinematics, tasks, box, SNS)", |b| {
+        b.iter(|| {
+            let t = (k % s.steps) as f64 * s.controller.period_s;
+            if k % s.steps == 0 {
+                cursor = InputCursor::default();
+            }
+            k += 1;
+            let twist = s.input.twist(t, &mut cursor);
+            plant.read(&mut q, &mut dq);
+            let r = ctl.step(&q, &dq, &s.trocar, &twist).unwrap();
+            q_cmd.copy_from_slice(r.q_command);
+            dq_cmd.copy_from_slice(r.dq);
+        })
+    });
+    g.bench_function(
+        "physics plant period (Rapier step, port measurement)",
+        |b| b.iter(|| plant.command(black_box(&q_cmd), black_box(&dq_cmd))),
+    );
+    g.finish();
+}
+
+criterion_group!(benches, whole_runs, stages);
+criterion_main!(benches);
