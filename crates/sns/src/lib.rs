@@ -10,6 +10,7 @@
 // Index loops mirror the subscripts of the math they implement.
 #![allow(clippy::needless_range_loop)]
 
+mod acceleration_box;
 mod dense;
 mod error;
 mod limits;
@@ -18,6 +19,10 @@ mod lsq;
 mod solution;
 mod solver;
 
+pub use acceleration_box::{
+    acceleration_box, joint_acceleration_bounds, trigger_distance, AccelerationBounds,
+    AccelerationBoxConfig, AccelerationBoxKind, TriggerPoints,
+};
 pub use error::SnsError;
 pub use limits::{
     braking_speed, joint_velocity_bounds, velocity_box, JointLimits, VelocityBounds,
