@@ -27,6 +27,10 @@ use crate::{SnsError, Solution, TaskReport, TaskStatus};
 pub struct Task<'a> {
     pub jacobian: DMatrixView<'a, f64>,
     pub target: DVectorView<'a, f64>,
+    /// An unscaled part of the right-hand side: the task is J x = s·target + bias. At
+    /// acceleration level (paper eq. (7)) it is −J̇ q̇: only the commanded acceleration is
+    /// scaled, never the velocity-product term.
+    pub bias: Option<DVectorView<'a, f64>>,
 }
 
 impl<'a> Task<'a> {
@@ -34,7 +38,24 @@ impl<'a> Task<'a> {
         Self {
             jacobian: jacobian.as_view(),
             target: target.as_view(),
+            bias: None,
         }
+    }
+
+    /// J x = s·target + bias, with the bias never scaled.
+    pub fn with_bias(
+        jacobian: &'a DMatrix<f64>,
+        target: &'a DVector<f64>,
+        bias: &'a DVector<f64>,
+    ) -> Self {
+        Self {
+            bias: Some(bias.as_view()),
+            ..Self::new(jacobian, target)
+        }
+    }
+
+    fn bias(&self, row: usize) -> f64 {
+        self.bias.as_ref().map_or(0.0, |b| b[row])
     }
 }
 
@@ -77,6 +98,8 @@ pub struct Solver {
     dq: Vec<f64>,
     jac: Mat,
     dx: Vec<f64>,
+    /// The task's unscaled right-hand side (zero without a bias).
+    bias: Vec<f64>,
     z: Mat,
     a: Mat,
     a0: Mat,
@@ -137,6 +160,7 @@ impl Solver {
             dq: Vec::new(),
             jac: Mat::default(),
             dx: Vec::new(),
+            bias: Vec::new(),
             z: Mat::default(),
             a: Mat::default(),
             a0: Mat::default(),
@@ -214,7 +238,7 @@ impl Solver {
         ] {
             ensure_len(v, n);
         }
-        for v in [&mut self.dx, &mut self.t0, &mut self.c] {
+        for v in [&mut self.dx, &mut self.bias, &mut self.t0, &mut self.c] {
             ensure_len(v, rows);
         }
         self.lsq.reserve(rows, n);
@@ -291,7 +315,7 @@ impl Solver {
                 }
             }
             for r in 0..rows {
-                residual = residual.max((self.c[r] - scale * dx[r]).abs());
+                residual = residual.max((self.c[r] - scale * dx[r] - task.bias(r)).abs());
                 dx_max = dx_max.max(dx[r].abs());
             }
             let status = match self.achieved[k] {
@@ -342,6 +366,7 @@ impl Solver {
                 jscale = jscale.max(v.abs());
             }
             self.dx[l] = task.target[l];
+            self.bias[l] = task.bias(l);
         }
         // The primary task's working basis is the identity, and saturations keep it a
         // permutation (a saturated joint's column is swapped to the front instead of
@@ -376,7 +401,7 @@ impl Solver {
             }
         }
         for l in 0..m {
-            self.t0[l] = -dot(self.jac.row(l), &self.dq[..n]);
+            self.t0[l] = self.bias[l] - dot(self.jac.row(l), &self.dq[..n]);
         }
         self.a0.copy_from(&self.a);
         let damping = Damping {
@@ -734,7 +759,7 @@ impl Solver {
         })
     }
 
-    /// The exact LP: max s subject to J q̇ − s ẋ = 0, Bᵀ q̇ = Bᵀ q̇_prev (higher tasks
+    /// The exact LP: max s subject to J q̇ − s ẋ = bias, Bᵀ q̇ = Bᵀ q̇_prev (higher tasks
     /// unchanged; B spans their rows), lo ≤ q̇ ≤ hi, 0 ≤ s ≤ 1.
     fn exact_scale(&mut self, m: usize, lo: &[f64], hi: &[f64]) -> Option<f64> {
         let n = self.n;
@@ -756,7 +781,7 @@ impl Solver {
                 self.lp.e[(locked + l, i)] = self.jac[(l, i)];
             }
             self.lp.e[(locked + l, n)] = -self.dx[l];
-            self.lp.f[locked + l] = 0.0;
+            self.lp.f[locked + l] = self.bias[l];
         }
         self.lp.lower[..n].copy_from_slice(lo);
         self.lp.upper[..n].copy_from_slice(hi);
@@ -814,7 +839,8 @@ fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), SnsError> {
     }
     for (k, t) in tasks.iter().enumerate() {
         let (rows, cols) = t.jacobian.shape();
-        if cols != n || rows != t.target.len() || rows == 0 {
+        let bias_ok = t.bias.as_ref().is_none_or(|b| b.len() == rows);
+        if cols != n || rows != t.target.len() || rows == 0 || !bias_ok {
             return Err(SnsError::TaskShape {
                 task: k,
                 rows,
@@ -835,7 +861,11 @@ fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), SnsError> {
                     });
                 }
             }
-            let value = t.target[row];
+            let value = if t.target[row].is_finite() {
+                t.bias(row)
+            } else {
+                t.target[row]
+            };
             if !value.is_finite() {
                 return Err(SnsError::NonFiniteTarget {
                     task: k,

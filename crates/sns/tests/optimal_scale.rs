@@ -3,7 +3,9 @@
 
 mod common;
 
-use common::{lp_primary_scale, solve};
+use common::{lp_primary_scale, lp_primary_scale_with_bias, solve};
+use nalgebra::DVector;
+use pivot_sns::Task;
 use pivot_sns::{Solver, TaskStatus};
 use pivot_testkit::Rng;
 
@@ -75,4 +77,59 @@ fn primary_scale_is_the_lp_optimum_seven_joints_six_rows() {
 #[test]
 fn primary_scale_is_the_lp_optimum_twelve_joints() {
     check_against_lp(12, &[3, 6], 3, 400);
+}
+
+/// With an unscaled bias (the acceleration level's −J̇ q̇), J₁ q̇ = s ẋ₁ + b₁: the scale is
+/// still the LP optimum and every reported residual is the achieved one.
+#[test]
+fn primary_scale_with_an_unscaled_bias_is_the_lp_optimum() {
+    let mut rng = Rng::seeded(77);
+    let mut solver = Solver::default();
+    let (mut checked, mut drawn) = (0, 0);
+    while checked < 600 {
+        drawn += 1;
+        assert!(drawn < 30_000, "too few scaled problems drawn");
+        let speed = rng.uniform(2.0, 12.0);
+        let p = rng.stack_problem(9, &[2, 6], speed);
+        let biases: Vec<DVector<f64>> = p
+            .targets
+            .iter()
+            .map(|t| DVector::from_fn(t.len(), |_, _| rng.uniform(-1.0, 1.0) * speed * 0.2))
+            .collect();
+        let Some(lp) =
+            lp_primary_scale_with_bias(&p.jacobians[0], &p.targets[0], &biases[0], &p.lo, &p.hi)
+        else {
+            continue;
+        };
+        let tasks: Vec<Task> = (0..2)
+            .map(|k| Task::with_bias(&p.jacobians[k], &p.targets[k], &biases[k]))
+            .collect();
+        let sol = solver.solve(&tasks, &p.lo, &p.hi).unwrap();
+        let t = sol.tasks[0];
+        assert!(
+            (t.scale - lp).abs() <= 1e-7,
+            "problem {drawn}: {} vs LP {lp} ({:?})",
+            t.scale,
+            t.status
+        );
+        for (k, report) in sol.tasks.iter().enumerate() {
+            let dq = sol.dq.clone();
+            let achieved = &p.jacobians[k] * dq - &p.targets[k] * report.scale - &biases[k];
+            if report.status != TaskStatus::Infeasible {
+                assert!(
+                    (achieved.amax() - report.residual).abs() <= 1e-9 * (1.0 + report.residual)
+                );
+            }
+            if matches!(report.status, TaskStatus::Met | TaskStatus::Scaled(_)) {
+                assert!(
+                    report.residual <= 1e-9 * p.targets[k].amax().max(1.0),
+                    "{report:?}"
+                );
+            }
+        }
+        for i in 0..9 {
+            assert!(sol.dq[i] >= p.lo[i] - 1e-12 && sol.dq[i] <= p.hi[i] + 1e-12);
+        }
+        checked += usize::from(lp < 1.0 - 1e-9);
+    }
 }

@@ -15,6 +15,17 @@ pub fn lp_primary_scale(
     lo: &[f64],
     hi: &[f64],
 ) -> Option<f64> {
+    lp_primary_scale_with_bias(j, dx, &DVector::zeros(dx.len()), lo, hi)
+}
+
+/// max s subject to J q̇ = s ẋ + bias, lo ≤ q̇ ≤ hi, 0 ≤ s ≤ 1 (the bias is not scaled).
+pub fn lp_primary_scale_with_bias(
+    j: &DMatrix<f64>,
+    dx: &DVector<f64>,
+    bias: &DVector<f64>,
+    lo: &[f64],
+    hi: &[f64],
+) -> Option<f64> {
     let mut lp = Problem::new(OptimizationDirection::Maximize);
     let s = lp.add_var(1.0, (0.0, 1.0));
     let dq: Vec<_> = (0..j.ncols())
@@ -27,7 +38,7 @@ pub fn lp_primary_scale(
             .map(|(i, &v)| (v, j[(r, i)]))
             .collect();
         terms.push((s, -dx[r]));
-        lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, 0.0);
+        lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, bias[r]);
     }
     lp.solve().ok().map(|sol| sol.objective())
 }
