@@ -12,7 +12,7 @@
 mod rcm;
 mod tip;
 
-pub use rcm::{RcmState, RcmTask};
+pub use rcm::{RcmAccelerationGains, RcmState, RcmTask};
 pub use tip::TipTask;
 
 /// A named link is not on the chain the task was asked to use.

@@ -115,6 +115,51 @@ impl RcmTask {
     }
 }
 
+/// Gains of the acceleration-level RCM task: ẍ = K_p [i m]ᵀ e − K_d J q̇ (a PD on the
+/// lateral error, ė = −J q̇ for a still trocar).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RcmAccelerationGains {
+    /// 1/s².
+    pub kp: f64,
+    /// 1/s.
+    pub kd: f64,
+}
+
+impl RcmTask {
+    /// The acceleration-level task (paper eq. (7)): J_rcm q̈ = s ẍ_rcm + bias with
+    /// bias = −[i m]ᵀ (λ a_end + (1 − λ) a_start), a = J̇ q̇ of the shaft's ends (λ and the
+    /// lateral frame held for the period). Needs forward kinematics at q first.
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate_acceleration(
+        &mut self,
+        chain: &Chain,
+        data: &mut ChainData,
+        trocar: &Point3<f64>,
+        dq: &[f64],
+        gains: RcmAccelerationGains,
+        jacobian: &mut DMatrix<f64>,
+        target: &mut DVector<f64>,
+        bias: &mut DVector<f64>,
+    ) -> Result<RcmState, pivot_kinematics::KinematicsError> {
+        let (kp, kv) = (self.kp, self.kv);
+        (self.kp, self.kv) = (0.0, 1.0);
+        // With K_p = 0, K_v = 1 the velocity form leaves −J q̇ in `target`.
+        let st = self.evaluate(chain, data, trocar, dq, jacobian, target);
+        (self.kp, self.kv) = (kp, kv);
+        let origin = Point3::origin();
+        let a_start = chain.point_bias_acceleration(data, self.start, &origin, dq)?;
+        let a_end = chain.point_bias_acceleration(data, self.end, &origin, dq)?;
+        for (row, dir) in [st.i, st.m].iter().enumerate() {
+            let a = (a_end.fixed_rows::<3>(0) * st.lambda
+                + a_start.fixed_rows::<3>(0) * (1.0 - st.lambda))
+                .dot(dir);
+            bias[row] = -a;
+            target[row] = gains.kp * dir.dot(&st.error) + gains.kd * target[row];
+        }
+        Ok(st)
+    }
+}
+
 /// Two unit vectors orthogonal to `axis` and to each other, chosen continuously away
 /// from the base axis most aligned with the shaft.
 fn lateral_basis(axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {

@@ -188,3 +188,95 @@ fn tip_task_is_the_chain_tip_jacobian_and_the_scaled_input() {
         .to_string()
         .contains("gripper_link"));
 }
+
+/// The acceleration forms: J q̈ − bias is the time derivative of J q̇ along
+/// q(t) = q + q̇ t + ½ q̈ t² (central differences; λ and the lateral frame held), and the
+/// targets are the stated PD laws.
+#[test]
+fn acceleration_tasks_bias_is_the_derivative_of_the_task_velocity() {
+    use pivot_tasks::RcmAccelerationGains;
+    let chain = instrument();
+    let n = chain.dof();
+    let mut data = chain.new_data();
+    let mut rcm = RcmTask::new(&chain, "shaft_start_link", "shaft_end_link", 3.0, 0.2).unwrap();
+    let mut tip = TipTask::new(&chain, "tool_tip_link", false, 1.0).unwrap();
+    let (start, end) = (
+        chain.link("shaft_start_link").unwrap(),
+        chain.link("shaft_end_link").unwrap(),
+    );
+    let mut rng = Rng::seeded(43);
+    let h = 1e-5;
+    for _ in 0..100 {
+        let q = random_q(&chain, &mut rng);
+        let dq: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let ddq: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        chain.forward_kinematics(&q, &mut data).unwrap();
+        let lambda = rng.uniform(0.2, 0.8);
+        let trocar = trocar_near_shaft(&chain, &data, &mut rng, lambda);
+        let gains = RcmAccelerationGains { kp: 40.0, kd: 9.0 };
+        let (mut jr, mut xr, mut br) = (DMatrix::zeros(2, n), DVector::zeros(2), DVector::zeros(2));
+        let st = rcm
+            .evaluate_acceleration(
+                &chain, &mut data, &trocar, &dq, gains, &mut jr, &mut xr, &mut br,
+            )
+            .unwrap();
+        let (mut jt, mut xt, mut bt) = (DMatrix::zeros(6, n), DVector::zeros(6), DVector::zeros(6));
+        let input = Vector6::new(0.01, -0.02, 0.03, 0.1, 0.0, -0.1);
+        tip.evaluate_acceleration(
+            &chain, &mut data, &input, &dq, 7.0, &mut jt, &mut xt, &mut bt,
+        )
+        .unwrap();
+        let ddq_v = DVector::from_column_slice(&ddq);
+        let dq_v = DVector::from_column_slice(&dq);
+        // Velocities of the port point (λ held), projected on i, m, and of the tip.
+        let velocities = |t: f64| {
+            let qt: Vec<f64> = (0..n)
+                .map(|i| q[i] + dq[i] * t + 0.5 * ddq[i] * t * t)
+                .collect();
+            let dqt = DVector::from_fn(n, |i, _| dq[i] + ddq[i] * t);
+            let mut d = chain.new_data();
+            chain.forward_kinematics(&qt, &mut d).unwrap();
+            let mut js = Matrix6xX::zeros(n);
+            let mut je = Matrix6xX::zeros(n);
+            chain.point_jacobian(&d, start, &Point3::origin(), &mut js);
+            chain.point_jacobian(&d, end, &Point3::origin(), &mut je);
+            let v = ((&je * &dqt) * st.lambda + (&js * &dqt) * (1.0 - st.lambda))
+                .fixed_rows::<3>(0)
+                .into_owned();
+            let mut jtip = Matrix6xX::zeros(n);
+            chain.point_jacobian(
+                &d,
+                chain.link("tool_tip_link").unwrap(),
+                &Point3::origin(),
+                &mut jtip,
+            );
+            (Vector3::new(st.i.dot(&v), st.m.dot(&v), 0.0), &jtip * &dqt)
+        };
+        let (rp, tp) = velocities(h);
+        let (rm, tm) = velocities(-h);
+        let rcm_fd = (rp - rm) / (2.0 * h);
+        let tip_fd = (tp - tm) / (2.0 * h);
+        let rcm_model = &jr * &ddq_v - &br;
+        let tip_model = &jt * &ddq_v - &bt;
+        for r in 0..2 {
+            assert!(
+                (rcm_fd[r] - rcm_model[r]).abs() < 1e-6,
+                "rcm row {r}: {} vs {}",
+                rcm_fd[r],
+                rcm_model[r]
+            );
+        }
+        assert!(
+            (&tip_fd - &tip_model).amax() < 1e-6,
+            "tip: {tip_fd} vs {tip_model}"
+        );
+        // Targets: the PD laws.
+        let lateral = &jr * &dq_v;
+        for (r, dir) in [st.i, st.m].iter().enumerate() {
+            let want = 40.0 * dir.dot(&st.error) - 9.0 * lateral[r];
+            assert!((xr[r] - want).abs() < 1e-12 * (1.0 + want.abs()));
+        }
+        let want = (input - &jt * &dq_v) * 7.0;
+        assert!((xt - want).amax() < 1e-12);
+    }
+}
