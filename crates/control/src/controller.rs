@@ -47,6 +47,24 @@ pub enum ControllerError {
     Solver(#[from] pivot_sns::SnsError),
 }
 
+/// One valid limit set per joint of the chain.
+pub(crate) fn check_limits(chain: &Chain, limits: &[JointLimits]) -> Result<(), ControllerError> {
+    if limits.len() != chain.dof() {
+        return Err(ControllerError::LimitCount {
+            count: limits.len(),
+            dof: chain.dof(),
+        });
+    }
+    for (joint, l) in limits.iter().enumerate() {
+        l.validate().map_err(|detail| ControllerError::Limit {
+            joint,
+            name: chain.joints()[joint].name.clone(),
+            detail,
+        })?;
+    }
+    Ok(())
+}
+
 /// What one period decided; borrowed from the controller until the next step.
 #[derive(Debug)]
 pub struct StepReport<'a> {
@@ -96,19 +114,7 @@ impl VelocityController {
         config: ControllerConfig,
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
-        if limits.len() != n {
-            return Err(ControllerError::LimitCount {
-                count: limits.len(),
-                dof: n,
-            });
-        }
-        for (joint, l) in limits.iter().enumerate() {
-            l.validate().map_err(|detail| ControllerError::Limit {
-                joint,
-                name: chain.joints()[joint].name.clone(),
-                detail,
-            })?;
-        }
+        check_limits(&chain, &limits)?;
         let rcm = RcmTask::new(
             &chain,
             &config.shaft_start,

@@ -6,6 +6,8 @@
 //! Physics-free and IO-free: a plant (ideal or simulated) and the scene runner sit around
 //! it. After construction a step allocates nothing.
 
+mod acceleration;
 mod controller;
 
+pub use acceleration::{AccelerationConfig, AccelerationController, AccelerationStepReport};
 pub use controller::{ControllerConfig, ControllerError, StepReport, VelocityController};

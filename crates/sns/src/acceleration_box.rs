@@ -26,9 +26,10 @@ pub struct AccelerationBoxConfig {
 pub struct AccelerationBounds {
     pub min: f64,
     pub max: f64,
-    /// The bounds crossed (min > max before resolution). The extended box then lets the
-    /// side of the nearer position limit win (min == max); the original box reports it
-    /// and keeps its own values.
+    /// The bounds crossed (min > max before resolution); then min == max. The extended box
+    /// lets the side of the position limit being approached win within ±A_max; the
+    /// original box takes its upper bound (the position term near an upper limit), which
+    /// can be beyond A_max.
     pub crossed: bool,
 }
 
@@ -90,10 +91,16 @@ pub fn joint_acceleration_bounds(
         hi = hi.min(2.0 * (limits.position_max - q - dq * t) / (t * t));
     }
     if kind == AccelerationBoxKind::Original {
+        // Crossed bounds: the position term wins, even beyond A_max (the paper's first
+        // case in Sec. III-A, −15 rad/s² with A_max = 10).
+        let crossed = lo > hi;
+        if crossed {
+            lo = hi;
+        }
         return AccelerationBounds {
             min: lo,
             max: hi,
-            crossed: lo > hi,
+            crossed,
         };
     }
     // Past a trigger point: brake to rest, never harder than A_max (Algorithm 1; both of

@@ -41,6 +41,8 @@ fn original_box_asks_beyond_amax_near_a_limit_the_extended_one_never_does() {
         joint_acceleration_bounds(&l, &tp, q, dq, &cfg(AccelerationBoxKind::Original, T));
     assert!((original.max + 15.0).abs() < 1e-6, "{original:?}");
     assert!(original.max < -l.acceleration_max);
+    // Sec. III-A, second case, the same state: Q̈max = −15 < Q̈min = −10, crossed.
+    assert!(original.crossed && original.min == original.max);
     let extended =
         joint_acceleration_bounds(&l, &tp, q, dq, &cfg(AccelerationBoxKind::Extended, T));
     assert!(
@@ -70,9 +72,8 @@ fn a_full_speed_approach_crosses_the_original_bounds_and_not_the_extended_ones()
         for _ in 0..3000 {
             let b = joint_acceleration_bounds(&l, &tp, q, dq, &cfg(kind, T));
             crossed |= b.crossed;
-            // Push towards the limit as hard as allowed; a crossed box is saturated to its
-            // lower bound, as the paper describes.
-            let ddq = if b.crossed { b.min } else { b.max };
+            // Push towards the limit as hard as allowed.
+            let ddq = b.max;
             beyond_amax |= ddq.abs() > l.acceleration_max + 1e-9;
             advance(&mut q, &mut dq, ddq, T);
             q_max = q_max.max(q);

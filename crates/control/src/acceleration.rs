@@ -1,0 +1,223 @@
+//! The acceleration-level controller of the paper's Section III (design SNS.md §4–5): the
+//! acceleration box (original or extended) at the commanded state, the RCM and tip tasks
+//! as time derivatives of the velocity tasks (with their −J̇ q̇ bias), SNS at acceleration
+//! level, the software e-stop when the RCM task is infeasible, and exact integration of
+//! the command.
+
+use nalgebra::{DMatrix, DVector, Point3, Vector6};
+use pivot_kinematics::{Chain, ChainData};
+use pivot_sns::{
+    acceleration_box, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, Solver,
+    SolverConfig, Task, TaskReport, TaskStatus, TriggerPoints,
+};
+use pivot_tasks::{RcmAccelerationGains, RcmState, RcmTask, TipTask};
+
+use crate::ControllerError;
+
+/// Acceleration-level settings (SI units).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccelerationConfig {
+    /// Control period T (s).
+    pub period_s: f64,
+    /// RCM task: ẍ = K_p [i m]ᵀ e − K_d J q̇.
+    pub rcm: RcmAccelerationGains,
+    /// K'_p: input twist to tip twist, eq. (4).
+    pub tip_gain: f64,
+    /// K_a (1/s): the commanded tip acceleration is K'_p d(input)/dt plus K_a times the
+    /// twist gap K'_p input − J q̇.
+    pub tip_accel_gain: f64,
+    pub translation_only: bool,
+    pub box_kind: AccelerationBoxKind,
+    pub solver: SolverConfig,
+    pub shaft_start: String,
+    pub shaft_end: String,
+    pub tip: String,
+}
+
+/// What one period decided; borrowed from the controller until the next step.
+#[derive(Debug)]
+pub struct AccelerationStepReport<'a> {
+    /// Commanded acceleration (rad/s²), and the velocity and position it integrates into.
+    pub ddq: &'a [f64],
+    pub dq: &'a [f64],
+    pub q_command: &'a [f64],
+    /// The acceleration box in force.
+    pub lo: &'a [f64],
+    pub hi: &'a [f64],
+    pub crossed: usize,
+    pub tasks: &'a [TaskReport],
+    pub saturated: &'a [usize],
+    pub rcm: RcmState,
+    /// The RCM task was infeasible: every joint brakes as hard as its box allows.
+    pub estop: bool,
+    /// J_tip q̇ at the measured state (base frame).
+    pub tip_twist: Vector6<f64>,
+}
+
+#[derive(Debug)]
+pub struct AccelerationController {
+    chain: Chain,
+    data: ChainData,
+    limits: Vec<JointLimits>,
+    triggers: Vec<TriggerPoints>,
+    config: AccelerationConfig,
+    rcm: RcmTask,
+    tip: TipTask,
+    solver: Solver,
+    j_rcm: DMatrix<f64>,
+    x_rcm: DVector<f64>,
+    b_rcm: DVector<f64>,
+    j_tip: DMatrix<f64>,
+    x_tip: DVector<f64>,
+    b_tip: DVector<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    q: Vec<f64>,
+    dq: Vec<f64>,
+    ddq: Vec<f64>,
+    /// The previous period's input, for the feed-forward of its rate of change.
+    input_prev: Vector6<f64>,
+    started: bool,
+}
+
+impl AccelerationController {
+    pub fn new(
+        chain: Chain,
+        limits: Vec<JointLimits>,
+        config: AccelerationConfig,
+    ) -> Result<Self, ControllerError> {
+        let n = chain.dof();
+        crate::controller::check_limits(&chain, &limits)?;
+        let rcm = RcmTask::new(&chain, &config.shaft_start, &config.shaft_end, 0.0, 0.0)?;
+        let tip = TipTask::new(
+            &chain,
+            &config.tip,
+            config.translation_only,
+            config.tip_gain,
+        )?;
+        let rows = tip.rows();
+        let triggers = limits
+            .iter()
+            .map(|l| TriggerPoints::new(l, config.period_s))
+            .collect();
+        Ok(Self {
+            data: chain.new_data(),
+            solver: Solver::with_capacity(config.solver, n, 2, rows),
+            j_rcm: DMatrix::zeros(2, n),
+            x_rcm: DVector::zeros(2),
+            b_rcm: DVector::zeros(2),
+            j_tip: DMatrix::zeros(rows, n),
+            x_tip: DVector::zeros(rows),
+            b_tip: DVector::zeros(rows),
+            lo: vec![0.0; n],
+            hi: vec![0.0; n],
+            q: vec![0.0; n],
+            dq: vec![0.0; n],
+            ddq: vec![0.0; n],
+            input_prev: Vector6::zeros(),
+            started: false,
+            chain,
+            limits,
+            triggers,
+            config,
+            rcm,
+            tip,
+        })
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// Restarts the command from `q` at rest.
+    pub fn reset(&mut self, q: &[f64]) {
+        self.q.copy_from_slice(q);
+        self.dq.fill(0.0);
+        self.ddq.fill(0.0);
+        self.input_prev = Vector6::zeros();
+        self.started = true;
+    }
+
+    /// One control period: joint readings in, command out.
+    pub fn step(
+        &mut self,
+        q_measured: &[f64],
+        dq_measured: &[f64],
+        trocar: &Point3<f64>,
+        input_twist: &Vector6<f64>,
+    ) -> Result<AccelerationStepReport<'_>, ControllerError> {
+        if !self.started {
+            self.reset(q_measured);
+        }
+        self.chain.forward_kinematics(q_measured, &mut self.data)?;
+        let rcm = self.rcm.evaluate_acceleration(
+            &self.chain,
+            &mut self.data,
+            trocar,
+            dq_measured,
+            self.config.rcm,
+            &mut self.j_rcm,
+            &mut self.x_rcm,
+            &mut self.b_rcm,
+        )?;
+        self.tip.evaluate_acceleration(
+            &self.chain,
+            &mut self.data,
+            input_twist,
+            dq_measured,
+            self.config.tip_accel_gain,
+            &mut self.j_tip,
+            &mut self.x_tip,
+            &mut self.b_tip,
+        )?;
+        let t = self.config.period_s;
+        // Feed-forward: the input's own rate of change (backward difference), K'_p scaled.
+        let rate = (input_twist - self.input_prev) * (self.config.tip_gain / t);
+        self.input_prev = *input_twist;
+        for r in 0..self.x_tip.len() {
+            self.x_tip[r] += rate[r];
+        }
+        let box_cfg = AccelerationBoxConfig {
+            period_s: t,
+            kind: self.config.box_kind,
+        };
+        let crossed = acceleration_box(
+            &self.limits,
+            &self.triggers,
+            &self.q,
+            &self.dq,
+            &box_cfg,
+            &mut self.lo,
+            &mut self.hi,
+        );
+        let tasks = [
+            Task::with_bias(&self.j_rcm, &self.x_rcm, &self.b_rcm),
+            Task::with_bias(&self.j_tip, &self.x_tip, &self.b_tip),
+        ];
+        let solution = self.solver.solve(&tasks, &self.lo, &self.hi)?;
+        let estop = solution.tasks[0].status == TaskStatus::Infeasible;
+        for i in 0..self.q.len() {
+            // E-stop: brake towards rest as hard as the box allows (SNS.md §5).
+            self.ddq[i] = if estop {
+                (-self.dq[i] / t).clamp(self.lo[i], self.hi[i])
+            } else {
+                solution.dq[i]
+            };
+            self.q[i] += self.dq[i] * t + 0.5 * self.ddq[i] * t * t;
+            self.dq[i] += self.ddq[i] * t;
+        }
+        Ok(AccelerationStepReport {
+            ddq: &self.ddq,
+            dq: &self.dq,
+            q_command: &self.q,
+            lo: &self.lo,
+            hi: &self.hi,
+            crossed,
+            tasks: &solution.tasks,
+            saturated: &solution.saturated,
+            rcm,
+            estop,
+            tip_twist: self.tip.achieved(dq_measured),
+        })
+    }
+}

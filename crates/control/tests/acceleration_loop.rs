@@ -1,0 +1,149 @@
+//! The acceleration-level controller in closed loop with an ideal plant: the RCM holds and
+//! the tip follows; with the extended box no command passes a position, velocity or
+//! acceleration limit (the original box asks for more than A_max near a limit); an
+//! infeasible RCM task triggers the e-stop, which brakes every joint within its box.
+
+mod common;
+
+use common::{chain, tight_joint_1, urdf_limits, Q0, T};
+use nalgebra::{Point3, Vector3, Vector6};
+use pivot_control::{AccelerationConfig, AccelerationController};
+use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig, TaskStatus};
+use pivot_tasks::RcmAccelerationGains;
+
+fn config(kind: AccelerationBoxKind) -> AccelerationConfig {
+    AccelerationConfig {
+        period_s: T,
+        rcm: RcmAccelerationGains {
+            kp: 400.0,
+            kd: 40.0,
+        },
+        tip_gain: 1.0,
+        tip_accel_gain: 30.0,
+        translation_only: false,
+        box_kind: kind,
+        solver: SolverConfig::default(),
+        shaft_start: "shaft_start_link".into(),
+        shaft_end: "shaft_end_link".into(),
+        tip: "tool_tip_link".into(),
+    }
+}
+
+#[derive(Default, Debug)]
+struct Run {
+    max_rcm_error: f64,
+    max_tip_error_after_1s: f64,
+    beyond_amax: usize,
+    beyond_limits: usize,
+    estop_periods: usize,
+    /// A period without e-stop came after one with it.
+    estop_cleared: bool,
+    saturated_periods: usize,
+}
+
+/// `seconds` of a lateral circle (radius r, `hz` laps per second) with the trocar 0.1 m up
+/// the shaft.
+fn run(limits: Vec<JointLimits>, kind: AccelerationBoxKind, seconds: f64, r: f64, hz: f64) -> Run {
+    let chain = chain();
+    let mut data = chain.new_data();
+    chain.forward_kinematics(&Q0, &mut data).unwrap();
+    let origin = |name: &str| data.link_pose(chain.link(name).unwrap()).translation.vector;
+    let (ps, pe) = (origin("shaft_start_link"), origin("shaft_end_link"));
+    let axis = (pe - ps).normalize();
+    let trocar = Point3::from(pe - axis * 0.1);
+    let u = axis.cross(&Vector3::z()).normalize();
+    let w = axis.cross(&u);
+    let check = limits.clone();
+    let mut ctl = AccelerationController::new(chain, limits, config(kind)).unwrap();
+    let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
+    let mut out = Run::default();
+    for k in 0..(seconds / T).round() as usize {
+        let t = k as f64 * T;
+        let phase = std::f64::consts::TAU * hz * t;
+        let ramp = (t / 0.5).min(1.0);
+        let v = (u * -phase.sin() + w * phase.cos()) * (std::f64::consts::TAU * hz * r * ramp);
+        let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        let rep = ctl.step(&q, &dq, &trocar, &twist).unwrap();
+        for i in 0..9 {
+            let l = &check[i];
+            out.beyond_amax += usize::from(rep.ddq[i].abs() > l.acceleration_max + 1e-9);
+            out.beyond_limits += usize::from(
+                rep.dq[i].abs() > l.velocity_max + 1e-9
+                    || rep.q_command[i] > l.position_max + 1e-9
+                    || rep.q_command[i] < l.position_min - 1e-9,
+            );
+            if rep.estop {
+                assert!(rep.ddq[i] >= rep.lo[i] - 1e-12 && rep.ddq[i] <= rep.hi[i] + 1e-12);
+                assert!(
+                    rep.dq[i].abs() <= dq[i].abs() + 1e-12,
+                    "an e-stop never speeds a joint up"
+                );
+            }
+        }
+        out.estop_cleared |= out.estop_periods > 0 && !rep.estop;
+        out.estop_periods += usize::from(rep.estop);
+        out.saturated_periods += usize::from(!rep.saturated.is_empty());
+        out.max_rcm_error = out.max_rcm_error.max(rep.rcm.error.norm());
+        if t > 1.0 && rep.tasks.iter().all(|r| r.status == TaskStatus::Met) {
+            out.max_tip_error_after_1s = out
+                .max_tip_error_after_1s
+                .max((rep.tip_twist - twist).amax());
+        }
+        q.copy_from_slice(rep.q_command);
+        dq.copy_from_slice(rep.dq);
+    }
+    out
+}
+
+#[test]
+fn rcm_holds_and_the_tip_follows_within_all_limits() {
+    let chain = chain();
+    let r = run(
+        urdf_limits(&chain),
+        AccelerationBoxKind::Extended,
+        4.0,
+        0.02,
+        0.5,
+    );
+    assert_eq!(
+        (r.beyond_amax, r.beyond_limits, r.estop_periods),
+        (0, 0, 0),
+        "{r:?}"
+    );
+    assert!(r.max_rcm_error < 1e-4, "{r:?}");
+    assert!(r.max_tip_error_after_1s < 2e-3, "{r:?}");
+}
+
+#[test]
+fn near_a_tight_limit_the_extended_box_keeps_every_limit_the_original_does_not() {
+    let chain = chain();
+    let mut limits = urdf_limits(&chain);
+    tight_joint_1(&mut limits);
+    let ext = run(
+        limits.clone(),
+        AccelerationBoxKind::Extended,
+        4.0,
+        0.02,
+        0.5,
+    );
+    assert!(ext.saturated_periods > 500, "{ext:?}");
+    assert_eq!((ext.beyond_amax, ext.beyond_limits), (0, 0), "{ext:?}");
+    let orig = run(limits, AccelerationBoxKind::Original, 4.0, 0.02, 0.5);
+    assert!(orig.beyond_amax + orig.beyond_limits > 0, "{orig:?}");
+}
+
+#[test]
+fn an_infeasible_rcm_task_triggers_an_e_stop_that_brakes_within_the_box() {
+    let chain = chain();
+    let mut limits = urdf_limits(&chain);
+    // Narrow position ranges on the arm's joints and a fast input: several joints are
+    // made to brake at once and the rest cannot keep the shaft on the port.
+    let w = 0.3;
+    for (i, l) in limits.iter_mut().enumerate().take(7) {
+        l.position_min = Q0[i] - w;
+        l.position_max = Q0[i] + w;
+    }
+    let r = run(limits, AccelerationBoxKind::Extended, 3.0, 0.05, 1.0);
+    assert!(r.estop_periods > 0 && r.estop_cleared, "{r:?}");
+    assert_eq!((r.beyond_amax, r.beyond_limits), (0, 0), "{r:?}");
+}
