@@ -501,3 +501,62 @@ fn a_misregistered_trocar_is_caught_by_the_measured_offset() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The acceleration-level scene (paper Figs. 7–8): with the extended box it keeps every
+/// limit and its e-stops show as RCM-error overshoots; the same scene with the original
+/// box commands beyond A_max and past position limits.
+#[test]
+fn paper_acceleration_extended_box_holds_where_the_original_fails() {
+    let dir = scratch("accel");
+    let out = pivot(&[
+        "run",
+        &scene("paper-acceleration.toml"),
+        "--out",
+        dir.to_str().unwrap(),
+        "--set",
+        "outputs.plots=false",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["level"], "acceleration");
+    assert_eq!(summary["acceleration_beyond_amax"], 0);
+    let events = summary["estop"]["events"].as_array().unwrap();
+    assert!(!events.is_empty());
+    // Around each e-stop the RCM error overshoots well above its typical level.
+    let (header, rows) = csv(&dir.join("log.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (tc, ec) = (col("t_s"), col("rcm_error_m"));
+    let t: Vec<f64> = rows.iter().map(|r| r[tc].parse().unwrap()).collect();
+    let e: Vec<f64> = rows.iter().map(|r| r[ec].parse().unwrap()).collect();
+    let mut sorted = e.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let overshoots = events
+        .iter()
+        .filter(|ev| {
+            let start = ev["start_s"].as_f64().unwrap();
+            (0..t.len())
+                .filter(|&k| t[k] >= start && t[k] <= start + 0.3)
+                .any(|k| e[k] > 3.0 * median)
+        })
+        .count();
+    assert!(
+        overshoots >= 1,
+        "no RCM overshoot at any of {} e-stops",
+        events.len()
+    );
+    // The original box (paper eqs. (5)–(6)) on the same scene.
+    let out = pivot(&[
+        "check",
+        &scene("paper-acceleration.toml"),
+        "--set",
+        "controller.acceleration_box=\"original\"",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("acceleration_beyond_amax = "), "{text}");
+    assert!(text.contains("violations.position = "), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -19,6 +19,10 @@ pub enum Metric {
     MinScale(usize),
     ScaledPeriods(usize),
     PeriodsWithSaturation,
+    AccelerationBeyondAmax,
+    EstopEvents,
+    EstopPeriods,
+    ScaleOscillations,
     // Measured on the physics plant.
     RcmMeasuredMax,
     RcmMeasuredRms,
@@ -47,6 +51,12 @@ impl Metric {
             v.push(Metric::ScaledPeriods(t));
         }
         v.push(Metric::PeriodsWithSaturation);
+        v.extend([
+            Metric::AccelerationBeyondAmax,
+            Metric::EstopEvents,
+            Metric::EstopPeriods,
+            Metric::ScaleOscillations,
+        ]);
         v.extend([
             Metric::RcmMeasuredMax,
             Metric::RcmMeasuredRms,
@@ -86,6 +96,10 @@ impl Metric {
             Metric::MinScale(t) => format!("scaling.min_scale.{}", TASK_NAMES[*t]),
             Metric::ScaledPeriods(t) => format!("scaling.scaled_periods.{}", TASK_NAMES[*t]),
             Metric::PeriodsWithSaturation => "saturation.periods_with_saturation".into(),
+            Metric::AccelerationBeyondAmax => "acceleration_beyond_amax".into(),
+            Metric::EstopEvents => "estop.events".into(),
+            Metric::EstopPeriods => "estop.periods".into(),
+            Metric::ScaleOscillations => "scale_oscillations".into(),
             Metric::RcmMeasuredMax => "rcm.measured_max_m".into(),
             Metric::RcmMeasuredRms => "rcm.measured_rms_m".into(),
             Metric::TrocarMaxForce => "trocar.max_force_n".into(),

@@ -17,9 +17,14 @@ const MEASURED: [&str; 4] = [
 
 /// The header: per-joint columns are `<quantity>.<joint name>`; `measured` adds the physics
 /// plant's truth.
-pub fn header(joint_names: &[String], measured: bool) -> String {
+pub fn header(joint_names: &[String], measured: bool, acceleration: bool) -> String {
     let mut cols = vec!["t_s".to_string()];
-    for q in ["q_cmd", "dq_cmd", "dq_lo", "dq_hi"] {
+    let bounds = if acceleration {
+        ["ddq_lo", "ddq_hi"]
+    } else {
+        ["dq_lo", "dq_hi"]
+    };
+    for q in ["q_cmd", "dq_cmd", bounds[0], bounds[1]] {
         cols.extend(joint_names.iter().map(|j| format!("{q}.{j}")));
     }
     for t in TASK_NAMES {
@@ -33,6 +38,7 @@ pub fn header(joint_names: &[String], measured: bool) -> String {
         cols.extend(TWIST.iter().map(|c| format!("tip_{w}.{c}")));
     }
     cols.push("deviation_rad".into());
+    cols.push("estop".into());
     cols.push("solve_us".into());
     if measured {
         for q in ["q_meas", "dq_meas"] {
@@ -79,7 +85,13 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
             write!(w, ",{v}")?;
         }
     }
-    write!(w, ",{},{}", trace.deviation_rad[k], trace.solve_us[k])?;
+    write!(
+        w,
+        ",{},{},{}",
+        trace.deviation_rad[k],
+        u8::from(trace.estop[k]),
+        trace.solve_us[k]
+    )?;
     if trace.measured() {
         for series in [&trace.q_true, &trace.dq_true] {
             for v in &series[k * n..(k + 1) * n] {

@@ -320,12 +320,106 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
             lines: vel,
         });
     }
+    if summary.level == "acceleration" {
+        acceleration_figures(trace, summary, dir, &fig3)?;
+    }
     save(
         &dir.join("fig5_joints"),
         &format!("{scene}: commanded joint positions and velocities (limits dashed)"),
         &fig5,
         2,
         (1200, 170 * n as u32 + 40),
+    )
+}
+
+/// The paper's Figs. 7 (joint position, velocity and acceleration with limits) and 8 (task
+/// errors, with the e-stop periods marked) for an acceleration-level run.
+fn acceleration_figures(
+    trace: &Trace,
+    summary: &Summary,
+    dir: &Path,
+    errors: &[Panel],
+) -> Result<(), RunError> {
+    let t = &trace.t_s;
+    let n = trace.joints;
+    let l = &summary.limits;
+    let period = summary.period_s;
+    let ddq = |k: usize, j: usize| {
+        let prev = if k == 0 {
+            0.0
+        } else {
+            trace.at(&trace.dq_cmd, k - 1, j)
+        };
+        (trace.at(&trace.dq_cmd, k, j) - prev) / period
+    };
+    let mut fig7 = Vec::with_capacity(3 * n);
+    for j in 0..n {
+        let name = &summary.joints[j];
+        let mut pos = vec![line(
+            "",
+            PALETTE[0],
+            series(t, |k| trace.at(&trace.q_cmd, k, j)),
+        )];
+        pos.extend(limit("", t, l.position_min[j]));
+        pos.extend(limit("", t, l.position_max[j]));
+        let mut vel = vec![line(
+            "",
+            PALETTE[1],
+            series(t, |k| trace.at(&trace.dq_cmd, k, j)),
+        )];
+        vel.extend(limit("", t, -l.velocity_max[j]));
+        vel.extend(limit("", t, l.velocity_max[j]));
+        let mut acc = vec![line("", PALETTE[2], series(t, |k| ddq(k, j)))];
+        acc.extend(limit("", t, -l.acceleration_max[j]));
+        acc.extend(limit("", t, l.acceleration_max[j]));
+        for (what, unit, lines) in [
+            ("position", "q (rad)", pos),
+            ("velocity", "dq (rad/s)", vel),
+            ("acceleration", "ddq (rad/s²)", acc),
+        ] {
+            fig7.push(Panel {
+                title: format!("{name} {what}"),
+                y_label: unit.into(),
+                lines,
+            });
+        }
+    }
+    let scene = &summary.scene;
+    save(
+        &dir.join("fig7_joints"),
+        &format!("{scene}: commanded joint position, velocity, acceleration (limits dashed)"),
+        &fig7,
+        3,
+        (1500, 170 * n as u32 + 40),
+    )?;
+    let estop = line(
+        "e-stop",
+        LIMIT,
+        series(t, |k| if trace.estop[k] { 1.0 } else { 0.0 }),
+    );
+    let fig8 = [
+        Panel {
+            title: errors[0].title.clone(),
+            y_label: errors[0].y_label.clone(),
+            lines: vec![line("", PALETTE[0], errors[0].lines[0].points.clone())],
+        },
+        Panel {
+            title: errors[1].title.clone(),
+            y_label: errors[1].y_label.clone(),
+            lines: vec![line("", PALETTE[1], errors[1].lines[0].points.clone())],
+        },
+        Panel {
+            title: "Software e-stop".into(),
+            y_label: "on".into(),
+            lines: vec![estop],
+        },
+    ];
+    save(
+        &dir.join("fig8_task_errors"),
+        &format!("{scene}: task errors and e-stops"),
+        &fig8,
+        1,
+        (1000, 900),
     )
 }
 

@@ -7,15 +7,15 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use pivot_control::{ControllerError, VelocityController};
+use pivot_control::{AccelerationController, ControllerError, VelocityController};
 
 use crate::input::InputCursor;
 use crate::physics_plant::PhysicsPlant;
 use crate::plant::{IdealPlant, Plant};
 use crate::scene::Scene;
 use crate::summary::{RunFacts, Summary};
-use crate::trace::Tolerances;
 use crate::trace::Trace;
+use crate::trace::{Period, Tolerances};
 use crate::{log, plot};
 
 /// What to write and how to report progress.
@@ -59,16 +59,49 @@ pub struct RunResult {
     pub trace: Trace,
 }
 
+/// Either level's controller behind one step.
+enum Controller {
+    Velocity(Box<VelocityController>),
+    Acceleration(Box<AccelerationController>),
+}
+
+impl Controller {
+    fn new(scene: &Scene) -> Result<Self, ControllerError> {
+        let (chain, limits) = (scene.chain.clone(), scene.limits.clone());
+        Ok(match &scene.acceleration {
+            Some(cfg) => Controller::Acceleration(Box::new(AccelerationController::new(
+                chain,
+                limits,
+                cfg.clone(),
+            )?)),
+            None => Controller::Velocity(Box::new(VelocityController::new(
+                chain,
+                limits,
+                scene.controller.clone(),
+            )?)),
+        })
+    }
+
+    fn step(
+        &mut self,
+        q: &[f64],
+        dq: &[f64],
+        trocar: &nalgebra::Point3<f64>,
+        input: &nalgebra::Vector6<f64>,
+    ) -> Result<Period<'_>, ControllerError> {
+        Ok(match self {
+            Controller::Velocity(c) => c.step(q, dq, trocar, input)?.into(),
+            Controller::Acceleration(c) => c.step(q, dq, trocar, input)?.into(),
+        })
+    }
+}
+
 /// Runs a scene. A run cut short (Ctrl-C, a controller error mid-run) still flushes its
 /// log and writes a summary with `completed = false`.
 pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError> {
     let n = scene.chain.dof();
     let period = scene.controller.period_s;
-    let mut ctl = VelocityController::new(
-        scene.chain.clone(),
-        scene.limits.clone(),
-        scene.controller.clone(),
-    )?;
+    let mut ctl = Controller::new(scene)?;
     let mut plant: Box<dyn Plant> = match &scene.physics {
         Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.chain, &scene.initial_q)?),
         None => Box::new(IdealPlant::new(&scene.initial_q)),
@@ -95,8 +128,8 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 .iter()
                 .map(|j| j.name.clone())
                 .collect();
-            writeln!(w, "{}", log::header(&names, tolerances.is_some()))
-                .map_err(io_error(&path))?;
+            let header = log::header(&names, tolerances.is_some(), scene.acceleration.is_some());
+            writeln!(w, "{header}").map_err(io_error(&path))?;
             log_out = Some((w, path));
         }
     }
@@ -116,7 +149,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         let input = scene.input.twist(t, &mut cursor);
         plant.read(&mut q, &mut dq);
         let clock = Instant::now();
-        let report = match ctl.step(&q, &dq, &scene.trocar, &input) {
+        let report: Period = match ctl.step(&q, &dq, &scene.trocar, &input) {
             Ok(r) => r,
             Err(e) => {
                 stopped = Some(format!("controller failed at t = {t} s: {e}"));
@@ -173,6 +206,11 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             wall_s,
             stopped,
             tolerances,
+            level: if scene.acceleration.is_some() {
+                "acceleration"
+            } else {
+                "velocity"
+            },
         },
         &trace,
         &scene.assertions,

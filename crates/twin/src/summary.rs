@@ -13,6 +13,8 @@ pub struct Summary {
     /// False when the run stopped early; `stopped` says why.
     pub completed: bool,
     pub stopped: Option<String>,
+    /// `"velocity"` or `"acceleration"`.
+    pub level: &'static str,
     pub duration_s: f64,
     pub period_s: f64,
     pub steps: usize,
@@ -26,11 +28,70 @@ pub struct Summary {
     pub scaling: Scaling,
     pub saturation: Saturation,
     pub solver_us: Timing,
+    /// Periods with a commanded joint acceleration beyond its limit (by more than 1e-9).
+    pub acceleration_beyond_amax: usize,
+    /// Software e-stops (acceleration level): each braking episode, start and end (s).
+    pub estop: Estop,
+    /// Drop-and-recover cycles of a task scale (from ≥ 0.9 to ≤ 0.1 and back to ≥ 0.9
+    /// within 0.2 s), summed over the tasks.
+    pub scale_oscillations: usize,
     /// Physics plant only (null otherwise).
     pub trocar: Option<TrocarSummary>,
     pub tracking: Option<Tracking>,
     pub measured_violations: Option<MeasuredViolations>,
     pub assertions: Vec<Verdict>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Estop {
+    pub periods: usize,
+    pub events: Vec<EstopEvent>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct EstopEvent {
+    pub start_s: f64,
+    /// The last braking period; `null` if the run ended braking.
+    pub end_s: Option<f64>,
+}
+
+/// E-stop episodes from the per-period flags.
+fn estop_events(flags: &[bool], t: &[f64]) -> Vec<EstopEvent> {
+    let mut events: Vec<EstopEvent> = Vec::new();
+    for (k, &on) in flags.iter().enumerate() {
+        let open = events.last().is_some_and(|e| e.end_s.is_none());
+        if on && !open {
+            events.push(EstopEvent {
+                start_s: t[k],
+                end_s: None,
+            });
+        } else if !on && open {
+            events.last_mut().unwrap().end_s = Some(t[k - 1]);
+        }
+    }
+    events
+}
+
+/// Drop-and-recover cycles of one scale series (see [`Summary::scale_oscillations`]).
+fn oscillations(scale: impl Iterator<Item = f64>, t: &[f64], window_s: f64) -> usize {
+    let (mut high_at, mut dropped_at, mut count) = (None::<f64>, None::<f64>, 0);
+    for (s, &tk) in scale.zip(t) {
+        if s >= 0.9 {
+            if let Some(d) = dropped_at.take() {
+                if tk - d <= window_s {
+                    count += 1;
+                }
+            }
+            high_at = Some(tk);
+        } else if s <= 0.1 && dropped_at.is_none() {
+            if let Some(h) = high_at {
+                if tk - h <= window_s {
+                    dropped_at = Some(tk);
+                }
+            }
+        }
+    }
+    count
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -154,6 +215,7 @@ pub struct RunFacts<'a> {
     pub stopped: Option<String>,
     /// Physics plant tolerances for `measured_violations`.
     pub tolerances: Option<crate::trace::Tolerances>,
+    pub level: &'static str,
 }
 
 impl Summary {
@@ -222,6 +284,7 @@ impl Summary {
             scene_file: facts.scene_file.to_string(),
             completed: facts.stopped.is_none() && steps == facts.planned_steps,
             stopped: facts.stopped,
+            level: facts.level,
             duration_s,
             period_s: facts.period_s,
             steps,
@@ -270,6 +333,14 @@ impl Summary {
                 p99: percentile(&times, 99.0),
                 max: times.last().copied().unwrap_or(0.0),
             },
+            acceleration_beyond_amax: v[2].periods,
+            estop: Estop {
+                periods: trace.estop.iter().filter(|&&e| e).count(),
+                events: estop_events(&trace.estop, &trace.t_s),
+            },
+            scale_oscillations: (0..2)
+                .map(|task| oscillations(trace.scale.iter().map(|s| s[task]), &trace.t_s, 0.2))
+                .sum(),
             trocar: measured.map(|m| TrocarSummary {
                 max_force_n: m.2 .0,
                 max_force_at_s: m.2 .1,
@@ -340,6 +411,15 @@ impl Summary {
             },
             Metric::ScaledPeriods(t) => count(self.scaling.scaled_periods[t], None),
             Metric::PeriodsWithSaturation => count(self.saturation.periods_with_saturation, None),
+            Metric::AccelerationBeyondAmax => {
+                count(self.acceleration_beyond_amax, self.violations.first_s[2])
+            }
+            Metric::EstopEvents => count(
+                self.estop.events.len(),
+                self.estop.events.first().map(|e| e.start_s),
+            ),
+            Metric::EstopPeriods => count(self.estop.periods, None),
+            Metric::ScaleOscillations => count(self.scale_oscillations, None),
             // NaN (never passes) when the plant measured nothing; scenes are checked for this.
             Metric::RcmMeasuredMax => Reading {
                 value: self.rcm.measured_max_m.unwrap_or(f64::NAN),
@@ -392,6 +472,20 @@ impl Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn estop_episodes_and_scale_oscillations() {
+        let t: Vec<f64> = (0..8).map(|k| k as f64 * 0.01).collect();
+        let flags = [false, true, true, false, false, true, false, true];
+        let ev = estop_events(&flags, &t);
+        assert_eq!(ev.len(), 3);
+        assert_eq!((ev[0].start_s, ev[0].end_s), (0.01, Some(0.02)));
+        assert_eq!((ev[1].start_s, ev[1].end_s), (0.05, Some(0.05)));
+        assert_eq!(ev[2].end_s, None);
+        let scale = [1.0, 0.05, 1.0, 0.5, 0.0, 0.95, 1.0, 0.0];
+        assert_eq!(oscillations(scale.into_iter(), &t, 0.2), 2);
+        assert_eq!(oscillations(scale.into_iter(), &t, 0.005), 0);
+    }
 
     #[test]
     fn percentiles_by_nearest_rank() {

@@ -2,9 +2,10 @@
 //! (capacity reserved up front, so recording allocates nothing) for the summary and plots.
 
 use nalgebra::Vector6;
-use pivot_control::StepReport;
+use pivot_control::{AccelerationStepReport, StepReport};
 use pivot_physics::PortMeasurement;
-use pivot_sns::{JointLimits, TaskStatus};
+use pivot_sns::{JointLimits, TaskReport, TaskStatus};
+use pivot_tasks::RcmState;
 
 use crate::plant::Truth;
 
@@ -34,6 +35,7 @@ pub struct Trace {
     pub twist_ach: Vec<Vector6<f64>>,
     pub deviation_rad: Vec<f64>,
     pub solve_us: Vec<f64>,
+    pub estop: Vec<bool>,
     /// Periods with a commanded value beyond its limit, and the first such time.
     pub violations: [Count; 3],
     /// The plant's truth (physics plant only; empty otherwise): joint state after the
@@ -66,6 +68,54 @@ impl Count {
         if hit {
             self.periods += 1;
             self.first_s.get_or_insert(t);
+        }
+    }
+}
+
+/// What either controller decided in a period, as the trace records it.
+#[derive(Debug)]
+pub struct Period<'a> {
+    pub q_command: &'a [f64],
+    pub dq: &'a [f64],
+    /// The box in force: joint velocities (velocity level) or accelerations.
+    pub lo: &'a [f64],
+    pub hi: &'a [f64],
+    pub tasks: &'a [TaskReport],
+    pub saturated: &'a [usize],
+    pub rcm: RcmState,
+    pub tip_twist: Vector6<f64>,
+    /// The software e-stop braked the robot (acceleration level).
+    pub estop: bool,
+}
+
+impl<'a> From<StepReport<'a>> for Period<'a> {
+    fn from(r: StepReport<'a>) -> Self {
+        Period {
+            q_command: r.q_command,
+            dq: r.dq,
+            lo: r.lo,
+            hi: r.hi,
+            tasks: r.tasks,
+            saturated: r.saturated,
+            rcm: r.rcm,
+            tip_twist: r.tip_twist,
+            estop: false,
+        }
+    }
+}
+
+impl<'a> From<AccelerationStepReport<'a>> for Period<'a> {
+    fn from(r: AccelerationStepReport<'a>) -> Self {
+        Period {
+            q_command: r.q_command,
+            dq: r.dq,
+            lo: r.lo,
+            hi: r.hi,
+            tasks: r.tasks,
+            saturated: r.saturated,
+            rcm: r.rcm,
+            tip_twist: r.tip_twist,
+            estop: r.estop,
         }
     }
 }
@@ -103,6 +153,7 @@ impl Trace {
             twist_ach: Vec::with_capacity(steps),
             deviation_rad: Vec::with_capacity(steps),
             solve_us: Vec::with_capacity(steps),
+            estop: Vec::with_capacity(steps),
             violations: [Count::default(); 3],
             q_true: Vec::with_capacity(truth),
             dq_true: Vec::with_capacity(truth),
@@ -157,7 +208,7 @@ impl Trace {
     pub fn push(
         &mut self,
         t: f64,
-        report: &StepReport,
+        report: &Period,
         dq_prev: &[f64],
         limits: &[JointLimits],
         period_s: f64,
@@ -189,6 +240,7 @@ impl Trace {
         self.twist_cmd.push(twist_cmd);
         self.twist_ach.push(twist_ach);
         self.solve_us.push(solve_us);
+        self.estop.push(report.estop);
         let (mut pos, mut vel, mut acc) = (false, false, false);
         for (j, l) in limits.iter().enumerate() {
             let q = report.q_command[j];

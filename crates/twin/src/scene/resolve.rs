@@ -5,9 +5,11 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Point3, Vector3};
-use pivot_control::ControllerConfig;
+use pivot_control::{AccelerationConfig, ControllerConfig};
 use pivot_kinematics::Chain;
+use pivot_sns::AccelerationBoxKind;
 use pivot_sns::{JointLimits, SolverConfig};
+use pivot_tasks::RcmAccelerationGains;
 use serde::Deserialize;
 
 use pivot_physics::model::Primitive;
@@ -34,6 +36,8 @@ pub struct Scene {
     /// The registered trocar point (base frame, m).
     pub trocar: Point3<f64>,
     pub controller: ControllerConfig,
+    /// Set when the scene runs the acceleration level (`controller.level`).
+    pub acceleration: Option<AccelerationConfig>,
     pub input: Input,
     pub assertions: Vec<Assertion>,
     /// Control periods to run.
@@ -183,18 +187,15 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
     positive("duration_s", file.duration_s)?;
     let c = &file.controller;
     let period = positive("controller.period_s", c.period_s)?;
-    if c.level == Level::Acceleration {
-        return Err(at.error(
-            "controller.level",
-            "the acceleration level is not implemented yet; use \"velocity\"",
-        ));
-    }
     for (key, v) in [
         ("controller.rcm_kp", c.rcm_kp),
         ("controller.rcm_kv", c.rcm_kv),
         ("controller.tip_gain", c.tip_gain),
         ("controller.damping_max", c.damping_max),
         ("controller.damping_threshold", c.damping_threshold),
+        ("controller.rcm_accel_kp", c.rcm_accel_kp),
+        ("controller.rcm_accel_kd", c.rcm_accel_kd),
+        ("controller.tip_accel_gain", c.tip_accel_gain),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(at.error(key, format!("{v} must be a finite non-negative number")));
@@ -352,7 +353,26 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         shaft_end: r.shaft_end.clone(),
         tip: r.tip.clone(),
     };
+    let acceleration = (c.level == Level::Acceleration).then(|| AccelerationConfig {
+        period_s: period,
+        rcm: RcmAccelerationGains {
+            kp: c.rcm_accel_kp,
+            kd: c.rcm_accel_kd,
+        },
+        tip_gain: c.tip_gain,
+        tip_accel_gain: c.tip_accel_gain,
+        translation_only: c.translation_only,
+        box_kind: match c.acceleration_box {
+            super::schema::AccelerationBox::Extended => AccelerationBoxKind::Extended,
+            super::schema::AccelerationBox::Original => AccelerationBoxKind::Original,
+        },
+        solver: controller.solver,
+        shaft_start: r.shaft_start.clone(),
+        shaft_end: r.shaft_end.clone(),
+        tip: r.tip.clone(),
+    });
     Ok(Scene {
+        acceleration,
         name,
         path: path.to_path_buf(),
         initial_q: r.initial_q.clone(),

@@ -217,6 +217,21 @@ pub struct ControllerSection {
     pub damping_max: f64,
     /// Exact (LP-certified) primary-task scale.
     pub exact_scale: bool,
+    /// Acceleration level: `"extended"` (Algorithm 1) or `"original"` (eqs. (5)–(6)).
+    pub acceleration_box: AccelerationBox,
+    /// Acceleration level RCM task: K_p (1/s²) and K_d (1/s).
+    pub rcm_accel_kp: f64,
+    pub rcm_accel_kd: f64,
+    /// Acceleration level tip task: the twist gap closes at this rate (1/s).
+    pub tip_accel_gain: f64,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelerationBox {
+    #[default]
+    Extended,
+    Original,
 }
 
 impl Default for ControllerSection {
@@ -233,6 +248,10 @@ impl Default for ControllerSection {
             damping_threshold: 1e-3,
             damping_max: 1e-2,
             exact_scale: true,
+            acceleration_box: AccelerationBox::Extended,
+            rcm_accel_kp: 400.0,
+            rcm_accel_kd: 40.0,
+            tip_accel_gain: 30.0,
         }
     }
 }
