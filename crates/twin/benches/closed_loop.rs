@@ -8,7 +8,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pivot_control::VelocityController;
+use pivot_control::{AccelerationController, VelocityController};
 use pivot_twin::input::InputCursor;
 use pivot_twin::physics_plant::PhysicsPlant;
 use pivot_twin::plant::Plant;
@@ -73,6 +73,40 @@ fn stages(c: &mut Criterion) {
     g.bench_function(
         "physics plant period (Rapier step, port measurement)",
         |b| b.iter(|| plant.command(black_box(&q_cmd), black_box(&dq_cmd))),
+    );
+    // The acceleration-level controller on its own scene, closed on its own command.
+    let a = {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-acceleration.toml");
+        Scene::load(&path, &["plant=\"ideal\"".to_string()]).unwrap()
+    };
+    let mut actl = AccelerationController::new(
+        a.chain.clone(),
+        a.limits.clone(),
+        a.acceleration.clone().unwrap(),
+    )
+    .unwrap();
+    let (mut qa, mut dqa) = (a.initial_q.clone(), vec![0.0; n]);
+    let mut ka = 0usize;
+    let mut cursor_a = InputCursor::default();
+    g.bench_function(
+        "controller step, acceleration level (box, biased tasks, SNS)",
+        |b| {
+            b.iter(|| {
+                if ka % a.steps == 0 {
+                    cursor_a = InputCursor::default();
+                    actl.reset(&a.initial_q);
+                    qa.copy_from_slice(&a.initial_q);
+                    dqa.fill(0.0);
+                }
+                let t = (ka % a.steps) as f64 * a.controller.period_s;
+                ka += 1;
+                let twist = a.input.twist(t, &mut cursor_a);
+                let r = actl.step(&qa, &dqa, &a.trocar, &twist).unwrap();
+                qa.copy_from_slice(r.q_command);
+                dqa.copy_from_slice(r.dq);
+            })
+        },
     );
     g.finish();
 }
