@@ -560,3 +560,46 @@ fn paper_acceleration_extended_box_holds_where_the_original_fails() {
     assert!(text.contains("violations.position = "), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Look-ahead (paper Sec. III-D): on the first 4 s of the acceleration scene, a 60-period
+/// window holds the robot where the plain controller would e-stop and oscillate.
+#[test]
+fn look_ahead_holds_the_robot_instead_of_oscillating() {
+    let dir = scratch("lookahead");
+    let mut results = Vec::new();
+    for m in [0, 60] {
+        let out_dir = dir.join(format!("m{m}"));
+        let out = pivot(&[
+            "run",
+            &scene("paper-acceleration.toml"),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--set",
+            "duration_s=4",
+            "--set",
+            &format!("controller.look_ahead={m}"),
+            "--set",
+            "outputs.plots=false",
+            "-q",
+        ]);
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["violations"]["position"], 0, "{}", stderr(&out));
+        assert_eq!(summary["acceleration_beyond_amax"], 0);
+        let count = |v: &Value| v.as_u64().unwrap();
+        results.push((
+            summary["estop"]["events"].as_array().unwrap().len(),
+            count(&summary["scale_oscillations"]),
+            count(&summary["look_ahead_held_periods"]),
+        ));
+    }
+    let (off, on) = (results[0], results[1]);
+    assert_eq!(off.2, 0);
+    assert!(on.2 > 0, "the look-ahead never held: {on:?}");
+    assert!(
+        on.0 < off.0 && on.1 < off.1,
+        "look-ahead off {off:?}, on {on:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

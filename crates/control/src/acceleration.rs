@@ -28,6 +28,11 @@ pub struct AccelerationConfig {
     pub tip_accel_gain: f64,
     pub translation_only: bool,
     pub box_kind: AccelerationBoxKind,
+    /// Look-ahead window m (periods; 0 = off): before a period's command is accepted, the
+    /// controller is run m periods ahead on a copy of its state with the input held; if
+    /// that foresees an e-stop or a tip scale dropping and recovering, the robot is held
+    /// (braked to rest) this period instead (paper Sec. III-D).
+    pub look_ahead: usize,
     pub solver: SolverConfig,
     pub shaft_start: String,
     pub shaft_end: String,
@@ -50,6 +55,8 @@ pub struct AccelerationStepReport<'a> {
     pub rcm: RcmState,
     /// The RCM task was infeasible: every joint brakes as hard as its box allows.
     pub estop: bool,
+    /// The look-ahead foresaw scale oscillation: the robot is held (braked to rest).
+    pub held: bool,
     /// J_tip q̇ at the measured state (base frame).
     pub tip_twist: Vector6<f64>,
 }
@@ -78,6 +85,11 @@ pub struct AccelerationController {
     /// The previous period's input, for the feed-forward of its rate of change.
     input_prev: Vector6<f64>,
     started: bool,
+    /// The look-ahead's copy (allocated at set-up; it never looks ahead itself), and the
+    /// readings it is fed.
+    shadow: Option<Box<AccelerationController>>,
+    look_q: Vec<f64>,
+    look_dq: Vec<f64>,
 }
 
 impl AccelerationController {
@@ -100,7 +112,19 @@ impl AccelerationController {
             .iter()
             .map(|l| TriggerPoints::new(l, config.period_s))
             .collect();
+        let shadow = if config.look_ahead > 0 {
+            let inner = AccelerationConfig {
+                look_ahead: 0,
+                ..config.clone()
+            };
+            Some(Box::new(Self::new(chain.clone(), limits.clone(), inner)?))
+        } else {
+            None
+        };
         Ok(Self {
+            shadow,
+            look_q: vec![0.0; n],
+            look_dq: vec![0.0; n],
             data: chain.new_data(),
             solver: Solver::with_capacity(config.solver, n, 2, rows),
             j_rcm: DMatrix::zeros(2, n),
@@ -149,6 +173,7 @@ impl AccelerationController {
         if !self.started {
             self.reset(q_measured);
         }
+        let held = self.foresees_oscillation(trocar, input_twist)?;
         self.chain.forward_kinematics(q_measured, &mut self.data)?;
         let rcm = self.rcm.evaluate_acceleration(
             &self.chain,
@@ -197,8 +222,8 @@ impl AccelerationController {
         let solution = self.solver.solve(&tasks, &self.lo, &self.hi)?;
         let estop = solution.tasks[0].status == TaskStatus::Infeasible;
         for i in 0..self.q.len() {
-            // E-stop: brake towards rest as hard as the box allows (SNS.md §5).
-            self.ddq[i] = if estop {
+            // E-stop (or a look-ahead hold): brake towards rest as hard as the box allows.
+            self.ddq[i] = if estop || held {
                 (-self.dq[i] / t).clamp(self.lo[i], self.hi[i])
             } else {
                 solution.dq[i]
@@ -217,7 +242,56 @@ impl AccelerationController {
             saturated: &solution.saturated,
             rcm,
             estop,
+            held,
             tip_twist: self.tip.achieved(dq_measured),
         })
+    }
+
+    /// Runs the shadow copy m periods ahead with the input held (measured = commanded):
+    /// true if it meets an e-stop, or the tip scale drops (≤ 0.1) after being high (≥ 0.9)
+    /// and recovers (≥ 0.9) inside the window.
+    fn foresees_oscillation(
+        &mut self,
+        trocar: &Point3<f64>,
+        input: &Vector6<f64>,
+    ) -> Result<bool, ControllerError> {
+        let m = self.config.look_ahead;
+        let Self {
+            shadow,
+            look_q,
+            look_dq,
+            q,
+            dq,
+            ddq,
+            input_prev,
+            ..
+        } = self;
+        let Some(shadow) = shadow.as_mut() else {
+            return Ok(false);
+        };
+        shadow.q.copy_from_slice(q);
+        shadow.dq.copy_from_slice(dq);
+        shadow.ddq.copy_from_slice(ddq);
+        shadow.input_prev = *input_prev;
+        shadow.started = true;
+        let (mut was_high, mut dropped) = (false, false);
+        for _ in 0..m {
+            look_q.copy_from_slice(&shadow.q);
+            look_dq.copy_from_slice(&shadow.dq);
+            let r = shadow.step(look_q, look_dq, trocar, input)?;
+            if r.estop {
+                return Ok(true);
+            }
+            let s = r.tasks[1].scale;
+            if s >= 0.9 {
+                if dropped {
+                    return Ok(true);
+                }
+                was_high = true;
+            } else if s <= 0.1 && was_high {
+                dropped = true;
+            }
+        }
+        Ok(false)
     }
 }

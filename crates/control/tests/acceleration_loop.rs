@@ -22,6 +22,7 @@ fn config(kind: AccelerationBoxKind) -> AccelerationConfig {
         tip_accel_gain: 30.0,
         translation_only: false,
         box_kind: kind,
+        look_ahead: 0,
         solver: SolverConfig::default(),
         shaft_start: "shaft_start_link".into(),
         shaft_end: "shaft_end_link".into(),

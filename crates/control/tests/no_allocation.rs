@@ -57,6 +57,7 @@ fn acceleration_steps_allocate_nothing() {
         tip_accel_gain: 30.0,
         translation_only: false,
         box_kind: AccelerationBoxKind::Extended,
+        look_ahead: 5,
         solver: SolverConfig::default(),
         shaft_start: "shaft_start_link".into(),
         shaft_end: "shaft_end_link".into(),

@@ -39,6 +39,7 @@ pub fn header(joint_names: &[String], measured: bool, acceleration: bool) -> Str
     }
     cols.push("deviation_rad".into());
     cols.push("estop".into());
+    cols.push("held".into());
     cols.push("solve_us".into());
     if measured {
         for q in ["q_meas", "dq_meas"] {
@@ -87,9 +88,10 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
     }
     write!(
         w,
-        ",{},{},{}",
+        ",{},{},{},{}",
         trace.deviation_rad[k],
         u8::from(trace.estop[k]),
+        u8::from(trace.held[k]),
         trace.solve_us[k]
     )?;
     if trace.measured() {

@@ -35,6 +35,8 @@ pub struct Summary {
     /// Drop-and-recover cycles of a task scale (from ≥ 0.9 to ≤ 0.1 and back to ≥ 0.9
     /// within 0.2 s), summed over the tasks.
     pub scale_oscillations: usize,
+    /// Periods the look-ahead held the robot (acceleration level; 0 when it is off).
+    pub look_ahead_held_periods: usize,
     /// Physics plant only (null otherwise).
     pub trocar: Option<TrocarSummary>,
     pub tracking: Option<Tracking>,
@@ -341,6 +343,7 @@ impl Summary {
             scale_oscillations: (0..2)
                 .map(|task| oscillations(trace.scale.iter().map(|s| s[task]), &trace.t_s, 0.2))
                 .sum(),
+            look_ahead_held_periods: trace.held.iter().filter(|&&h| h).count(),
             trocar: measured.map(|m| TrocarSummary {
                 max_force_n: m.2 .0,
                 max_force_at_s: m.2 .1,

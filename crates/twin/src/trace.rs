@@ -36,6 +36,7 @@ pub struct Trace {
     pub deviation_rad: Vec<f64>,
     pub solve_us: Vec<f64>,
     pub estop: Vec<bool>,
+    pub held: Vec<bool>,
     /// Periods with a commanded value beyond its limit, and the first such time.
     pub violations: [Count; 3],
     /// The plant's truth (physics plant only; empty otherwise): joint state after the
@@ -86,6 +87,8 @@ pub struct Period<'a> {
     pub tip_twist: Vector6<f64>,
     /// The software e-stop braked the robot (acceleration level).
     pub estop: bool,
+    /// The look-ahead held the robot (acceleration level).
+    pub held: bool,
 }
 
 impl<'a> From<StepReport<'a>> for Period<'a> {
@@ -100,6 +103,7 @@ impl<'a> From<StepReport<'a>> for Period<'a> {
             rcm: r.rcm,
             tip_twist: r.tip_twist,
             estop: false,
+            held: false,
         }
     }
 }
@@ -116,6 +120,7 @@ impl<'a> From<AccelerationStepReport<'a>> for Period<'a> {
             rcm: r.rcm,
             tip_twist: r.tip_twist,
             estop: r.estop,
+            held: r.held,
         }
     }
 }
@@ -154,6 +159,7 @@ impl Trace {
             deviation_rad: Vec::with_capacity(steps),
             solve_us: Vec::with_capacity(steps),
             estop: Vec::with_capacity(steps),
+            held: Vec::with_capacity(steps),
             violations: [Count::default(); 3],
             q_true: Vec::with_capacity(truth),
             dq_true: Vec::with_capacity(truth),
@@ -241,6 +247,7 @@ impl Trace {
         self.twist_ach.push(twist_ach);
         self.solve_us.push(solve_us);
         self.estop.push(report.estop);
+        self.held.push(report.held);
         let (mut pos, mut vel, mut acc) = (false, false, false);
         for (j, l) in limits.iter().enumerate() {
             let q = report.q_command[j];

@@ -362,6 +362,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         tip_gain: c.tip_gain,
         tip_accel_gain: c.tip_accel_gain,
         translation_only: c.translation_only,
+        look_ahead: c.look_ahead,
         box_kind: match c.acceleration_box {
             super::schema::AccelerationBox::Extended => AccelerationBoxKind::Extended,
             super::schema::AccelerationBox::Original => AccelerationBoxKind::Original,

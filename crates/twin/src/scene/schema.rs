@@ -224,6 +224,8 @@ pub struct ControllerSection {
     pub rcm_accel_kd: f64,
     /// Acceleration level tip task: the twist gap closes at this rate (1/s).
     pub tip_accel_gain: f64,
+    /// Acceleration level look-ahead window (periods; 0 = off).
+    pub look_ahead: usize,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -252,6 +254,7 @@ impl Default for ControllerSection {
             rcm_accel_kp: 400.0,
             rcm_accel_kd: 40.0,
             tip_accel_gain: 30.0,
+            look_ahead: 0,
         }
     }
 }
