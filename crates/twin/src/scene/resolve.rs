@@ -134,6 +134,22 @@ impl Locator<'_> {
         }
         err.at_line(self.map.line_of(&path)).key(key)
     }
+
+    /// Each value must be finite and > 0.
+    fn positive(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
+        match values.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            Some((key, v)) => Err(self.error(key, format!("{v} must be a positive number"))),
+            None => Ok(()),
+        }
+    }
+
+    /// Each value must be finite and ≥ 0.
+    fn non_negative(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
+        match values.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            Some((key, v)) => Err(self.error(key, format!("{v} must be a finite number ≥ 0"))),
+            None => Ok(()),
+        }
+    }
 }
 
 fn apply_override(table: &mut toml::Table, arg: &str) -> Result<KeyPath, String> {
@@ -177,17 +193,13 @@ fn apply_override(table: &mut toml::Table, arg: &str) -> Result<KeyPath, String>
 
 fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneError> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let positive = |key: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(at.error(key, format!("{v} must be a positive number")))
-        }
-    };
-    positive("duration_s", file.duration_s)?;
     let c = &file.controller;
-    let period = positive("controller.period_s", c.period_s)?;
-    for (key, v) in [
+    at.positive(&[
+        ("duration_s", file.duration_s),
+        ("controller.period_s", c.period_s),
+    ])?;
+    let period = c.period_s;
+    at.non_negative(&[
         ("controller.rcm_kp", c.rcm_kp),
         ("controller.rcm_kv", c.rcm_kv),
         ("controller.tip_gain", c.tip_gain),
@@ -196,11 +208,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         ("controller.rcm_accel_kp", c.rcm_accel_kp),
         ("controller.rcm_accel_kd", c.rcm_accel_kd),
         ("controller.tip_accel_gain", c.tip_accel_gain),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(at.error(key, format!("{v} must be a finite non-negative number")));
-        }
-    }
+    ])?;
 
     let urdf = dir.join(&file.robot.urdf);
     let r = &file.robot;
@@ -429,43 +437,25 @@ fn physics_setup(
             damping: o.damping.unwrap_or(p.damping),
             max_force: o.max_force.unwrap_or(j.effort),
         };
-        for (what, v) in [
-            ("stiffness", g.stiffness),
-            ("damping", g.damping),
-            ("max_force", g.max_force),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                let hint = if what == "max_force" {
-                    " (the URDF effort is 0?)"
-                } else {
-                    ""
-                };
-                return Err(at.error(
-                    &format!("{key}.{what}"),
-                    format!("{v} must be positive{hint}"),
-                ));
-            }
-        }
+        at.positive(&[
+            (&format!("{key}.stiffness"), g.stiffness),
+            (&format!("{key}.damping"), g.damping),
+        ])?;
+        at.positive(&[(&format!("{key}.max_force"), g.max_force)])
+            .map_err(|mut e| {
+                e.message.push_str(" (the URDF gives no effort limit?)");
+                e
+            })?;
         debug_assert_eq!(names[k], j.name);
         gains.push(g);
     }
-    for (key, v) in [
+    let e = &file.encoder;
+    at.non_negative(&[
         ("physics.position_tolerance_rad", p.position_tolerance_rad),
         ("physics.velocity_tolerance", p.velocity_tolerance),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(at.error(key, format!("{v} must be ≥ 0")));
-        }
-    }
-    let e = &file.encoder;
-    for (key, v) in [
         ("encoder.noise_rad", e.noise_rad),
         ("encoder.quantum_rad", e.quantum_rad),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(at.error(key, format!("{v} must be ≥ 0")));
-        }
-    }
+    ])?;
     let shaft = match (
         model.link_index(&r.shaft_start),
         model.link_index(&r.shaft_end),
@@ -491,7 +481,7 @@ fn physics_setup(
         })?;
     let b = &file.trocar.body;
     let offset = finite3("trocar.body.offset_m", b.offset_m, at)?;
-    for (key, v) in [
+    at.positive(&[
         ("trocar.body.clearance_m", b.clearance_m),
         ("trocar.body.length_m", b.length_m),
         ("trocar.body.capsule_radius_m", b.capsule_radius_m),
@@ -506,23 +496,15 @@ fn physics_setup(
             "trocar.body.tilt_damping_n_m_s_rad",
             b.tilt_damping_n_m_s_rad,
         ),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(at.error(key, format!("{v} must be positive")));
-        }
-    }
+    ])?;
     if b.capsules < 3 {
         return Err(at.error("trocar.body.capsules", "a ring needs at least 3 capsules"));
     }
     let push_n = finite3("trocar.body.push_n", b.push_n, at)?;
-    for (key, v) in [
+    at.non_negative(&[
         ("trocar.body.push_start_s", b.push_start_s),
         ("trocar.body.push_duration_s", b.push_duration_s),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(at.error(key, format!("{v} must be ≥ 0")));
-        }
-    }
+    ])?;
     Ok(PhysicsSetup {
         plant: PlantConfig {
             dt_s: period,
@@ -676,19 +658,14 @@ fn input(
         only_for("pitch_m", s.pitch_m.is_some(), "helix")?;
     }
     let need = |key: &str, v: Option<f64>| {
-        let v = v.ok_or_else(|| at.error(&format!("input.{key}"), "missing"))?;
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(at.error(&format!("input.{key}"), format!("{v} must be positive")))
-        }
+        let key = format!("input.{key}");
+        let v = v.ok_or_else(|| at.error(&key, "missing"))?;
+        at.positive(&[(&key, v)]).map(|()| v)
     };
     let radius_m = need("radius_m", s.radius_m)?;
     let lap_s = need("period_s", s.period_s)?;
     let start_s = s.start_s.unwrap_or(0.0);
-    if !(start_s.is_finite() && start_s >= 0.0) {
-        return Err(at.error("input.start_s", format!("{start_s} must be ≥ 0")));
-    }
+    at.non_negative(&[("input.start_s", start_s)])?;
     let duration_s = match s.duration_s {
         Some(d) => need("duration_s", Some(d))?,
         None => (file.duration_s - start_s).max(0.0),
