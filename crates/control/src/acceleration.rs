@@ -100,6 +100,7 @@ impl AccelerationController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         crate::controller::check_limits(&chain, &limits)?;
+        // The velocity-level gains are not used here: the acceleration gains are in `config`.
         let rcm = RcmTask::new(&chain, &config.shaft_start, &config.shaft_end, 0.0, 0.0)?;
         let tip = TipTask::new(
             &chain,

@@ -88,13 +88,29 @@ impl RcmTask {
         jacobian: &mut DMatrix<f64>,
         target: &mut DVector<f64>,
     ) -> RcmState {
+        let (st, rate) = self.jacobian_and_rate(chain, data, trocar, dq, jacobian);
+        for (row, dir) in [st.i, st.m].iter().enumerate() {
+            // ė = −(λ J_end + (1 − λ) J_start) q̇ projected: the negated task rate.
+            target[row] = self.kp * dir.dot(&st.error) - self.kv * rate[row];
+        }
+        st
+    }
+
+    /// Writes J_rcm and returns the geometry and the task rate J_rcm q̇ (both levels).
+    fn jacobian_and_rate(
+        &mut self,
+        chain: &Chain,
+        data: &ChainData,
+        trocar: &Point3<f64>,
+        dq: &[f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> (RcmState, [f64; 2]) {
         let st = self.state(data, trocar);
         let origin = Point3::origin();
         chain.point_jacobian(data, self.start, &origin, &mut self.jac_start);
         chain.point_jacobian(data, self.end, &origin, &mut self.jac_end);
         let mut rate = [0.0; 2];
         for (row, dir) in [st.i, st.m].iter().enumerate() {
-            let mut along = 0.0;
             for c in 0..chain.dof() {
                 let mut j = 0.0;
                 for k in 0..3 {
@@ -103,15 +119,10 @@ impl RcmTask {
                     j += dir[k] * lin;
                 }
                 jacobian[(row, c)] = j;
-                along += j * dq[c];
+                rate[row] += j * dq[c];
             }
-            rate[row] = along;
         }
-        for (row, dir) in [st.i, st.m].iter().enumerate() {
-            // ė = −(λ J_end + (1 − λ) J_start) q̇ projected: the negated task rate.
-            target[row] = self.kp * dir.dot(&st.error) - self.kv * rate[row];
-        }
-        st
+        (st, rate)
     }
 }
 
@@ -141,11 +152,7 @@ impl RcmTask {
         target: &mut DVector<f64>,
         bias: &mut DVector<f64>,
     ) -> Result<RcmState, pivot_kinematics::KinematicsError> {
-        let (kp, kv) = (self.kp, self.kv);
-        (self.kp, self.kv) = (0.0, 1.0);
-        // With K_p = 0, K_v = 1 the velocity form leaves −J q̇ in `target`.
-        let st = self.evaluate(chain, data, trocar, dq, jacobian, target);
-        (self.kp, self.kv) = (kp, kv);
+        let (st, rate) = self.jacobian_and_rate(chain, data, trocar, dq, jacobian);
         let origin = Point3::origin();
         let a_start = chain.point_bias_acceleration(data, self.start, &origin, dq)?;
         let a_end = chain.point_bias_acceleration(data, self.end, &origin, dq)?;
@@ -154,7 +161,7 @@ impl RcmTask {
                 + a_start.fixed_rows::<3>(0) * (1.0 - st.lambda))
                 .dot(dir);
             bias[row] = -a;
-            target[row] = gains.kp * dir.dot(&st.error) + gains.kd * target[row];
+            target[row] = gains.kp * dir.dot(&st.error) - gains.kd * rate[row];
         }
         Ok(st)
     }
