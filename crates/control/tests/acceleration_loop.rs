@@ -5,30 +5,10 @@
 
 mod common;
 
-use common::{chain, tight_joint_1, urdf_limits, Q0, T};
+use common::{acceleration_config, chain, tight_joint_1, urdf_limits, Q0, T};
 use nalgebra::{Point3, Vector3, Vector6};
-use pivot_control::{AccelerationConfig, AccelerationController};
-use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig, TaskStatus};
-use pivot_tasks::RcmAccelerationGains;
-
-fn config(kind: AccelerationBoxKind) -> AccelerationConfig {
-    AccelerationConfig {
-        period_s: T,
-        rcm: RcmAccelerationGains {
-            kp: 400.0,
-            kd: 40.0,
-        },
-        tip_gain: 1.0,
-        tip_accel_gain: 30.0,
-        translation_only: false,
-        box_kind: kind,
-        look_ahead: 0,
-        solver: SolverConfig::default(),
-        shaft_start: "shaft_start_link".into(),
-        shaft_end: "shaft_end_link".into(),
-        tip: "tool_tip_link".into(),
-    }
-}
+use pivot_control::AccelerationController;
+use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
 #[derive(Default, Debug)]
 struct Run {
@@ -55,7 +35,7 @@ fn run(limits: Vec<JointLimits>, kind: AccelerationBoxKind, seconds: f64, r: f64
     let u = axis.cross(&Vector3::z()).normalize();
     let w = axis.cross(&u);
     let check = limits.clone();
-    let mut ctl = AccelerationController::new(chain, limits, config(kind)).unwrap();
+    let mut ctl = AccelerationController::new(chain, limits, acceleration_config(kind, 0)).unwrap();
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut out = Run::default();
     for k in 0..(seconds / T).round() as usize {

@@ -1,9 +1,10 @@
 //! The robot, limits and controller settings shared by the controller tests.
 #![allow(dead_code)]
 
-use pivot_control::ControllerConfig;
+use pivot_control::{AccelerationConfig, ControllerConfig};
 use pivot_kinematics::Chain;
-use pivot_sns::{JointLimits, SolverConfig};
+use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig};
+use pivot_tasks::RcmAccelerationGains;
 
 pub const T: f64 = 1e-3;
 
@@ -49,6 +50,25 @@ pub fn config(rcm_kv: f64) -> ControllerConfig {
         translation_only: false,
         braking: true,
         acceleration_window: false,
+        solver: SolverConfig::default(),
+        shaft_start: "shaft_start_link".into(),
+        shaft_end: "shaft_end_link".into(),
+        tip: "tool_tip_link".into(),
+    }
+}
+
+pub fn acceleration_config(box_kind: AccelerationBoxKind, look_ahead: usize) -> AccelerationConfig {
+    AccelerationConfig {
+        period_s: T,
+        rcm: RcmAccelerationGains {
+            kp: 400.0,
+            kd: 40.0,
+        },
+        tip_gain: 1.0,
+        tip_accel_gain: 30.0,
+        translation_only: false,
+        box_kind,
+        look_ahead,
         solver: SolverConfig::default(),
         shaft_start: "shaft_start_link".into(),
         shaft_end: "shaft_end_link".into(),
