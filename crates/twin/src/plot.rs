@@ -224,11 +224,10 @@ pub fn save(
     draw_figure(area, title, panels, cols).map_err(failed(&svg))
 }
 
-/// The three figures of a run.
-pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), RunError> {
+/// RCM error and deviation angle over time (paper Figs. 3 and 8).
+fn task_error_panels(trace: &Trace) -> Vec<Panel> {
     let t = &trace.t_s;
-    let scene = &summary.scene;
-    let fig3 = [
+    vec![
         Panel {
             title: "RCM error (controller model)".into(),
             y_label: "|e_rcm| (mm)".into(),
@@ -247,11 +246,77 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
                 series(t, |k| trace.deviation_rad[k].to_degrees()),
             )],
         },
-    ];
+    ]
+}
+
+/// A joint quantity drawn per joint with its limits dashed (paper Figs. 5 and 7).
+#[derive(Clone, Copy)]
+enum Quantity {
+    Position,
+    Velocity,
+    /// The commanded acceleration, (q̇ₖ − q̇ₖ₋₁)/T.
+    Acceleration,
+}
+
+/// One panel per joint and quantity, joint by joint.
+fn joint_panels(trace: &Trace, summary: &Summary, quantities: &[Quantity]) -> Vec<Panel> {
+    let t = &trace.t_s;
+    let l = &summary.limits;
+    let mut panels = Vec::with_capacity(trace.joints * quantities.len());
+    for j in 0..trace.joints {
+        for &quantity in quantities {
+            let dq = |k: usize| trace.at(&trace.dq_cmd, k, j);
+            let (what, unit, color, points, lo, hi) = match quantity {
+                Quantity::Position => (
+                    "position",
+                    "q (rad)",
+                    PALETTE[0],
+                    series(t, |k| trace.at(&trace.q_cmd, k, j)),
+                    l.position_min[j],
+                    l.position_max[j],
+                ),
+                Quantity::Velocity => (
+                    "velocity",
+                    "dq (rad/s)",
+                    PALETTE[1],
+                    series(t, dq),
+                    -l.velocity_max[j],
+                    l.velocity_max[j],
+                ),
+                Quantity::Acceleration => (
+                    "acceleration",
+                    "ddq (rad/s²)",
+                    PALETTE[2],
+                    series(t, |k| {
+                        let prev = if k == 0 { 0.0 } else { dq(k - 1) };
+                        (dq(k) - prev) / summary.period_s
+                    }),
+                    -l.acceleration_max[j],
+                    l.acceleration_max[j],
+                ),
+            };
+            let mut lines = vec![line("", color, points)];
+            lines.extend(limit("", t, lo));
+            lines.extend(limit("", t, hi));
+            panels.push(Panel {
+                title: format!("{} {what}", summary.joints[j]),
+                y_label: unit.into(),
+                lines,
+            });
+        }
+    }
+    panels
+}
+
+/// The figures of a run: Figs. 3–5, and at acceleration level Figs. 7–8.
+pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), RunError> {
+    let t = &trace.t_s;
+    let scene = &summary.scene;
+    let n = trace.joints as u32;
     save(
         &dir.join("fig3_rcm_deviation"),
         &format!("{scene}: task errors"),
-        &fig3,
+        &task_error_panels(trace),
         1,
         (1000, 700),
     )?;
@@ -290,130 +355,34 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
         (1000, 700),
     )?;
 
-    let n = trace.joints;
-    let l = &summary.limits;
-    let mut fig5 = Vec::with_capacity(2 * n);
-    for j in 0..n {
-        let name = &summary.joints[j];
-        let mut pos = vec![line(
-            "",
-            PALETTE[0],
-            series(t, |k| trace.at(&trace.q_cmd, k, j)),
-        )];
-        pos.extend(limit("", t, l.position_min[j]));
-        pos.extend(limit("", t, l.position_max[j]));
-        fig5.push(Panel {
-            title: format!("{name} position"),
-            y_label: "q (rad)".into(),
-            lines: pos,
-        });
-        let mut vel = vec![line(
-            "",
-            PALETTE[1],
-            series(t, |k| trace.at(&trace.dq_cmd, k, j)),
-        )];
-        vel.extend(limit("", t, -l.velocity_max[j]));
-        vel.extend(limit("", t, l.velocity_max[j]));
-        fig5.push(Panel {
-            title: format!("{name} velocity"),
-            y_label: "dq (rad/s)".into(),
-            lines: vel,
-        });
-    }
-    if summary.level == "acceleration" {
-        acceleration_figures(trace, summary, dir, &fig3)?;
-    }
+    use Quantity::{Acceleration, Position, Velocity};
     save(
         &dir.join("fig5_joints"),
         &format!("{scene}: commanded joint positions and velocities (limits dashed)"),
-        &fig5,
+        &joint_panels(trace, summary, &[Position, Velocity]),
         2,
-        (1200, 170 * n as u32 + 40),
-    )
-}
-
-/// The paper's Figs. 7 (joint position, velocity and acceleration with limits) and 8 (task
-/// errors, with the e-stop periods marked) for an acceleration-level run.
-fn acceleration_figures(
-    trace: &Trace,
-    summary: &Summary,
-    dir: &Path,
-    errors: &[Panel],
-) -> Result<(), RunError> {
-    let t = &trace.t_s;
-    let n = trace.joints;
-    let l = &summary.limits;
-    let period = summary.period_s;
-    let ddq = |k: usize, j: usize| {
-        let prev = if k == 0 {
-            0.0
-        } else {
-            trace.at(&trace.dq_cmd, k - 1, j)
-        };
-        (trace.at(&trace.dq_cmd, k, j) - prev) / period
-    };
-    let mut fig7 = Vec::with_capacity(3 * n);
-    for j in 0..n {
-        let name = &summary.joints[j];
-        let mut pos = vec![line(
-            "",
-            PALETTE[0],
-            series(t, |k| trace.at(&trace.q_cmd, k, j)),
-        )];
-        pos.extend(limit("", t, l.position_min[j]));
-        pos.extend(limit("", t, l.position_max[j]));
-        let mut vel = vec![line(
-            "",
-            PALETTE[1],
-            series(t, |k| trace.at(&trace.dq_cmd, k, j)),
-        )];
-        vel.extend(limit("", t, -l.velocity_max[j]));
-        vel.extend(limit("", t, l.velocity_max[j]));
-        let mut acc = vec![line("", PALETTE[2], series(t, |k| ddq(k, j)))];
-        acc.extend(limit("", t, -l.acceleration_max[j]));
-        acc.extend(limit("", t, l.acceleration_max[j]));
-        for (what, unit, lines) in [
-            ("position", "q (rad)", pos),
-            ("velocity", "dq (rad/s)", vel),
-            ("acceleration", "ddq (rad/s²)", acc),
-        ] {
-            fig7.push(Panel {
-                title: format!("{name} {what}"),
-                y_label: unit.into(),
-                lines,
-            });
-        }
+        (1200, 170 * n + 40),
+    )?;
+    if summary.level != "acceleration" {
+        return Ok(());
     }
-    let scene = &summary.scene;
     save(
         &dir.join("fig7_joints"),
         &format!("{scene}: commanded joint position, velocity, acceleration (limits dashed)"),
-        &fig7,
+        &joint_panels(trace, summary, &[Position, Velocity, Acceleration]),
         3,
-        (1500, 170 * n as u32 + 40),
+        (1500, 170 * n + 40),
     )?;
-    let estop = line(
-        "e-stop",
-        LIMIT,
-        series(t, |k| if trace.estop[k] { 1.0 } else { 0.0 }),
-    );
-    let fig8 = [
-        Panel {
-            title: errors[0].title.clone(),
-            y_label: errors[0].y_label.clone(),
-            lines: vec![line("", PALETTE[0], errors[0].lines[0].points.clone())],
-        },
-        Panel {
-            title: errors[1].title.clone(),
-            y_label: errors[1].y_label.clone(),
-            lines: vec![line("", PALETTE[1], errors[1].lines[0].points.clone())],
-        },
-        Panel {
-            title: "Software e-stop".into(),
-            y_label: "on".into(),
-            lines: vec![estop],
-        },
-    ];
+    let mut fig8 = task_error_panels(trace);
+    fig8.push(Panel {
+        title: "Software e-stop".into(),
+        y_label: "on".into(),
+        lines: vec![line(
+            "e-stop",
+            LIMIT,
+            series(t, |k| if trace.estop[k] { 1.0 } else { 0.0 }),
+        )],
+    });
     save(
         &dir.join("fig8_task_errors"),
         &format!("{scene}: task errors and e-stops"),
