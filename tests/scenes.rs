@@ -50,6 +50,20 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     (header, rows)
 }
 
+/// `pivot run SCENE --out DIR -q` without figures, with `--set` for each of `sets`.
+fn run_quietly(scene_name: &str, out_dir: &Path, sets: &[&str]) -> Output {
+    let scene_path = scene(scene_name);
+    let mut args = vec!["run", &scene_path, "--out", out_dir.to_str().unwrap(), "-q"];
+    for set in ["outputs.plots=false"].iter().chain(sets) {
+        args.extend(["--set", set]);
+    }
+    pivot(&args)
+}
+
+fn read_summary(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn run_writes_log_summary_and_figures_that_agree() {
     let dir = scratch("run");
@@ -83,9 +97,7 @@ fn run_writes_log_summary_and_figures_that_agree() {
     let png = std::fs::read(out_dir.join("fig5_joints.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
-            .unwrap();
+    let summary = read_summary(&out_dir);
     assert_eq!(summary["scene"], "gen3-6dof-translation");
     assert_eq!(summary["completed"], true);
     assert_eq!(summary["steps"], 1500);
@@ -156,17 +168,7 @@ fn the_same_scene_gives_the_same_log() {
     let mut logs = Vec::new();
     for k in 0..2 {
         let out_dir = dir.join(format!("run{k}"));
-        let out = pivot(&[
-            "run",
-            &scene("gen3-6dof-translation.toml"),
-            "--out",
-            out_dir.to_str().unwrap(),
-            "--set",
-            "duration_s=2",
-            "--set",
-            "outputs.plots=false",
-            "-q",
-        ]);
+        let out = run_quietly("gen3-6dof-translation.toml", &out_dir, &["duration_s=2"]);
         assert!(out.status.success(), "{}", stderr(&out));
         let (header, rows) = csv(&out_dir.join("log.csv"));
         let timing = header.iter().position(|h| h == "solve_us").unwrap();
@@ -245,38 +247,38 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
         name: &'static str,
         text: String,
         /// Text on the offending line.
-        line_of: Option<&'static str>,
+        line_of: &'static str,
         needles: Vec<String>,
     }
     let cases = vec![
         Case {
             name: "syntax",
             text: good.replacen("duration_s = ", "duration_s = = ", 1),
-            line_of: Some("duration_s = = "),
+            line_of: "duration_s = = ",
             needles: vec![],
         },
         Case {
             name: "unknown-key",
             text: good.replacen("rcm_kp = ", "rcm_kpp = ", 1),
-            line_of: Some("rcm_kpp"),
+            line_of: "rcm_kpp",
             needles: vec!["controller.rcm_kpp".into(), "unknown field".into()],
         },
         Case {
             name: "wrong-type",
             text: good.replacen("period_s = 0.001", "period_s = \"fast\"", 1),
-            line_of: Some("\"fast\""),
+            line_of: "\"fast\"",
             needles: vec!["controller.period_s".into()],
         },
         Case {
             name: "missing-urdf",
             text: good.replacen("gen3_7dof_instrument.urdf", "no_such_robot.urdf", 1),
-            line_of: Some("no_such_robot.urdf"),
+            line_of: "no_such_robot.urdf",
             needles: vec!["robot.urdf".into(), "cannot read".into()],
         },
         Case {
             name: "nan-csv",
             text: with_csv,
-            line_of: Some("file = "),
+            line_of: "file = ",
             needles: vec![
                 "input.file".into(),
                 format!("{}:3", csv_path.display()),
@@ -288,7 +290,7 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
             name: "outside-limits",
             // joint_1's user-defined range is [-0.194, 0.423].
             text: good.replacen("[0.0, 0.7,", "[0.5, 0.7,", 1),
-            line_of: Some("initial_q"),
+            line_of: "initial_q",
             needles: vec![
                 "robot.initial_q[0]".into(),
                 "joint_1".into(),
@@ -310,10 +312,11 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{}: {err}", case.name);
         let mut needles = case.needles;
-        match case.line_of {
-            Some(l) => needles.push(format!("{}:{}", path.display(), line_of(&case.text, l))),
-            None => needles.push(path.display().to_string()),
-        }
+        needles.push(format!(
+            "{}:{}",
+            path.display(),
+            line_of(&case.text, case.line_of)
+        ));
         for n in &needles {
             assert!(
                 err.contains(n.as_str()),
@@ -373,18 +376,9 @@ fn episodes(mask: &[bool], gap: usize) -> Vec<(usize, usize)> {
 #[test]
 fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
     let dir = scratch("paper");
-    let out = pivot(&[
-        "run",
-        &scene("paper-velocity.toml"),
-        "--out",
-        dir.to_str().unwrap(),
-        "--set",
-        "outputs.plots=false",
-        "-q",
-    ]);
+    let out = run_quietly("paper-velocity.toml", &dir, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&dir);
     let limits = &summary["limits"];
     let lim = |key: &str, j: usize| limits[key][j].as_f64().unwrap();
     let (header, rows) = csv(&dir.join("log.csv"));
@@ -464,23 +458,14 @@ fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
 #[test]
 fn a_misregistered_trocar_is_caught_by_the_measured_offset() {
     let dir = scratch("fault");
-    let out = pivot(&[
-        "run",
-        &scene("faults/trocar-registered-off.toml"),
-        "--out",
-        dir.to_str().unwrap(),
-        "--set",
-        "outputs.plots=false",
-        "-q",
-    ]);
+    let out = run_quietly("faults/trocar-registered-off.toml", &dir, &[]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("rcm.measured_max_m"),
         "{}",
         stderr(&out)
     );
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&dir);
     let model = summary["rcm"]["model_max_m"].as_f64().unwrap();
     let measured = summary["rcm"]["measured_max_m"].as_f64().unwrap();
     assert!(model < 1e-4, "the model saw the fault: {model} m");
@@ -508,18 +493,9 @@ fn a_misregistered_trocar_is_caught_by_the_measured_offset() {
 #[test]
 fn paper_acceleration_extended_box_holds_where_the_original_fails() {
     let dir = scratch("accel");
-    let out = pivot(&[
-        "run",
-        &scene("paper-acceleration.toml"),
-        "--out",
-        dir.to_str().unwrap(),
-        "--set",
-        "outputs.plots=false",
-        "-q",
-    ]);
+    let out = run_quietly("paper-acceleration.toml", &dir, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&dir);
     assert_eq!(summary["level"], "acceleration");
     assert_eq!(summary["acceleration_beyond_amax"], 0);
     let events = summary["estop"]["events"].as_array().unwrap();
@@ -569,22 +545,13 @@ fn look_ahead_holds_the_robot_instead_of_oscillating() {
     let mut results = Vec::new();
     for m in [0, 60] {
         let out_dir = dir.join(format!("m{m}"));
-        let out = pivot(&[
-            "run",
-            &scene("paper-acceleration.toml"),
-            "--out",
-            out_dir.to_str().unwrap(),
-            "--set",
-            "duration_s=4",
-            "--set",
-            &format!("controller.look_ahead={m}"),
-            "--set",
-            "outputs.plots=false",
-            "-q",
-        ]);
-        let summary: Value =
-            serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
-                .unwrap();
+        let look_ahead = format!("controller.look_ahead={m}");
+        let out = run_quietly(
+            "paper-acceleration.toml",
+            &out_dir,
+            &["duration_s=4", &look_ahead],
+        );
+        let summary = read_summary(&out_dir);
         assert_eq!(summary["violations"]["position"], 0, "{}", stderr(&out));
         assert_eq!(summary["acceleration_beyond_amax"], 0);
         let count = |v: &Value| v.as_u64().unwrap();
