@@ -13,7 +13,7 @@ pub struct PhysicsPlant {
     robot: RobotPlant,
     trocar: Trocar,
     encoder: Encoder,
-    setup_shaft: (usize, usize),
+    shaft: (usize, usize),
     push: (Vector3<f64>, f64, f64),
     period_s: f64,
     t_s: f64,
@@ -32,7 +32,7 @@ impl PhysicsPlant {
             robot,
             trocar,
             encoder: Encoder::new(setup.encoder, n),
-            setup_shaft: setup.shaft,
+            shaft: setup.shaft,
             push: (setup.push_n, setup.push_start_s, setup.push_duration_s),
             period_s: setup.plant.dt_s,
             t_s: 0.0,
@@ -46,18 +46,8 @@ impl PhysicsPlant {
 
     fn measure(&mut self) {
         self.robot.joint_state(&mut self.q, &mut self.dq);
-        let start = self
-            .robot
-            .link_pose(self.setup_shaft.0)
-            .translation
-            .vector
-            .into();
-        let end = self
-            .robot
-            .link_pose(self.setup_shaft.1)
-            .translation
-            .vector
-            .into();
+        let start = self.robot.link_pose(self.shaft.0).translation.vector.into();
+        let end = self.robot.link_pose(self.shaft.1).translation.vector.into();
         let centre = self.trocar.centre(&self.robot.world);
         let (offset, depth) = port_geometry(&start, &end, &centre);
         self.port = PortMeasurement {

@@ -38,7 +38,7 @@ fn variants(path: &Path) -> Vec<Scene> {
 /// No commanded position, velocity or acceleration beyond its limit, recomputed from the
 /// trace with the scene's own limits.
 fn assert_within_limits(scene: &Scene, trace: &Trace) {
-    let n = trace.joints;
+    assert_eq!(trace.dq_cmd.len(), trace.len() * trace.joints);
     let t = scene.controller.period_s;
     for k in 0..trace.len() {
         for (j, l) in scene.limits.iter().enumerate() {
@@ -69,7 +69,6 @@ fn assert_within_limits(scene: &Scene, trace: &Trace) {
                 scene.name
             );
         }
-        assert_eq!(trace.dq_cmd.len(), trace.len() * n);
         // On the physics twin: the shaft within 1 mm of the cannula's real centre, every
         // joint's real speed within 5 % of its limit.
         if trace.measured() {
