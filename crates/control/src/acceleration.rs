@@ -4,14 +4,15 @@
 //! level, the software e-stop when the RCM task is infeasible, and exact integration of
 //! the command.
 
-use nalgebra::{DMatrix, DVector, Point3, Vector6};
-use pivot_kinematics::{Chain, ChainData};
+use nalgebra::{Point3, Vector6};
+use pivot_kinematics::Chain;
 use pivot_sns::{
-    acceleration_box, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, Solver,
-    SolverConfig, Task, TaskReport, TaskStatus, TriggerPoints,
+    acceleration_box, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, SolverConfig, Task,
+    TaskReport, TaskStatus, TriggerPoints,
 };
-use pivot_tasks::{RcmAccelerationGains, RcmState, RcmTask, TipTask};
+use pivot_tasks::{RcmAccelerationGains, RcmState};
 
+use crate::stack::{Frames, TaskStack};
 use crate::ControllerError;
 
 /// Acceleration-level settings (SI units).
@@ -63,22 +64,10 @@ pub struct AccelerationStepReport<'a> {
 
 #[derive(Debug)]
 pub struct AccelerationController {
-    chain: Chain,
-    data: ChainData,
+    stack: TaskStack,
     limits: Vec<JointLimits>,
     triggers: Vec<TriggerPoints>,
     config: AccelerationConfig,
-    rcm: RcmTask,
-    tip: TipTask,
-    solver: Solver,
-    j_rcm: DMatrix<f64>,
-    x_rcm: DVector<f64>,
-    b_rcm: DVector<f64>,
-    j_tip: DMatrix<f64>,
-    x_tip: DVector<f64>,
-    b_tip: DVector<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
     q: Vec<f64>,
     dq: Vec<f64>,
     ddq: Vec<f64>,
@@ -100,15 +89,21 @@ impl AccelerationController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         crate::controller::check_limits(&chain, &limits)?;
-        // The velocity-level gains are not used here: the acceleration gains are in `config`.
-        let rcm = RcmTask::new(&chain, &config.shaft_start, &config.shaft_end, 0.0, 0.0)?;
-        let tip = TipTask::new(
-            &chain,
-            &config.tip,
+        let frames = Frames {
+            shaft_start: &config.shaft_start,
+            shaft_end: &config.shaft_end,
+            tip: &config.tip,
+        };
+        // The velocity-level RCM gains are not used here: the acceleration ones are in
+        // `config`.
+        let stack = TaskStack::new(
+            chain.clone(),
+            frames,
+            (0.0, 0.0),
             config.translation_only,
             config.tip_gain,
+            config.solver,
         )?;
-        let rows = tip.rows();
         let triggers = limits
             .iter()
             .map(|l| TriggerPoints::new(l, config.period_s))
@@ -118,40 +113,28 @@ impl AccelerationController {
                 look_ahead: 0,
                 ..config.clone()
             };
-            Some(Box::new(Self::new(chain.clone(), limits.clone(), inner)?))
+            Some(Box::new(Self::new(chain, limits.clone(), inner)?))
         } else {
             None
         };
         Ok(Self {
+            stack,
             shadow,
             look_q: vec![0.0; n],
             look_dq: vec![0.0; n],
-            data: chain.new_data(),
-            solver: Solver::with_capacity(config.solver, n, 2, rows),
-            j_rcm: DMatrix::zeros(2, n),
-            x_rcm: DVector::zeros(2),
-            b_rcm: DVector::zeros(2),
-            j_tip: DMatrix::zeros(rows, n),
-            x_tip: DVector::zeros(rows),
-            b_tip: DVector::zeros(rows),
-            lo: vec![0.0; n],
-            hi: vec![0.0; n],
             q: vec![0.0; n],
             dq: vec![0.0; n],
             ddq: vec![0.0; n],
             input_prev: Vector6::zeros(),
             started: false,
-            chain,
             limits,
             triggers,
             config,
-            rcm,
-            tip,
         })
     }
 
     pub fn chain(&self) -> &Chain {
-        &self.chain
+        &self.stack.chain
     }
 
     /// Restarts the command from `q` at rest.
@@ -175,33 +158,34 @@ impl AccelerationController {
             self.reset(q_measured);
         }
         let held = self.foresees_oscillation(trocar, input_twist)?;
-        self.chain.forward_kinematics(q_measured, &mut self.data)?;
-        let rcm = self.rcm.evaluate_acceleration(
-            &self.chain,
-            &mut self.data,
+        let st = &mut self.stack;
+        st.chain.forward_kinematics(q_measured, &mut st.data)?;
+        let rcm = st.rcm.evaluate_acceleration(
+            &st.chain,
+            &mut st.data,
             trocar,
             dq_measured,
             self.config.rcm,
-            &mut self.j_rcm,
-            &mut self.x_rcm,
-            &mut self.b_rcm,
+            &mut st.j_rcm,
+            &mut st.x_rcm,
+            &mut st.b_rcm,
         )?;
-        self.tip.evaluate_acceleration(
-            &self.chain,
-            &mut self.data,
+        st.tip.evaluate_acceleration(
+            &st.chain,
+            &mut st.data,
             input_twist,
             dq_measured,
             self.config.tip_accel_gain,
-            &mut self.j_tip,
-            &mut self.x_tip,
-            &mut self.b_tip,
+            &mut st.j_tip,
+            &mut st.x_tip,
+            &mut st.b_tip,
         )?;
         let t = self.config.period_s;
         // Feed-forward: the input's own rate of change (backward difference), K'_p scaled.
         let rate = (input_twist - self.input_prev) * (self.config.tip_gain / t);
         self.input_prev = *input_twist;
-        for r in 0..self.x_tip.len() {
-            self.x_tip[r] += rate[r];
+        for r in 0..st.x_tip.len() {
+            st.x_tip[r] += rate[r];
         }
         let box_cfg = AccelerationBoxConfig {
             period_s: t,
@@ -213,19 +197,19 @@ impl AccelerationController {
             &self.q,
             &self.dq,
             &box_cfg,
-            &mut self.lo,
-            &mut self.hi,
+            &mut st.lo,
+            &mut st.hi,
         );
         let tasks = [
-            Task::with_bias(&self.j_rcm, &self.x_rcm, &self.b_rcm),
-            Task::with_bias(&self.j_tip, &self.x_tip, &self.b_tip),
+            Task::with_bias(&st.j_rcm, &st.x_rcm, &st.b_rcm),
+            Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip),
         ];
-        let solution = self.solver.solve(&tasks, &self.lo, &self.hi)?;
+        let solution = st.solver.solve(&tasks, &st.lo, &st.hi)?;
         let estop = solution.tasks[0].status == TaskStatus::Infeasible;
         for i in 0..self.q.len() {
             // E-stop (or a look-ahead hold): brake towards rest as hard as the box allows.
             self.ddq[i] = if estop || held {
-                (-self.dq[i] / t).clamp(self.lo[i], self.hi[i])
+                (-self.dq[i] / t).clamp(st.lo[i], st.hi[i])
             } else {
                 solution.dq[i]
             };
@@ -236,15 +220,15 @@ impl AccelerationController {
             ddq: &self.ddq,
             dq: &self.dq,
             q_command: &self.q,
-            lo: &self.lo,
-            hi: &self.hi,
+            lo: &st.lo,
+            hi: &st.hi,
             crossed,
             tasks: &solution.tasks,
             saturated: &solution.saturated,
             rcm,
             estop,
             held,
-            tip_twist: self.tip.achieved(dq_measured),
+            tip_twist: st.tip.achieved(dq_measured),
         })
     }
 

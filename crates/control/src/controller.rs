@@ -1,9 +1,9 @@
-use nalgebra::{DMatrix, DVector, Point3, Vector6};
-use pivot_kinematics::{Chain, ChainData};
-use pivot_sns::{
-    velocity_box, JointLimits, Solver, SolverConfig, Task, TaskReport, VelocityBoxConfig,
-};
-use pivot_tasks::{RcmState, RcmTask, TipTask};
+use nalgebra::{Point3, Vector6};
+use pivot_kinematics::Chain;
+use pivot_sns::{velocity_box, JointLimits, SolverConfig, Task, TaskReport, VelocityBoxConfig};
+use pivot_tasks::RcmState;
+
+use crate::stack::{Frames, TaskStack};
 
 /// Controller settings (SI units).
 #[derive(Clone, Debug, PartialEq)]
@@ -88,19 +88,9 @@ pub struct StepReport<'a> {
 /// The controller: model, limits, tasks, solver, and the commanded joint state.
 #[derive(Debug)]
 pub struct VelocityController {
-    chain: Chain,
-    data: ChainData,
+    stack: TaskStack,
     limits: Vec<JointLimits>,
     config: ControllerConfig,
-    rcm: RcmTask,
-    tip: TipTask,
-    solver: Solver,
-    j_rcm: DMatrix<f64>,
-    dx_rcm: DVector<f64>,
-    j_tip: DMatrix<f64>,
-    dx_tip: DVector<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
     q_command: Vec<f64>,
     dq_command: Vec<f64>,
     started: bool,
@@ -115,42 +105,31 @@ impl VelocityController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         check_limits(&chain, &limits)?;
-        let rcm = RcmTask::new(
-            &chain,
-            &config.shaft_start,
-            &config.shaft_end,
-            config.rcm_kp,
-            config.rcm_kv,
-        )?;
-        let tip = TipTask::new(
-            &chain,
-            &config.tip,
+        let frames = Frames {
+            shaft_start: &config.shaft_start,
+            shaft_end: &config.shaft_end,
+            tip: &config.tip,
+        };
+        let stack = TaskStack::new(
+            chain,
+            frames,
+            (config.rcm_kp, config.rcm_kv),
             config.translation_only,
             config.tip_gain,
+            config.solver,
         )?;
-        let rows = tip.rows();
         Ok(Self {
-            data: chain.new_data(),
-            solver: Solver::with_capacity(config.solver, n, 2, rows),
-            j_rcm: DMatrix::zeros(2, n),
-            dx_rcm: DVector::zeros(2),
-            j_tip: DMatrix::zeros(rows, n),
-            dx_tip: DVector::zeros(rows),
-            lo: vec![0.0; n],
-            hi: vec![0.0; n],
+            stack,
             q_command: vec![0.0; n],
             dq_command: vec![0.0; n],
             started: false,
-            chain,
             limits,
             config,
-            rcm,
-            tip,
         })
     }
 
     pub fn chain(&self) -> &Chain {
-        &self.chain
+        &self.stack.chain
     }
 
     /// Restarts the position command from `q` (rad), at rest.
@@ -172,21 +151,22 @@ impl VelocityController {
         if !self.started {
             self.reset(q_measured);
         }
-        self.chain.forward_kinematics(q_measured, &mut self.data)?;
-        let rcm = self.rcm.evaluate(
-            &self.chain,
-            &self.data,
+        let st = &mut self.stack;
+        st.chain.forward_kinematics(q_measured, &mut st.data)?;
+        let rcm = st.rcm.evaluate(
+            &st.chain,
+            &st.data,
             trocar,
             dq_measured,
-            &mut self.j_rcm,
-            &mut self.dx_rcm,
+            &mut st.j_rcm,
+            &mut st.x_rcm,
         );
-        self.tip.evaluate(
-            &self.chain,
-            &self.data,
+        st.tip.evaluate(
+            &st.chain,
+            &st.data,
             input_twist,
-            &mut self.j_tip,
-            &mut self.dx_tip,
+            &mut st.j_tip,
+            &mut st.x_tip,
         );
         // The box is formed at the commanded state: it is the command that must never
         // pass a limit, whatever the plant does.
@@ -200,14 +180,14 @@ impl VelocityController {
             &self.q_command,
             &self.dq_command,
             &box_cfg,
-            &mut self.lo,
-            &mut self.hi,
+            &mut st.lo,
+            &mut st.hi,
         );
         let tasks = [
-            Task::new(&self.j_rcm, &self.dx_rcm),
-            Task::new(&self.j_tip, &self.dx_tip),
+            Task::new(&st.j_rcm, &st.x_rcm),
+            Task::new(&st.j_tip, &st.x_tip),
         ];
-        let solution = self.solver.solve(&tasks, &self.lo, &self.hi)?;
+        let solution = st.solver.solve(&tasks, &st.lo, &st.hi)?;
         let t = self.config.period_s;
         for i in 0..self.q_command.len() {
             self.dq_command[i] = solution.dq[i];
@@ -216,18 +196,18 @@ impl VelocityController {
         Ok(StepReport {
             dq: &self.dq_command,
             q_command: &self.q_command,
-            lo: &self.lo,
-            hi: &self.hi,
+            lo: &st.lo,
+            hi: &st.hi,
             crossed,
             tasks: &solution.tasks,
             saturated: &solution.saturated,
             rcm,
-            tip_twist: self.tip.achieved(&self.dq_command),
+            tip_twist: st.tip.achieved(&self.dq_command),
         })
     }
 
     /// The tip twist J_tip q̇ the last command achieves at the last measured q.
     pub fn achieved_tip_twist(&self) -> Vector6<f64> {
-        self.tip.achieved(&self.dq_command)
+        self.stack.tip.achieved(&self.dq_command)
     }
 }

@@ -8,6 +8,7 @@
 
 mod acceleration;
 mod controller;
+mod stack;
 
 pub use acceleration::{AccelerationConfig, AccelerationController, AccelerationStepReport};
 pub use controller::{ControllerConfig, ControllerError, StepReport, VelocityController};

@@ -1,0 +1,73 @@
+//! What both control levels share: the kinematic model and its workspace, the RCM and tip
+//! tasks with their buffers (Jacobian, target, and the acceleration level's bias), the box
+//! of the period, and the SNS solver sized for them.
+
+use nalgebra::{DMatrix, DVector};
+use pivot_kinematics::{Chain, ChainData};
+use pivot_sns::{Solver, SolverConfig};
+use pivot_tasks::{RcmTask, TipTask};
+
+use crate::ControllerError;
+
+/// The link names the tasks use: shaft start, shaft end, tool tip.
+pub(crate) struct Frames<'a> {
+    pub shaft_start: &'a str,
+    pub shaft_end: &'a str,
+    pub tip: &'a str,
+}
+
+#[derive(Debug)]
+pub(crate) struct TaskStack {
+    pub chain: Chain,
+    pub data: ChainData,
+    pub rcm: RcmTask,
+    pub tip: TipTask,
+    pub solver: Solver,
+    pub j_rcm: DMatrix<f64>,
+    pub x_rcm: DVector<f64>,
+    pub b_rcm: DVector<f64>,
+    pub j_tip: DMatrix<f64>,
+    pub x_tip: DVector<f64>,
+    pub b_tip: DVector<f64>,
+    /// The box of the period (joint velocities or accelerations).
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+impl TaskStack {
+    /// `rcm_gains` are the velocity-level K_p, K_v (unused at acceleration level).
+    pub fn new(
+        chain: Chain,
+        frames: Frames,
+        rcm_gains: (f64, f64),
+        translation_only: bool,
+        tip_gain: f64,
+        solver: SolverConfig,
+    ) -> Result<Self, ControllerError> {
+        let n = chain.dof();
+        let rcm = RcmTask::new(
+            &chain,
+            frames.shaft_start,
+            frames.shaft_end,
+            rcm_gains.0,
+            rcm_gains.1,
+        )?;
+        let tip = TipTask::new(&chain, frames.tip, translation_only, tip_gain)?;
+        let rows = tip.rows();
+        Ok(Self {
+            data: chain.new_data(),
+            solver: Solver::with_capacity(solver, n, 2, rows),
+            j_rcm: DMatrix::zeros(2, n),
+            x_rcm: DVector::zeros(2),
+            b_rcm: DVector::zeros(2),
+            j_tip: DMatrix::zeros(rows, n),
+            x_tip: DVector::zeros(rows),
+            b_tip: DVector::zeros(rows),
+            lo: vec![0.0; n],
+            hi: vec![0.0; n],
+            chain,
+            rcm,
+            tip,
+        })
+    }
+}
