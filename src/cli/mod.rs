@@ -4,6 +4,7 @@ mod kinematics;
 mod numbers;
 mod scene;
 mod solve;
+mod video;
 
 use std::fmt;
 use std::path::PathBuf;

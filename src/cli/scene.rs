@@ -9,7 +9,7 @@ use pivot_twin::assertions::TASK_NAMES;
 use pivot_twin::run::write_json;
 use pivot_twin::{plot, RunOptions, RunResult, Scene, Summary};
 
-use super::{input_error, CliError};
+use super::{input_error, video, CliError};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
@@ -24,6 +24,52 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    #[command(flatten)]
+    video: VideoArgs,
+}
+
+/// Rendering flags; they override the scene's `[video]` section.
+#[derive(clap::Args, Debug, Default)]
+pub struct VideoArgs {
+    /// Render the run into an H.264 MP4 (video time = simulated time).
+    #[arg(long, value_name = "FILE.mp4")]
+    pub(super) video: Option<PathBuf>,
+    /// Also (or only) write every frame as a PNG into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub(super) frames: Option<PathBuf>,
+    /// Frames per second of simulated time (default: the scene's, else 30).
+    #[arg(long)]
+    pub(super) fps: Option<f64>,
+    /// Picture size, e.g. 1280x720 (default: the scene's, else 1280x720).
+    #[arg(long, value_parser = parse_size, value_name = "WxH")]
+    pub(super) size: Option<(u32, u32)>,
+}
+
+impl VideoArgs {
+    fn wanted(&self) -> bool {
+        self.video.is_some() || self.frames.is_some()
+    }
+
+    /// The flags as scene overrides, so that the scene's checks name them.
+    fn overrides(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        if let Some(fps) = self.fps {
+            v.push(format!("video.fps={fps:?}"));
+        }
+        if let Some((w, h)) = self.size {
+            v.push(format!("video.size=[{w}, {h}]"));
+        }
+        v
+    }
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("\"{text}\": expected WIDTHxHEIGHT in pixels, e.g. 1280x720");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    Ok((
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 #[derive(clap::Args, Debug)]
@@ -67,6 +113,7 @@ fn run_one(
     out_dir: Option<PathBuf>,
     progress: bool,
     label: &str,
+    observer: Option<&mut (dyn pivot_twin::observe::Observer + 'static)>,
 ) -> Result<RunResult, CliError> {
     let bar = progress.then(|| {
         let bar = ProgressBar::new(scene.steps as u64);
@@ -91,6 +138,8 @@ fn run_one(
         out_dir,
         stop: Some(&STOP),
         progress: Some(&mut tick),
+        // Each use gets its own reborrow: the run's options live shorter than the recorder.
+        observer: observer.map(|o| -> &mut dyn pivot_twin::observe::Observer { o }),
     };
     let result = pivot_twin::run(scene, options).map_err(|e| CliError::Run(e.to_string()));
     if let Some(b) = bar {
@@ -217,7 +266,9 @@ fn failures(s: &Summary) -> Vec<String> {
 
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     install_interrupt();
-    let runs = variants(&args.scene, &args.set)?;
+    let mut set = args.set.clone();
+    set.extend(args.video.overrides());
+    let runs = variants(&args.scene, &set)?;
     let base_dir = args
         .out
         .clone()
@@ -231,8 +282,20 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             None => base_dir.clone(),
         };
         let shown = label.as_deref().unwrap_or(&scene.name).to_string();
-        let result = run_one(scene, Some(dir.clone()), !args.quiet, &shown)?;
+        let mut recorder = match args.video.wanted() {
+            true => Some(video::Recording::start(
+                scene,
+                &args.video,
+                label.as_deref(),
+            )?),
+            false => None,
+        };
+        let observer = recorder.as_mut().map(|r| r.observer());
+        let result = run_one(scene, Some(dir.clone()), !args.quiet, &shown, observer)?;
         print_table(&result.summary, Some(&dir));
+        if let Some(r) = recorder {
+            r.report(scene);
+        }
         failed.extend(failures(&result.summary));
         let interrupted = STOP.load(Ordering::Relaxed);
         results.push((label.clone().unwrap_or_default(), result));
@@ -322,7 +385,7 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
     }
     let mut failed = Vec::new();
     for (label, scene) in &all {
-        let result = run_one(scene, None, false, &scene.name)?;
+        let result = run_one(scene, None, false, &scene.name, None)?;
         let s = &result.summary;
         let shown = match label {
             Some(l) => format!("{} [{l}]", s.scene),

@@ -115,6 +115,16 @@ impl Trocar {
         Point3::new(t.x, t.y, t.z)
     }
 
+    /// The cannula's pose now (base frame; its z axis is the port axis).
+    pub fn pose(&self, world: &PhysicsWorld) -> Isometry3<f64> {
+        convert::to_isometry(world.bodies[self.body].position())
+    }
+
+    /// Its configuration (dimensions, body wall).
+    pub fn config(&self) -> &TrocarConfig {
+        &self.config
+    }
+
     /// Where it was placed.
     pub fn rest_centre(&self) -> Point3<f64> {
         Point3::from(self.rest.translation.vector)

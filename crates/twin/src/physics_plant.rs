@@ -81,6 +81,7 @@ impl Plant for PhysicsPlant {
             q: &self.q,
             dq: &self.dq,
             port: self.port,
+            cannula: self.trocar.pose(&self.robot.world),
         })
     }
 }

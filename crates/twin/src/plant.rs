@@ -2,6 +2,7 @@
 //! commands. The ideal plant is exact; the physics twin (`physics_plant`) measures what
 //! really happened as well.
 
+use nalgebra::Isometry3;
 use pivot_physics::PortMeasurement;
 
 /// The twin's truth after a period: never shown to the controller.
@@ -11,6 +12,8 @@ pub struct Truth<'a> {
     pub q: &'a [f64],
     pub dq: &'a [f64],
     pub port: PortMeasurement,
+    /// The cannula's actual pose (base frame; z along the port axis).
+    pub cannula: Isometry3<f64>,
 }
 
 /// A robot the loop can drive with joint position commands.

@@ -10,6 +10,7 @@ use std::time::Instant;
 use pivot_control::{AccelerationController, ControllerError, VelocityController};
 
 use crate::input::InputCursor;
+use crate::observe::{Observer, PeriodState};
 use crate::physics_plant::PhysicsPlant;
 use crate::plant::{IdealPlant, Plant};
 use crate::scene::Scene;
@@ -29,6 +30,8 @@ pub struct RunOptions<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Called with (periods done, periods planned) about a hundred times per run.
     pub progress: Option<&'a mut dyn FnMut(usize, usize)>,
+    /// Watches every period (a video recorder); its error stops the run.
+    pub observer: Option<&'a mut dyn Observer>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -45,6 +48,8 @@ pub enum RunError {
     Plot { path: PathBuf, message: String },
     #[error("physics plant: {0}")]
     Plant(#[from] pivot_physics::PlantError),
+    #[error("{0}")]
+    Observer(String),
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -139,6 +144,17 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let mut cursor = InputCursor::default();
     let mut stopped = None;
     let every = (scene.steps / 100).max(1);
+    if let Some(obs) = options.observer.as_mut() {
+        plant.read(&mut q, &mut dq);
+        let truth = plant.truth();
+        let state = PeriodState {
+            t_s: 0.0,
+            q: truth.as_ref().map_or(&q[..], |t| t.q),
+            rcm: &scene.trocar,
+            cannula: truth.map(|t| t.cannula),
+        };
+        obs.start(&state).map_err(RunError::Observer)?;
+    }
     let started = Instant::now();
     for k in 0..scene.steps {
         if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
@@ -179,6 +195,19 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         if let Some((w, path)) = &mut log_out {
             log::write_row(w, &trace, k).map_err(io_error(path))?;
         }
+        if let Some(obs) = options.observer.as_mut() {
+            let truth = plant.truth();
+            let state = PeriodState {
+                t_s: (k + 1) as f64 * period,
+                q: truth.as_ref().map_or(report.q_command, |t| t.q),
+                rcm: &scene.trocar,
+                cannula: truth.map(|t| t.cannula),
+            };
+            if let Err(e) = obs.period(&state) {
+                stopped = Some(format!("stopped at t = {t} s: {e}"));
+                break;
+            }
+        }
         if let Some(p) = options.progress.as_mut() {
             if (k + 1) % every == 0 || k + 1 == scene.steps {
                 p(k + 1, scene.steps);
@@ -189,6 +218,10 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     if let Some((mut w, path)) = log_out {
         w.flush().map_err(io_error(&path))?;
     }
+    let observer_result = match options.observer.as_mut() {
+        Some(obs) => obs.finish(),
+        None => Ok(()),
+    };
 
     let summary = Summary::new(
         RunFacts {
@@ -221,6 +254,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         }
         write_json(&dir.join("summary.json"), &summary)?;
     }
+    observer_result.map_err(RunError::Observer)?;
     Ok(RunResult { summary, trace })
 }
 

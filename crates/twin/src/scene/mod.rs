@@ -5,6 +5,8 @@ mod error;
 mod resolve;
 pub mod schema;
 pub mod source;
+mod video;
 
 pub use error::SceneError;
 pub use resolve::{PhysicsSetup, Scene, DEFAULT_ACCELERATION};
+pub use video::{CameraSettings, VideoSettings};

@@ -17,6 +17,7 @@ use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, RobotModel, TrocarCo
 
 use super::schema::{InputKind, Level, PlantKind, SceneFile};
 use super::source::{KeyPath, Seg, SourceMap};
+use super::video::{video_settings, VideoSettings};
 use super::SceneError;
 use crate::assertions::{Assertion, Metric};
 use crate::input::{Input, PathMotion, RecordedTwists, Shape, Timing};
@@ -46,6 +47,11 @@ pub struct Scene {
     pub out_dir: PathBuf,
     /// The physics twin's set-up, with `plant = "physics"`.
     pub physics: Option<PhysicsSetup>,
+    /// The URDF file the chain was read from.
+    pub urdf: PathBuf,
+    /// The port axis: the shaft's direction at the start (unit, base frame).
+    pub port_axis: Vector3<f64>,
+    pub video: VideoSettings,
 }
 
 /// Everything the physics plant needs, checked.
@@ -115,14 +121,14 @@ impl Scene {
 }
 
 /// Turns key paths into located errors.
-struct Locator<'a> {
+pub(super) struct Locator<'a> {
     file: &'a str,
     map: &'a SourceMap<'a>,
     overridden: &'a [(KeyPath, String)],
 }
 
 impl Locator<'_> {
-    fn error(&self, key: &str, message: impl Into<String>) -> SceneError {
+    pub(super) fn error(&self, key: &str, message: impl Into<String>) -> SceneError {
         let path = KeyPath::parse(key).unwrap_or_default();
         let err = SceneError::new(self.file, message);
         if let Some((_, arg)) = self
@@ -136,7 +142,7 @@ impl Locator<'_> {
     }
 
     /// Each value must be finite and > 0.
-    fn positive(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
+    pub(super) fn positive(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
         match values.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
             Some((key, v)) => Err(self.error(key, format!("{v} must be a positive number"))),
             None => Ok(()),
@@ -343,6 +349,14 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         .as_ref()
         .map_or_else(|| Path::new("out").join(&name), PathBuf::from);
     let steps = (file.duration_s / period).round() as usize;
+    let mut framed: Vec<Point3<f64>> = chain
+        .link_names()
+        .iter()
+        .filter_map(|l| chain.link(l))
+        .map(|l| Point3::from(data.link_pose(l).translation.vector))
+        .collect();
+    framed.push(trocar);
+    let video = video_settings(&file.video, period, &framed, at)?;
     let controller = ControllerConfig {
         period_s: period,
         rcm_kp: c.rcm_kp,
@@ -394,6 +408,9 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         steps,
         out_dir,
         physics,
+        urdf,
+        port_axis: axis,
+        video,
         file,
     })
 }

@@ -32,6 +32,8 @@ pub struct SceneFile {
     pub assertions: Vec<AssertionSection>,
     #[serde(default)]
     pub outputs: OutputsSection,
+    #[serde(default)]
+    pub video: VideoSection,
     pub sweep: Option<SweepSection>,
 }
 
@@ -318,6 +320,57 @@ impl Default for OutputsSection {
             dir: None,
             log: true,
             plots: true,
+        }
+    }
+}
+
+/// How `pivot run --video` renders the run (flags override `fps` and `size`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VideoSection {
+    /// Frames per second of simulated time.
+    pub fps: f64,
+    /// Width and height in pixels (even: H.264 stores colour at half resolution).
+    pub size: [u32; 2],
+    /// Multisample anti-aliasing: 1 (off) or 4 samples per pixel.
+    pub msaa: u32,
+    /// Target bit rate of the H.264 stream (bit/s).
+    pub bitrate_bps: u32,
+    pub camera: CameraSection,
+}
+
+impl Default for VideoSection {
+    fn default() -> Self {
+        Self {
+            fps: 30.0,
+            size: [1280, 720],
+            msaa: 4,
+            bitrate_bps: 6_000_000,
+            camera: CameraSection::default(),
+        }
+    }
+}
+
+/// A pinhole camera; without `eye_m` and `target_m` it frames the robot and the trocar.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraSection {
+    /// Camera position and the point it looks at (base frame, m).
+    pub eye_m: Option<[f64; 3]>,
+    pub target_m: Option<[f64; 3]>,
+    /// Which way is up in the picture (base frame).
+    pub up: [f64; 3],
+    /// Vertical field of view (degrees).
+    pub fov_deg: f64,
+}
+
+impl Default for CameraSection {
+    fn default() -> Self {
+        Self {
+            eye_m: None,
+            target_m: None,
+            up: [0.0, 0.0, 1.0],
+            fov_deg: 40.0,
         }
     }
 }

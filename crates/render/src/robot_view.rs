@@ -1,0 +1,280 @@
+//! The run as solids: the robot's URDF visuals at the links' poses (forward kinematics of
+//! the plant's joint positions, which is exact for Rapier's reduced-coordinate multibody),
+//! the cannula at its simulated pose, the body wall, the registered RCM point, the tip's
+//! path so far, and a floor.
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use pivot_kinematics::{Chain, ChainData, LinkId};
+use pivot_twin::Scene;
+
+use crate::content::{FrameContent, Rgba, Solid};
+use crate::RenderError;
+
+/// The background as it appears in pictures (sRGB-encoded).
+pub const BACKGROUND_SRGB: [f64; 3] = [0.93, 0.94, 0.96];
+
+/// Linear-light colours of what the URDF does not describe.
+pub const CANNULA: Rgba = [0.25, 0.27, 0.3, 0.55];
+pub const BODY_WALL: Rgba = [0.8, 0.42, 0.33, 0.35];
+pub const RCM_MARKER: Rgba = [0.85, 0.05, 0.05, 1.0];
+pub const TIP_PATH: Rgba = [0.95, 0.55, 0.02, 1.0];
+pub const FLOOR: Rgba = [0.32, 0.34, 0.38, 1.0];
+pub const PEDESTAL: Rgba = [0.12, 0.13, 0.15, 1.0];
+/// A visual without a material colour.
+pub const DEFAULT_VISUAL: Rgba = [0.6, 0.6, 0.6, 1.0];
+
+/// One URDF visual on a link of the chain.
+#[derive(Clone, Debug)]
+struct Part {
+    link: LinkId,
+    /// Visual frame in the link frame.
+    local: Isometry3<f64>,
+    solid: Solid,
+    colour: Rgba,
+}
+
+/// Cannula and wall dimensions (m).
+#[derive(Clone, Copy, Debug)]
+struct Port {
+    rest: Isometry3<f64>,
+    cannula_radius: f64,
+    cannula_length: f64,
+}
+
+/// Constant description of what is drawn, plus a kinematics workspace.
+pub struct RobotView {
+    chain: Chain,
+    data: ChainData,
+    parts: Vec<Part>,
+    tip: LinkId,
+    port: Port,
+    /// Height of the floor (m): below the robot's base and the port.
+    floor_z: f64,
+}
+
+/// sRGB-encoded component → linear light.
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Linear light → sRGB-encoded, as the shader writes it.
+pub fn linear_to_srgb(c: f64) -> f64 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+fn urdf_error(path: &Path, message: impl Into<String>) -> RenderError {
+    RenderError::File {
+        path: path.display().to_string(),
+        message: message.into(),
+    }
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [x, y, z] = *p.xyz;
+    let [r, pi, ya] = *p.rpy;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, pi, ya),
+    )
+}
+
+impl RobotView {
+    /// Reads the scene's URDF visuals for every link of its chain.
+    pub fn new(scene: &Scene) -> Result<RobotView, RenderError> {
+        let path = scene.urdf.as_path();
+        let text = std::fs::read_to_string(path).map_err(|e| urdf_error(path, e.to_string()))?;
+        // urdf-rs panics on some malformed input; the scene loader already read this file.
+        let robot = std::panic::catch_unwind(|| urdf_rs::read_from_string(&text))
+            .map_err(|_| urdf_error(path, "the URDF parser failed"))?
+            .map_err(|e| urdf_error(path, e.to_string()))?;
+        let named: Vec<(String, Rgba)> = robot
+            .materials
+            .iter()
+            .filter_map(|m| m.color.as_ref().map(|c| (m.name.clone(), colour(&c.rgba))))
+            .collect();
+        let chain = scene.chain.clone();
+        let mut parts = Vec::new();
+        for link in &robot.links {
+            let Some(id) = chain.link(&link.name) else {
+                continue; // off the base → tip chain
+            };
+            for visual in &link.visual {
+                let solid = match &visual.geometry {
+                    urdf_rs::Geometry::Box { size } => Solid::Box {
+                        size: Vector3::from(**size),
+                    },
+                    urdf_rs::Geometry::Cylinder { radius, length } => Solid::Cylinder {
+                        radius: *radius,
+                        length: *length,
+                    },
+                    urdf_rs::Geometry::Capsule { radius, length } => Solid::Cylinder {
+                        radius: *radius,
+                        length: *length + 2.0 * radius,
+                    },
+                    urdf_rs::Geometry::Sphere { radius } => Solid::Sphere { radius: *radius },
+                    urdf_rs::Geometry::Mesh { filename, .. } => {
+                        return Err(urdf_error(
+                            path,
+                            format!(
+                                "link {}: mesh visuals ({filename}) are not drawn yet; \
+                                 use boxes, cylinders or spheres",
+                                link.name
+                            ),
+                        ))
+                    }
+                };
+                let colour = visual.material.as_ref().map_or(DEFAULT_VISUAL, |m| {
+                    m.color
+                        .as_ref()
+                        .map(|c| colour(&c.rgba))
+                        .unwrap_or_else(|| {
+                            named
+                                .iter()
+                                .find(|(n, _)| *n == m.name)
+                                .map_or(DEFAULT_VISUAL, |(_, c)| *c)
+                        })
+                });
+                parts.push(Part {
+                    link: id,
+                    local: pose(&visual.origin),
+                    solid,
+                    colour,
+                });
+            }
+        }
+        let rotation = UnitQuaternion::rotation_between(&Vector3::z(), &scene.port_axis)
+            .unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
+        let port = match &scene.physics {
+            Some(p) => {
+                let t = &p.trocar;
+                Port {
+                    rest: Isometry3::from_parts(t.centre.coords.into(), rotation),
+                    cannula_radius: t.shaft_radius_m + t.clearance_m + 2.0 * t.capsule_radius_m,
+                    cannula_length: t.length_m,
+                }
+            }
+            None => Port {
+                rest: Isometry3::from_parts(scene.trocar.coords.into(), rotation),
+                cannula_radius: 0.0085,
+                cannula_length: 0.04,
+            },
+        };
+        // The floor lies under the port with room for the patient; the robot stands on a
+        // pedestal when its base is higher.
+        let floor_z = (port.rest.translation.z - 0.25).min(0.0);
+        Ok(RobotView {
+            floor_z,
+            data: chain.new_data(),
+            tip: chain.tip(),
+            chain,
+            parts,
+            port,
+        })
+    }
+
+    /// Where the tool tip is at `q` (base frame).
+    pub fn tip_position(&mut self, q: &[f64]) -> Result<Point3<f64>, RenderError> {
+        self.forward(q)?;
+        Ok(Point3::from(
+            self.data.link_pose(self.tip).translation.vector,
+        ))
+    }
+
+    /// The tip link's pose at `q`.
+    pub fn tip_pose(&mut self, q: &[f64]) -> Result<Isometry3<f64>, RenderError> {
+        self.forward(q)?;
+        Ok(isometry(self.data.link_pose(self.tip)))
+    }
+
+    fn forward(&mut self, q: &[f64]) -> Result<(), RenderError> {
+        self.chain
+            .forward_kinematics(q, &mut self.data)
+            .map_err(|e| RenderError::Gpu(format!("forward kinematics: {e}")))
+    }
+
+    /// Fills `content` with the robot at `q`, the port and the path.
+    pub fn fill(
+        &mut self,
+        content: &mut FrameContent,
+        q: &[f64],
+        rcm: &Point3<f64>,
+        cannula: Option<&Isometry3<f64>>,
+        tip_path: &[Point3<f64>],
+    ) -> Result<(), RenderError> {
+        self.forward(q)?;
+        content.clear();
+        let floor = self.floor_z;
+        content.solid(
+            &Isometry3::translation(0.0, 0.0, floor - 0.005),
+            &Solid::Box {
+                size: Vector3::new(3.0, 3.0, 0.01),
+            },
+            FLOOR,
+        );
+        if floor < -0.01 {
+            content.solid(
+                &Isometry3::translation(0.0, 0.0, floor / 2.0),
+                &Solid::Box {
+                    size: Vector3::new(0.16, 0.16, -floor),
+                },
+                PEDESTAL,
+            );
+        }
+        for part in &self.parts {
+            let link = isometry(self.data.link_pose(part.link));
+            content.solid(&(link * part.local), &part.solid, part.colour);
+        }
+        let cannula = cannula.copied().unwrap_or(self.port.rest);
+        content.solid(
+            &cannula,
+            &Solid::Cylinder {
+                radius: self.port.cannula_radius,
+                length: self.port.cannula_length,
+            },
+            CANNULA,
+        );
+        // The abdominal wall: level, at the port.
+        let wall = Isometry3::from(self.port.rest.translation);
+        content.solid(
+            &wall,
+            &Solid::Box {
+                size: Vector3::new(0.16, 0.16, 0.006),
+            },
+            BODY_WALL,
+        );
+        content.sphere(rcm, 0.8 * self.port.cannula_radius.max(0.004), RCM_MARKER);
+        for w in tip_path.windows(2) {
+            content.rod(&w[0], &w[1], 0.0012, true, TIP_PATH);
+        }
+        Ok(())
+    }
+}
+
+fn colour(rgba: &[f64; 4]) -> Rgba {
+    [
+        srgb_to_linear(rgba[0]) as f32,
+        srgb_to_linear(rgba[1]) as f32,
+        srgb_to_linear(rgba[2]) as f32,
+        rgba[3] as f32,
+    ]
+}
+
+fn isometry(m: &nalgebra::IsometryMatrix3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        m.translation,
+        UnitQuaternion::from_rotation_matrix(&m.rotation),
+    )
+}

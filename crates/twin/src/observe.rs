@@ -1,0 +1,26 @@
+//! A hook for whoever watches a run period by period (the video recorder): it sees what
+//! really happened, after the plant has stepped, and may stop the run with a message.
+
+use nalgebra::{Isometry3, Point3};
+
+/// The state after one period, in the base frame.
+#[derive(Clone, Copy, Debug)]
+pub struct PeriodState<'a> {
+    /// Simulated time at the end of the period (s).
+    pub t_s: f64,
+    /// Joint positions of the robot (rad or m, chain order): the plant's truth, or the
+    /// command on the ideal plant.
+    pub q: &'a [f64],
+    /// The registered trocar point the controller pivots about (m).
+    pub rcm: &'a Point3<f64>,
+    /// The cannula's actual pose, when the plant simulates one.
+    pub cannula: Option<Isometry3<f64>>,
+}
+
+/// Called once before the first period, once per period, and once at the end (also when a
+/// run is cut short, so that a recorder can close its file).
+pub trait Observer {
+    fn start(&mut self, state: &PeriodState) -> Result<(), String>;
+    fn period(&mut self, state: &PeriodState) -> Result<(), String>;
+    fn finish(&mut self) -> Result<(), String>;
+}

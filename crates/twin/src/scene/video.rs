@@ -1,0 +1,166 @@
+//! The `[video]` section resolved: frame rate, size and a camera that always exists (a
+//! framing of the robot and the trocar when the scene gives none).
+
+use nalgebra::{Point3, Vector3};
+
+use super::resolve::Locator;
+use super::schema::VideoSection;
+use super::SceneError;
+
+/// How a run is rendered.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VideoSettings {
+    /// Frames per second of simulated time.
+    pub fps: f64,
+    /// Pixels; both even.
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel (1 or 4).
+    pub msaa: u32,
+    pub bitrate_bps: u32,
+    pub camera: CameraSettings,
+}
+
+/// A pinhole camera in the base frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSettings {
+    pub eye: Point3<f64>,
+    pub target: Point3<f64>,
+    /// Unit, not parallel to the viewing direction.
+    pub up: Vector3<f64>,
+    /// Vertical field of view (rad).
+    pub fov_y_rad: f64,
+}
+
+/// The largest picture side we accept (pixels); GPUs guarantee 8192.
+const MAX_SIDE: u32 = 8192;
+
+/// Checks the section; `points` (base frame) are what a default camera must show.
+pub(super) fn video_settings(
+    v: &VideoSection,
+    period_s: f64,
+    points: &[Point3<f64>],
+    at: &Locator,
+) -> Result<VideoSettings, SceneError> {
+    at.positive(&[("video.fps", v.fps)])?;
+    if v.fps > 1.0 / period_s + 1e-9 {
+        return Err(at.error(
+            "video.fps",
+            format!(
+                "{} frames/s is faster than the control loop ({} Hz)",
+                v.fps,
+                1.0 / period_s
+            ),
+        ));
+    }
+    let [width, height] = v.size;
+    for (i, side) in [width, height].into_iter().enumerate() {
+        if !(16..=MAX_SIDE).contains(&side) || !side.is_multiple_of(2) {
+            return Err(at.error(
+                &format!("video.size[{i}]"),
+                format!("{side} px: sides must be even and within 16..={MAX_SIDE}"),
+            ));
+        }
+    }
+    if v.msaa != 1 && v.msaa != 4 {
+        return Err(at.error("video.msaa", format!("{} samples: use 1 or 4", v.msaa)));
+    }
+    if v.bitrate_bps < 10_000 {
+        return Err(at.error(
+            "video.bitrate_bps",
+            format!("{} bit/s is too low for a picture", v.bitrate_bps),
+        ));
+    }
+    let c = &v.camera;
+    let fov = c.fov_deg;
+    if !(fov.is_finite() && fov > 1.0 && fov < 170.0) {
+        return Err(at.error(
+            "video.camera.fov_deg",
+            format!("{fov}° must lie between 1° and 170°"),
+        ));
+    }
+    let fov_y_rad = fov.to_radians();
+    let vector = |key: &str, v: [f64; 3]| -> Result<Vector3<f64>, SceneError> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(Vector3::from(v))
+        } else {
+            Err(at.error(key, format!("{v:?} is not a finite vector")))
+        }
+    };
+    let up = vector("video.camera.up", c.up)?;
+    if up.norm() < 1e-9 {
+        return Err(at.error("video.camera.up", "must not be zero"));
+    }
+    let up = up.normalize();
+    let framing = Framing::of(points);
+    let target = match c.target_m {
+        Some(t) => Point3::from(vector("video.camera.target_m", t)?),
+        None => framing.centre,
+    };
+    let eye = match c.eye_m {
+        Some(e) => Point3::from(vector("video.camera.eye_m", e)?),
+        None => framing.eye(&target, &up, fov_y_rad, width as f64 / height as f64),
+    };
+    let view = target - eye;
+    if view.norm() < 1e-6 {
+        return Err(at.error("video.camera.eye_m", "the eye sits on the target"));
+    }
+    if view.normalize().cross(&up).norm() < 1e-6 {
+        return Err(at.error(
+            "video.camera.up",
+            "is parallel to the viewing direction (eye → target)",
+        ));
+    }
+    Ok(VideoSettings {
+        fps: v.fps,
+        width,
+        height,
+        msaa: v.msaa,
+        bitrate_bps: v.bitrate_bps,
+        camera: CameraSettings {
+            eye,
+            target,
+            up,
+            fov_y_rad,
+        },
+    })
+}
+
+/// A bounding sphere of the points of interest.
+struct Framing {
+    centre: Point3<f64>,
+    radius: f64,
+}
+
+impl Framing {
+    fn of(points: &[Point3<f64>]) -> Framing {
+        let (mut lo, mut hi) = (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN));
+        for p in points {
+            lo = lo.inf(&p.coords);
+            hi = hi.sup(&p.coords);
+        }
+        if points.is_empty() {
+            (lo, hi) = (Vector3::zeros(), Vector3::zeros());
+        }
+        Framing {
+            centre: Point3::from((lo + hi) / 2.0),
+            radius: ((hi - lo).norm() / 2.0).max(0.1),
+        }
+    }
+
+    /// From the front right, a little above, far enough that the sphere fits the picture.
+    fn eye(&self, target: &Point3<f64>, up: &Vector3<f64>, fov_y: f64, aspect: f64) -> Point3<f64> {
+        let fov_x = 2.0 * ((fov_y / 2.0).tan() * aspect).atan();
+        let half = fov_y.min(fov_x) / 2.0;
+        let distance = 1.15 * self.radius / half.sin();
+        // Any horizontal direction with a view from above; fixed so videos compare.
+        let side = if up.cross(&Vector3::x()).norm() > 0.1 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let across = up.cross(&side).normalize();
+        let direction = (side * 0.8 - across * 1.0 + up * 0.45).normalize();
+        target + direction * distance
+    }
+}
