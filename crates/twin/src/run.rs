@@ -158,7 +158,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let started = Instant::now();
     for k in 0..scene.steps {
         if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-            stopped = Some(format!("interrupted at t = {} s", k as f64 * period));
+            stopped = Some(format!("interrupted at t = {:.3} s", k as f64 * period));
             break;
         }
         let t = k as f64 * period;
@@ -168,7 +168,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         let report: Period = match ctl.step(&q, &dq, &scene.trocar, &input) {
             Ok(r) => r,
             Err(e) => {
-                stopped = Some(format!("controller failed at t = {t} s: {e}"));
+                stopped = Some(format!("controller failed at t = {t:.3} s: {e}"));
                 break;
             }
         };
@@ -204,7 +204,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 cannula: truth.map(|t| t.cannula),
             };
             if let Err(e) = obs.period(&state) {
-                stopped = Some(format!("stopped at t = {t} s: {e}"));
+                stopped = Some(format!("stopped at t = {t:.3} s: {e}"));
                 break;
             }
         }
