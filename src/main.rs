@@ -1,6 +1,7 @@
 //! `pivot`: the command-line front of the digital twin.
 //!
-//! Exit codes: 0 success, 1 a check failed (scene assertions), 2 bad input or arguments.
+//! Exit codes: 0 success, 1 a check failed (scene assertions), 2 bad input or arguments,
+//! 3 outputs could not be made (files, rendering), 130 interrupted.
 
 mod cli;
 
@@ -9,6 +10,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    quiet_headless_vulkan();
     let args = cli::Args::parse();
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
@@ -16,5 +18,17 @@ fn main() -> ExitCode {
             eprintln!("pivot: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+/// Mesa's Vulkan device-select layer asks the display server which GPU to prefer and, on
+/// a headless machine (no `XDG_RUNTIME_DIR`), prints an error line for each attempt. With
+/// no display there is nothing to prefer: the layer is switched off. Done first thing,
+/// while the process has one thread, because setting the environment later is racy.
+fn quiet_headless_vulkan() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        std::env::set_var("NODEVICE_SELECT", "1");
     }
 }
