@@ -124,6 +124,7 @@ fn a_rendered_run_is_a_playable_h264_mp4_as_long_as_the_simulation() {
         worst = worst.min(psnr(&rgb, &rendered));
     }
     // Lossy, but the same pictures: well above the ~30 dB of visible damage.
+    eprintln!("worst frame PSNR {worst:.1} dB");
     assert!(worst > 34.0, "worst frame PSNR {worst:.1} dB");
     let _ = std::fs::remove_dir_all(&dir);
 }
