@@ -38,4 +38,6 @@ pub enum RenderError {
     File { path: String, message: String },
     #[error("video encoder: {0}")]
     Encoder(String),
+    #[error("forward kinematics of the pose to draw: {0}")]
+    Kinematics(String),
 }

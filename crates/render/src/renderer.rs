@@ -56,6 +56,8 @@ pub struct Renderer {
     instances: wgpu::Buffer,
     instance_capacity: usize,
     staging: Vec<Instance>,
+    /// Mesh of each see-through instance in `staging`, in drawing order.
+    translucent_kinds: Vec<MeshKind>,
     msaa_view: Option<wgpu::TextureView>,
     resolved: wgpu::Texture,
     resolved_view: wgpu::TextureView,
@@ -247,6 +249,7 @@ impl Renderer {
             instances,
             instance_capacity,
             staging: Vec::with_capacity(instance_capacity),
+            translucent_kinds: Vec::new(),
             msaa_view,
             resolved,
             resolved_view,
@@ -311,7 +314,9 @@ impl Renderer {
         }
         let translucent_start = self.staging.len();
         let translucent = content.translucent_back_to_front(&camera.eye);
-        let kinds_translucent: Vec<MeshKind> = translucent.iter().map(|(k, _)| *k).collect();
+        self.translucent_kinds.clear();
+        self.translucent_kinds
+            .extend(translucent.iter().map(|(k, _)| *k));
         self.staging.extend(translucent.iter().map(|(_, i)| *i));
         if self.staging.len() > self.instance_capacity {
             self.instance_capacity = self.staging.len().next_power_of_two();
@@ -381,7 +386,7 @@ impl Renderer {
                 draw(&mut pass, kind, start, end);
             }
             pass.set_pipeline(&self.translucent);
-            for (i, kind) in kinds_translucent.iter().enumerate() {
+            for (i, kind) in self.translucent_kinds.iter().enumerate() {
                 let at = translucent_start + i;
                 draw(&mut pass, *kind, at, at + 1);
             }

@@ -202,7 +202,7 @@ impl RobotView {
     fn forward(&mut self, q: &[f64]) -> Result<(), RenderError> {
         self.chain
             .forward_kinematics(q, &mut self.data)
-            .map_err(|e| RenderError::Gpu(format!("forward kinematics: {e}")))
+            .map_err(|e| RenderError::Kinematics(e.to_string()))
     }
 
     /// Fills `content` with the robot at `q`, the port and the path.

@@ -72,6 +72,8 @@ pub struct H264Mp4 {
     mp4: Option<mp4::Mp4Writer<BufWriter<File>>>,
     file: Option<BufWriter<File>>,
     frames: u64,
+    /// The encoder's Annex B output and the MP4 sample made of it, reused.
+    bits: Vec<u8>,
     sample: Vec<u8>,
 }
 
@@ -119,6 +121,7 @@ impl H264Mp4 {
             mp4: None,
             file: Some(BufWriter::new(file)),
             frames: 0,
+            bits: Vec::new(),
             sample: Vec::new(),
         })
     }
@@ -138,10 +141,11 @@ impl H264Mp4 {
             .encode(&self.yuv)
             .map_err(|e| RenderError::Encoder(e.to_string()))?;
         let sync = matches!(stream.frame_type(), FrameType::IDR | FrameType::I);
-        let bits = stream.to_vec();
+        self.bits.clear();
+        stream.write_vec(&mut self.bits);
         let (mut sps, mut pps) = (None, None);
         self.sample.clear();
-        for unit in annex_b_units(&bits) {
+        for unit in annex_b_units(&self.bits) {
             match unit.first().map(|b| b & 0x1f) {
                 Some(7) => sps = Some(unit.to_vec()),
                 Some(8) => pps = Some(unit.to_vec()),
