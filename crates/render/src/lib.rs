@@ -8,6 +8,7 @@
 pub mod camera;
 pub mod content;
 pub mod gpu;
+pub mod hud;
 pub mod mesh;
 pub mod record;
 pub mod renderer;

@@ -11,6 +11,7 @@ use pivot_twin::Scene;
 use crate::camera::Camera;
 use crate::content::FrameContent;
 use crate::gpu::Gpu;
+use crate::hud::Hud;
 use crate::renderer::{RenderSize, Renderer};
 use crate::robot_view::{RobotView, BACKGROUND_SRGB};
 use crate::video::{Mp4Writer, VideoFormat};
@@ -40,6 +41,8 @@ pub struct Recorder {
     written: u64,
     /// The first failure, which ends recording and is what `finish` reports.
     failed: Option<String>,
+    hud: Option<Hud>,
+    line: String,
 }
 
 impl Recorder {
@@ -89,6 +92,11 @@ impl Recorder {
             png: Vec::new(),
             written: 0,
             failed: None,
+            hud: match settings.hud {
+                true => Some(Hud::new(settings.width, settings.height)?),
+                false => None,
+            },
+            line: String::new(),
         })
     }
 
@@ -118,6 +126,10 @@ impl Recorder {
         };
         self.renderer
             .render(&self.camera, &mut self.content, &mut rgba)?;
+        if let Some(hud) = &self.hud {
+            status_line(&mut self.line, state);
+            hud.draw(&mut rgba, &self.line);
+        }
         if let Some(dir) = &self.frames_dir {
             let size = self.renderer.size();
             let path = dir.join(format!("frame_{:05}.png", self.written));
@@ -182,6 +194,27 @@ impl Observer for Recorder {
         match self.failed.take() {
             Some(e) => Err(e),
             None => closed,
+        }
+    }
+}
+
+/// `t = 4.060 s   RCM 1.00  tip 0.00   RCM error 0.224 mm   3 joints at a bound   E-STOP`
+fn status_line(line: &mut String, state: &PeriodState) {
+    use std::fmt::Write;
+    line.clear();
+    let _ = write!(line, "t = {:.3} s", state.t_s);
+    if let Some(s) = &state.status {
+        let _ = write!(
+            line,
+            "   RCM {:.2}  tip {:.2}   RCM error {:.3} mm   {} joint{} at a bound",
+            s.scales[0],
+            s.scales[1],
+            s.rcm_error_m * 1e3,
+            s.saturated,
+            if s.saturated == 1 { "" } else { "s" }
+        );
+        if s.estop {
+            line.push_str("   E-STOP");
         }
     }
 }

@@ -15,6 +15,21 @@ pub struct PeriodState<'a> {
     pub rcm: &'a Point3<f64>,
     /// The cannula's actual pose, when the plant simulates one.
     pub cannula: Option<Isometry3<f64>>,
+    /// What the controller did this period (`None` before the first).
+    pub status: Option<Status>,
+}
+
+/// The controller's period in a few numbers, for a status line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Status {
+    /// Task scales: RCM, tip (1 = met, 0 = dropped).
+    pub scales: [f64; 2],
+    /// The controller's model RCM error (m).
+    pub rcm_error_m: f64,
+    /// Joints commanded at a bound of their box.
+    pub saturated: usize,
+    /// The software e-stop braked the robot.
+    pub estop: bool,
 }
 
 /// Called once before the first period, once per period, and once at the end (also when a

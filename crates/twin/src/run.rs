@@ -10,7 +10,7 @@ use std::time::Instant;
 use pivot_control::{AccelerationController, ControllerError, VelocityController};
 
 use crate::input::InputCursor;
-use crate::observe::{Observer, PeriodState};
+use crate::observe::{Observer, PeriodState, Status};
 use crate::physics_plant::PhysicsPlant;
 use crate::plant::{IdealPlant, Plant};
 use crate::scene::Scene;
@@ -152,6 +152,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             q: truth.as_ref().map_or(&q[..], |t| t.q),
             rcm: &scene.trocar,
             cannula: truth.map(|t| t.cannula),
+            status: None,
         };
         obs.start(&state).map_err(RunError::Observer)?;
     }
@@ -202,6 +203,12 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 q: truth.as_ref().map_or(report.q_command, |t| t.q),
                 rcm: &scene.trocar,
                 cannula: truth.map(|t| t.cannula),
+                status: Some(Status {
+                    scales: [0, 1].map(|k| report.tasks.get(k).map_or(1.0, |t| t.scale)),
+                    rcm_error_m: report.rcm.error.norm(),
+                    saturated: report.saturated.len(),
+                    estop: report.estop,
+                }),
             };
             if let Err(e) = obs.period(&state) {
                 stopped = Some(format!("stopped at t = {t:.3} s: {e}"));

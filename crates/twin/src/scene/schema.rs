@@ -336,6 +336,8 @@ pub struct VideoSection {
     pub msaa: u32,
     /// Target bit rate of the H.264 stream (bit/s).
     pub bitrate_bps: u32,
+    /// A status line in each frame: time, task scales, RCM error, saturation, e-stop.
+    pub hud: bool,
     pub camera: CameraSection,
 }
 
@@ -346,6 +348,7 @@ impl Default for VideoSection {
             size: [1280, 720],
             msaa: 4,
             bitrate_bps: 6_000_000,
+            hud: true,
             camera: CameraSection::default(),
         }
     }

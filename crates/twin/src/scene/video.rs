@@ -18,6 +18,8 @@ pub struct VideoSettings {
     /// Samples per pixel (1 or 4).
     pub msaa: u32,
     pub bitrate_bps: u32,
+    /// Burn a status line into each frame.
+    pub hud: bool,
     pub camera: CameraSettings,
 }
 
@@ -117,6 +119,7 @@ pub(super) fn video_settings(
         height,
         msaa: v.msaa,
         bitrate_bps: v.bitrate_bps,
+        hud: v.hud,
         camera: CameraSettings {
             eye,
             target,
