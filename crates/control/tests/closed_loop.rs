@@ -51,8 +51,7 @@ fn run(limits: Vec<JointLimits>, seconds: f64, radius: f64, hz: f64) -> Run {
         let v = (u * -phase.sin() + w * phase.cos()) * speed;
         let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
         let report = ctl.step(&q, &dq, &trocar, &twist).unwrap();
-        for i in 0..9 {
-            let l = &check[i];
+        for (i, l) in check.iter().enumerate().take(9) {
             assert!(
                 report.q_command[i] >= l.position_min - 1e-9
                     && report.q_command[i] <= l.position_max + 1e-9,

@@ -267,7 +267,7 @@ fn acceleration_tasks_bias_is_the_derivative_of_the_task_velocity() {
             );
         }
         assert!(
-            (&tip_fd - &tip_model).amax() < 1e-6,
+            (tip_fd - &tip_model).amax() < 1e-6,
             "tip: {tip_fd} vs {tip_model}"
         );
         // Targets: the PD laws.

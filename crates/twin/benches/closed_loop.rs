@@ -59,7 +59,7 @@ fn stages(c: &mut Criterion) {
     g.bench_function("controller step (kinematics, tasks, box, SNS)", |b| {
         b.iter(|| {
             let t = (k % s.steps) as f64 * s.controller.period_s;
-            if k % s.steps == 0 {
+            if k.is_multiple_of(s.steps) {
                 cursor = InputCursor::default();
             }
             k += 1;
@@ -93,7 +93,7 @@ fn stages(c: &mut Criterion) {
         "controller step, acceleration level (box, biased tasks, SNS)",
         |b| {
             b.iter(|| {
-                if ka % a.steps == 0 {
+                if ka.is_multiple_of(a.steps) {
                     cursor_a = InputCursor::default();
                     actl.reset(&a.initial_q);
                     qa.copy_from_slice(&a.initial_q);
