@@ -1,7 +1,7 @@
 //! Offline rendering of pivot runs: a headless wgpu renderer (Vulkan or GL, GPU or Mesa's
 //! software drivers), the robot drawn from its URDF's visual primitives at the plant's
-//! poses with the trocar, body wall, RCM point and tip path, PNG frames, and H.264 video
-//! in an MP4 file encoded in-process (openh264, mp4).
+//! poses with the trocar, body wall, RCM point and tip path, a status line in each frame,
+//! PNG frames, and H.264 video in an MP4 file encoded in-process (openh264, mp4).
 //!
 //! Nothing here feeds back into the run: a recorder only watches it.
 
