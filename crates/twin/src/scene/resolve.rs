@@ -356,7 +356,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         .map(|l| Point3::from(data.link_pose(l).translation.vector))
         .collect();
     framed.push(trocar);
-    let video = video_settings(&file.video, period, &framed, at)?;
+    let video = video_settings(&file.video, period, &framed, &trocar, at)?;
     let controller = ControllerConfig {
         period_s: period,
         rcm_kp: c.rcm_kp,

@@ -354,10 +354,22 @@ impl Default for VideoSection {
     }
 }
 
-/// A pinhole camera; without `eye_m` and `target_m` it frames the robot and the trocar.
+/// What a camera without `eye_m` and `target_m` frames.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CameraView {
+    /// The whole robot and the trocar.
+    #[default]
+    Robot,
+    /// A close-up of the port: the cannula, the RCM point and the tip's workspace.
+    Port,
+}
+
+/// A pinhole camera; without `eye_m` and `target_m` it frames what `view` says.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraSection {
+    pub view: CameraView,
     /// Camera position and the point it looks at (base frame, m).
     pub eye_m: Option<[f64; 3]>,
     pub target_m: Option<[f64; 3]>,
@@ -370,6 +382,7 @@ pub struct CameraSection {
 impl Default for CameraSection {
     fn default() -> Self {
         Self {
+            view: CameraView::Robot,
             eye_m: None,
             target_m: None,
             up: [0.0, 0.0, 1.0],

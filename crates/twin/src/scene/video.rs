@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Vector3};
 
 use super::resolve::Locator;
-use super::schema::VideoSection;
+use super::schema::{CameraView, VideoSection};
 use super::SceneError;
 
 /// How a run is rendered.
@@ -37,11 +37,15 @@ pub struct CameraSettings {
 /// The largest picture side we accept (pixels); GPUs guarantee 8192.
 const MAX_SIDE: u32 = 8192;
 
-/// Checks the section; `points` (base frame) are what a default camera must show.
+/// Half the size of the port close-up (m): the cannula and the tip's reach around it.
+const PORT_VIEW_RADIUS_M: f64 = 0.12;
+
+/// Checks the section; `robot` (base frame) are the points the robot view must show.
 pub(super) fn video_settings(
     v: &VideoSection,
     period_s: f64,
-    points: &[Point3<f64>],
+    robot: &[Point3<f64>],
+    port: &Point3<f64>,
     at: &Locator,
 ) -> Result<VideoSettings, SceneError> {
     at.positive(&[("video.fps", v.fps)])?;
@@ -94,7 +98,13 @@ pub(super) fn video_settings(
         return Err(at.error("video.camera.up", "must not be zero"));
     }
     let up = up.normalize();
-    let framing = Framing::of(points);
+    let framing = match c.view {
+        CameraView::Robot => Framing::of(robot),
+        CameraView::Port => Framing {
+            centre: *port,
+            radius: PORT_VIEW_RADIUS_M,
+        },
+    };
     let target = match c.target_m {
         Some(t) => Point3::from(vector("video.camera.target_m", t)?),
         None => framing.centre,
