@@ -119,6 +119,7 @@ fn without_a_graphics_adapter_the_run_stops_before_simulating() {
     let dir = scratch("no-adapter");
     let out_dir = dir.join("out");
     let video = dir.join("run.mp4");
+    let frames = dir.join("frames");
     // A backend this build does not have on Linux leaves no adapter to find.
     let out = Command::new(env!("CARGO_BIN_EXE_pivot"))
         .env("WGPU_BACKEND", "metal")
@@ -130,6 +131,8 @@ fn without_a_graphics_adapter_the_run_stops_before_simulating() {
             out_dir.to_str().unwrap(),
             "--video",
             video.to_str().unwrap(),
+            "--frames",
+            frames.to_str().unwrap(),
         ])
         .output()
         .unwrap();
@@ -137,6 +140,12 @@ fn without_a_graphics_adapter_the_run_stops_before_simulating() {
     let err = stderr(&out);
     assert!(err.contains("no graphics adapter"), "{err}");
     assert!(err.contains("mesa-vulkan-drivers"), "{err}");
-    assert!(!out_dir.exists(), "nothing may be simulated or written");
+    for path in [&out_dir, &video, &frames] {
+        assert!(
+            !path.exists(),
+            "nothing may be simulated or written: {}",
+            path.display()
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -48,12 +48,8 @@ pub struct Recorder {
 impl Recorder {
     pub fn new(scene: &Scene, options: RecorderOptions) -> Result<Recorder, RenderError> {
         let settings: &VideoSettings = &scene.video;
-        if let Some(dir) = &options.frames_dir {
-            std::fs::create_dir_all(dir).map_err(|e| RenderError::File {
-                path: dir.display().to_string(),
-                message: e.to_string(),
-            })?;
-        }
+        // Everything that can fail without touching the disk comes first: no adapter or
+        // an undrawable URDF leaves no empty files behind.
         let renderer = Renderer::new(
             Gpu::headless()?,
             RenderSize {
@@ -63,6 +59,13 @@ impl Recorder {
             },
             BACKGROUND_SRGB,
         )?;
+        let view = RobotView::new(scene)?;
+        if let Some(dir) = &options.frames_dir {
+            std::fs::create_dir_all(dir).map_err(|e| RenderError::File {
+                path: dir.display().to_string(),
+                message: e.to_string(),
+            })?;
+        }
         let video = match &options.video {
             Some(path) => Some(Mp4Writer::create(
                 path,
@@ -80,7 +83,7 @@ impl Recorder {
         let total_frames = ((duration_s * settings.fps - 1e-6).ceil() as u64).max(1);
         Ok(Recorder {
             renderer,
-            view: RobotView::new(scene)?,
+            view,
             camera: Camera::new(&settings.camera, settings.width, settings.height),
             content: FrameContent::default(),
             video,
