@@ -128,3 +128,32 @@ fn a_rendered_run_is_a_playable_h264_mp4_as_long_as_the_simulation() {
     assert!(worst > 34.0, "worst frame PSNR {worst:.1} dB");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Same scene, same adapter → the same file, byte for byte (no clock or thread timing
+/// leaks into the pictures or the stream).
+#[test]
+fn the_same_run_renders_the_same_video() {
+    let dir = temp_dir("deterministic");
+    let scene = scene(&["plant=\"ideal\"", "duration_s=1.0", "video.size=[160, 90]"]);
+    let render = |name: &str| {
+        let path = dir.join(name);
+        let mut recorder = Recorder::new(
+            &scene,
+            RecorderOptions {
+                video: Some(path.clone()),
+                frames_dir: None,
+            },
+        )
+        .expect("a Vulkan or GL adapter (CI installs lavapipe)");
+        let options = RunOptions {
+            observer: Some(&mut recorder),
+            ..Default::default()
+        };
+        pivot_twin::run(&scene, options).unwrap();
+        std::fs::read(path).unwrap()
+    };
+    let (a, b) = (render("a.mp4"), render("b.mp4"));
+    assert!(a.len() > 1000);
+    assert!(a == b, "two renders of one run differ");
+    let _ = std::fs::remove_dir_all(&dir);
+}
