@@ -151,22 +151,18 @@ impl Recorder {
         self.next_frame < self.total_frames && t_s + 5e-7 >= self.next_frame as f64 / self.fps
     }
 
+    /// Every frame due by `state.t_s` (several when a period is longer than a frame).
     fn catch_up(&mut self, state: &PeriodState) -> Result<(), RenderError> {
-        if self.due(state.t_s) {
+        while self.due(state.t_s) {
             self.frame(state)?;
             self.next_frame += 1;
-            // A period longer than a frame shows the same state in several frames.
-            while self.due(state.t_s) {
-                self.frame(state)?;
-                self.next_frame += 1;
-            }
         }
         Ok(())
     }
 }
 
-impl Recorder {
-    fn watch(&mut self, state: &PeriodState) -> Result<(), String> {
+impl Observer for Recorder {
+    fn period(&mut self, state: &PeriodState) -> Result<(), String> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -175,16 +171,6 @@ impl Recorder {
             self.failed = Some(message.clone());
             message
         })
-    }
-}
-
-impl Observer for Recorder {
-    fn start(&mut self, state: &PeriodState) -> Result<(), String> {
-        self.watch(state)
-    }
-
-    fn period(&mut self, state: &PeriodState) -> Result<(), String> {
-        self.watch(state)
     }
 
     /// Closes the video (also after a failure, so that the frames so far stay playable

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3};
 /// The state after one period, in the base frame.
 #[derive(Clone, Copy, Debug)]
 pub struct PeriodState<'a> {
-    /// Simulated time at the end of the period (s).
+    /// Simulated time at the end of the period (s); 0 at the start.
     pub t_s: f64,
     /// Joint positions of the robot (rad or m, chain order): the plant's truth, or the
     /// command on the ideal plant.
@@ -32,10 +32,9 @@ pub struct Status {
     pub estop: bool,
 }
 
-/// Called once before the first period, once per period, and once at the end (also when a
-/// run is cut short, so that a recorder can close its file).
+/// Called with the state at the start (`status: None`), after every period, and once at
+/// the end (also when a run is cut short, so that a recorder can close its file).
 pub trait Observer {
-    fn start(&mut self, state: &PeriodState) -> Result<(), String>;
     fn period(&mut self, state: &PeriodState) -> Result<(), String>;
     fn finish(&mut self) -> Result<(), String>;
 }

@@ -145,16 +145,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let mut stopped = None;
     let every = (scene.steps / 100).max(1);
     if let Some(obs) = options.observer.as_mut() {
-        plant.read(&mut q, &mut dq);
-        let truth = plant.truth();
-        let state = PeriodState {
-            t_s: 0.0,
-            q: truth.as_ref().map_or(&q[..], |t| t.q),
-            rcm: &scene.trocar,
-            cannula: truth.map(|t| t.cannula),
-            status: None,
-        };
-        obs.start(&state).map_err(RunError::Observer)?;
+        // The start as it is, without reading the plant (a read advances its encoder).
+        let state = watched(scene, plant.as_ref(), 0.0, &scene.initial_q, None);
+        obs.period(&state).map_err(RunError::Observer)?;
     }
     let started = Instant::now();
     for k in 0..scene.steps {
@@ -197,19 +190,14 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             log::write_row(w, &trace, k).map_err(io_error(path))?;
         }
         if let Some(obs) = options.observer.as_mut() {
-            let truth = plant.truth();
-            let state = PeriodState {
-                t_s: (k + 1) as f64 * period,
-                q: truth.as_ref().map_or(report.q_command, |t| t.q),
-                rcm: &scene.trocar,
-                cannula: truth.map(|t| t.cannula),
-                status: Some(Status {
-                    scales: [0, 1].map(|k| report.tasks.get(k).map_or(1.0, |t| t.scale)),
-                    rcm_error_m: report.rcm.error.norm(),
-                    saturated: report.saturated.len(),
-                    estop: report.estop,
-                }),
+            let status = Status {
+                scales: [0, 1].map(|k| report.tasks.get(k).map_or(1.0, |t| t.scale)),
+                rcm_error_m: report.rcm.error.norm(),
+                saturated: report.saturated.len(),
+                estop: report.estop,
             };
+            let t_end = (k + 1) as f64 * period;
+            let state = watched(scene, plant.as_ref(), t_end, report.q_command, Some(status));
             if let Err(e) = obs.period(&state) {
                 stopped = Some(format!("stopped at t = {t:.3} s: {e}"));
                 break;
@@ -263,6 +251,25 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     }
     observer_result.map_err(RunError::Observer)?;
     Ok(RunResult { summary, trace })
+}
+
+/// What an observer sees: the plant's truth where it has one, else `q` (the ideal plant
+/// is where it was commanded).
+fn watched<'a>(
+    scene: &'a Scene,
+    plant: &'a dyn Plant,
+    t_s: f64,
+    q: &'a [f64],
+    status: Option<Status>,
+) -> PeriodState<'a> {
+    let truth = plant.truth();
+    PeriodState {
+        t_s,
+        q: truth.as_ref().map_or(q, |t| t.q),
+        rcm: &scene.trocar,
+        cannula: truth.map(|t| t.cannula),
+        status,
+    }
 }
 
 /// Writes pretty JSON with a trailing newline.

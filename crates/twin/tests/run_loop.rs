@@ -100,3 +100,46 @@ fn a_run_cut_short_flushes_its_log_and_reports_it() {
     assert_eq!(json["completed"], false);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Watches a run and counts what it sees.
+#[derive(Default)]
+struct Counter {
+    periods: usize,
+    finished: bool,
+}
+
+impl pivot_twin::observe::Observer for Counter {
+    fn period(&mut self, _: &pivot_twin::observe::PeriodState) -> Result<(), String> {
+        self.periods += 1;
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), String> {
+        self.finished = true;
+        Ok(())
+    }
+}
+
+/// Regression: the first observer call read the plant once more than the loop does, which
+/// advanced a noisy encoder, so a recorded run was not the run without the recorder.
+#[test]
+fn watching_a_run_does_not_change_it() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gen3-6dof-translation.toml");
+    let sets = ["duration_s=0.3", "encoder.noise_rad=1e-5"].map(String::from);
+    let s = Scene::load(&path, &sets).unwrap();
+    let plain = run(&s, RunOptions::default()).unwrap();
+    let mut counter = Counter::default();
+    let watched = run(
+        &s,
+        RunOptions {
+            observer: Some(&mut counter),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(plain.trace.q_cmd, watched.trace.q_cmd);
+    assert_eq!(plain.trace.q_true, watched.trace.q_true);
+    // Once at the start and once after every period.
+    assert_eq!(counter.periods, s.steps + 1);
+    assert!(counter.finished);
+}
