@@ -559,7 +559,7 @@ fn physics_setup(
     })
 }
 
-fn finite3(key: &str, v: [f64; 3], at: &Locator) -> Result<Vector3<f64>, SceneError> {
+pub(super) fn finite3(key: &str, v: [f64; 3], at: &Locator) -> Result<Vector3<f64>, SceneError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(Vector3::from(v))
     } else {

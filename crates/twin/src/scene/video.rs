@@ -3,7 +3,7 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::resolve::Locator;
+use super::resolve::{finite3, Locator};
 use super::schema::{CameraView, VideoSection};
 use super::SceneError;
 
@@ -86,14 +86,7 @@ pub(super) fn video_settings(
         ));
     }
     let fov_y_rad = fov.to_radians();
-    let vector = |key: &str, v: [f64; 3]| -> Result<Vector3<f64>, SceneError> {
-        if v.iter().all(|x| x.is_finite()) {
-            Ok(Vector3::from(v))
-        } else {
-            Err(at.error(key, format!("{v:?} is not a finite vector")))
-        }
-    };
-    let up = vector("video.camera.up", c.up)?;
+    let up = finite3("video.camera.up", c.up, at)?;
     if up.norm() < 1e-9 {
         return Err(at.error("video.camera.up", "must not be zero"));
     }
@@ -106,11 +99,11 @@ pub(super) fn video_settings(
         },
     };
     let target = match c.target_m {
-        Some(t) => Point3::from(vector("video.camera.target_m", t)?),
+        Some(t) => Point3::from(finite3("video.camera.target_m", t, at)?),
         None => framing.centre,
     };
     let eye = match c.eye_m {
-        Some(e) => Point3::from(vector("video.camera.eye_m", e)?),
+        Some(e) => Point3::from(finite3("video.camera.eye_m", e, at)?),
         None => framing.eye(&target, &up, fov_y_rad, width as f64 / height as f64),
     };
     let view = target - eye;
