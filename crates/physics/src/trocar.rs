@@ -120,11 +120,6 @@ impl Trocar {
         convert::to_isometry(world.bodies[self.body].position())
     }
 
-    /// Its configuration (dimensions, body wall).
-    pub fn config(&self) -> &TrocarConfig {
-        &self.config
-    }
-
     /// Where it was placed.
     pub fn rest_centre(&self) -> Point3<f64> {
         Point3::from(self.rest.translation.vector)

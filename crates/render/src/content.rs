@@ -161,14 +161,6 @@ impl FrameContent {
         });
         &self.translucent
     }
-
-    pub fn len(&self) -> usize {
-        self.opaque.iter().map(Vec::len).sum::<usize>() + self.translucent.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
 }
 
 #[cfg(test)]

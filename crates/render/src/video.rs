@@ -212,10 +212,6 @@ impl H264Mp4 {
         Ok(())
     }
 
-    pub fn frames(&self) -> u64 {
-        self.frames
-    }
-
     /// Writes the index (moov) and flushes. A file without frames is an error.
     pub fn finish(mut self) -> Result<u64, RenderError> {
         let Some(mut mp4) = self.mp4.take() else {
