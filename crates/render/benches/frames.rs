@@ -50,7 +50,10 @@ impl Bench {
         let scene = scene();
         let mut view = RobotView::new(&scene).unwrap();
         let path = (0..301)
-            .map(|k| view.tip_position(&pose(&scene, k)).unwrap())
+            .map(|k| {
+                view.set_pose(&pose(&scene, k)).unwrap();
+                Point3::from(view.tip().translation.vector)
+            })
             .collect();
         Bench {
             camera: Camera::new(&scene.video.camera, WIDTH, HEIGHT),
@@ -65,10 +68,9 @@ impl Bench {
     /// The next frame's draw list.
     fn next(&mut self) -> &mut FrameContent {
         self.k = (self.k + 1) % 300;
-        let q = pose(&self.scene, self.k);
+        self.view.set_pose(&pose(&self.scene, self.k)).unwrap();
         self.view
-            .fill(&mut self.content, &q, &self.scene.trocar, None, &self.path)
-            .unwrap();
+            .fill(&mut self.content, &self.scene.trocar, None, &self.path);
         &mut self.content
     }
 }

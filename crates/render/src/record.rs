@@ -114,15 +114,15 @@ impl Recorder {
     }
 
     fn frame(&mut self, state: &PeriodState) -> Result<(), RenderError> {
-        let tip = self.view.tip_position(state.q)?;
-        self.tip_path.push(tip);
+        self.view.set_pose(state.q)?;
+        self.tip_path
+            .push(Point3::from(self.view.tip().translation.vector));
         self.view.fill(
             &mut self.content,
-            state.q,
             state.rcm,
             state.cannula.as_ref(),
             &self.tip_path,
-        )?;
+        );
         let mut rgba = match &self.video {
             Some(v) => v.buffer(),
             None => std::mem::take(&mut self.png),

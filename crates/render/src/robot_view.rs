@@ -185,36 +185,26 @@ impl RobotView {
         })
     }
 
-    /// Where the tool tip is at `q` (base frame).
-    pub fn tip_position(&mut self, q: &[f64]) -> Result<Point3<f64>, RenderError> {
-        self.forward(q)?;
-        Ok(Point3::from(
-            self.data.link_pose(self.tip).translation.vector,
-        ))
-    }
-
-    /// The tip link's pose at `q`.
-    pub fn tip_pose(&mut self, q: &[f64]) -> Result<Isometry3<f64>, RenderError> {
-        self.forward(q)?;
-        Ok(isometry(self.data.link_pose(self.tip)))
-    }
-
-    fn forward(&mut self, q: &[f64]) -> Result<(), RenderError> {
+    /// Puts the robot at `q` (forward kinematics, once per frame).
+    pub fn set_pose(&mut self, q: &[f64]) -> Result<(), RenderError> {
         self.chain
             .forward_kinematics(q, &mut self.data)
             .map_err(|e| RenderError::Kinematics(e.to_string()))
     }
 
-    /// Fills `content` with the robot at `q`, the port and the path.
+    /// The tool tip link's pose at the current pose (base frame).
+    pub fn tip(&self) -> Isometry3<f64> {
+        isometry(self.data.link_pose(self.tip))
+    }
+
+    /// Fills `content` with the robot at its current pose, the port and the path.
     pub fn fill(
-        &mut self,
+        &self,
         content: &mut FrameContent,
-        q: &[f64],
         rcm: &Point3<f64>,
         cannula: Option<&Isometry3<f64>>,
         tip_path: &[Point3<f64>],
-    ) -> Result<(), RenderError> {
-        self.forward(q)?;
+    ) {
         content.clear();
         let floor = self.floor_z;
         content.solid(
@@ -259,7 +249,6 @@ impl RobotView {
         for w in tip_path.windows(2) {
             content.rod(&w[0], &w[1], 0.0012, true, TIP_PATH);
         }
-        Ok(())
     }
 }
 

@@ -41,8 +41,8 @@ fn render(scene: &Scene, camera: &CameraSettings, width: u32, height: u32) -> (C
     let mut renderer = Renderer::new(gpu, size, BACKGROUND_SRGB).unwrap();
     let mut view = RobotView::new(scene).unwrap();
     let mut content = FrameContent::default();
-    view.fill(&mut content, &scene.initial_q, &scene.trocar, None, &[])
-        .unwrap();
+    view.set_pose(&scene.initial_q).unwrap();
+    view.fill(&mut content, &scene.trocar, None, &[]);
     let camera = Camera::new(camera, width, height);
     let mut rgba = Vec::new();
     renderer.render(&camera, &mut content, &mut rgba).unwrap();
@@ -77,7 +77,8 @@ fn assert_close(got: [u8; 3], want: [f64; 3], tolerance: f64, what: &str) {
 fn the_instrument_tip_shows_its_own_shaded_colour_and_the_rest_is_background() {
     let scene = scene();
     let mut view = RobotView::new(&scene).unwrap();
-    let tip_pose = view.tip_pose(&scene.initial_q).unwrap();
+    view.set_pose(&scene.initial_q).unwrap();
+    let tip_pose = view.tip();
     let tip = Point3::from(tip_pose.translation.vector);
     // The tip is the centre of the last link's end cap, whose normal is the tool axis.
     let axis = tip_pose.rotation * Vector3::z();
