@@ -56,6 +56,14 @@ impl Solid {
     }
 }
 
+/// The rotation taking the z axis onto `direction` (a half-turn about x when it points
+/// along −z, where the shortest rotation is not unique). The unit meshes lie along z.
+pub fn z_onto(direction: &Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::z(), direction).unwrap_or_else(|| {
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+    })
+}
+
 /// Linear RGB in [0, 1] with opacity.
 pub type Rgba = [f32; 4];
 
@@ -133,10 +141,7 @@ impl FrameContent {
         if length < 1e-12 {
             return;
         }
-        let rotation = UnitQuaternion::rotation_between(&Vector3::z(), &d).unwrap_or_else(|| {
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-        });
-        let pose = Isometry3::from_parts(nalgebra::center(a, b).coords.into(), rotation);
+        let pose = Isometry3::from_parts(nalgebra::center(a, b).coords.into(), z_onto(&d));
         let solid = match thin {
             true => Solid::Rod { radius, length },
             false => Solid::Cylinder { radius, length },

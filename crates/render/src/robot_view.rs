@@ -9,7 +9,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use pivot_kinematics::{Chain, ChainData, LinkId};
 use pivot_twin::Scene;
 
-use crate::content::{FrameContent, Rgba, Solid};
+use crate::content::{z_onto, FrameContent, Rgba, Solid};
 use crate::RenderError;
 
 /// The background as it appears in pictures (sRGB-encoded).
@@ -153,10 +153,7 @@ impl RobotView {
                 });
             }
         }
-        let rotation = UnitQuaternion::rotation_between(&Vector3::z(), &scene.port_axis)
-            .unwrap_or_else(|| {
-                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-            });
+        let rotation = z_onto(&scene.port_axis);
         let port = match &scene.physics {
             Some(p) => {
                 let t = &p.trocar;
