@@ -1,5 +1,6 @@
 //! `pivot run --video/--frames`: a recorder around one run, and its report.
 
+#[cfg(feature = "render")]
 use std::path::{Path, PathBuf};
 
 use pivot_twin::Scene;
@@ -8,6 +9,7 @@ use super::scene::VideoArgs;
 use super::CliError;
 
 /// The file for one run: `out.mp4`, or `out-LABEL.mp4` for a sweep's run.
+#[cfg(feature = "render")]
 fn per_run(path: &Path, label: Option<&str>, extension: bool) -> PathBuf {
     let Some(label) = label else {
         return path.to_path_buf();
