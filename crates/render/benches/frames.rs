@@ -69,8 +69,7 @@ impl Bench {
     fn next(&mut self) -> &mut FrameContent {
         self.k = (self.k + 1) % 300;
         self.view.set_pose(&pose(&self.scene, self.k)).unwrap();
-        self.view
-            .fill(&mut self.content, &self.scene.trocar, None, &self.path);
+        self.view.fill(&mut self.content, None, &self.path);
         &mut self.content
     }
 }

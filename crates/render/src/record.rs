@@ -117,12 +117,8 @@ impl Recorder {
         self.view.set_pose(state.q)?;
         self.tip_path
             .push(Point3::from(self.view.tip().translation.vector));
-        self.view.fill(
-            &mut self.content,
-            state.rcm,
-            state.cannula.as_ref(),
-            &self.tip_path,
-        );
+        self.view
+            .fill(&mut self.content, state.cannula.as_ref(), &self.tip_path);
         let mut rgba = match &self.video {
             Some(v) => v.buffer(),
             None => std::mem::take(&mut self.png),

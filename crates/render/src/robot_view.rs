@@ -38,6 +38,8 @@ struct Part {
 /// Cannula and wall dimensions (m).
 #[derive(Clone, Copy, Debug)]
 struct Port {
+    /// The registered RCM point the controller pivots about (base frame).
+    rcm: Point3<f64>,
     rest: Isometry3<f64>,
     cannula_radius: f64,
     cannula_length: f64,
@@ -158,12 +160,14 @@ impl RobotView {
             Some(p) => {
                 let t = &p.trocar;
                 Port {
+                    rcm: scene.trocar,
                     rest: Isometry3::from_parts(t.centre.coords.into(), rotation),
                     cannula_radius: t.shaft_radius_m + t.clearance_m + 2.0 * t.capsule_radius_m,
                     cannula_length: t.length_m,
                 }
             }
             None => Port {
+                rcm: scene.trocar,
                 rest: Isometry3::from_parts(scene.trocar.coords.into(), rotation),
                 cannula_radius: 0.0085,
                 cannula_length: 0.04,
@@ -198,7 +202,6 @@ impl RobotView {
     pub fn fill(
         &self,
         content: &mut FrameContent,
-        rcm: &Point3<f64>,
         cannula: Option<&Isometry3<f64>>,
         tip_path: &[Point3<f64>],
     ) {
@@ -242,7 +245,11 @@ impl RobotView {
             },
             BODY_WALL,
         );
-        content.sphere(rcm, 0.8 * self.port.cannula_radius.max(0.004), RCM_MARKER);
+        content.sphere(
+            &self.port.rcm,
+            0.8 * self.port.cannula_radius.max(0.004),
+            RCM_MARKER,
+        );
         for w in tip_path.windows(2) {
             content.rod(&w[0], &w[1], 0.0012, true, TIP_PATH);
         }

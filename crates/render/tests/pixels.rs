@@ -42,7 +42,7 @@ fn render(scene: &Scene, camera: &CameraSettings, width: u32, height: u32) -> (C
     let mut view = RobotView::new(scene).unwrap();
     let mut content = FrameContent::default();
     view.set_pose(&scene.initial_q).unwrap();
-    view.fill(&mut content, &scene.trocar, None, &[]);
+    view.fill(&mut content, None, &[]);
     let camera = Camera::new(camera, width, height);
     let mut rgba = Vec::new();
     renderer.render(&camera, &mut content, &mut rgba).unwrap();

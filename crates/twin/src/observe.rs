@@ -1,7 +1,7 @@
 //! A hook for whoever watches a run period by period (the video recorder): it sees what
 //! really happened, after the plant has stepped, and may stop the run with a message.
 
-use nalgebra::{Isometry3, Point3};
+use nalgebra::Isometry3;
 
 /// The state after one period, in the base frame.
 #[derive(Clone, Copy, Debug)]
@@ -11,8 +11,6 @@ pub struct PeriodState<'a> {
     /// Joint positions of the robot (rad or m, chain order): the plant's truth, or the
     /// command on the ideal plant.
     pub q: &'a [f64],
-    /// The registered trocar point the controller pivots about (m).
-    pub rcm: &'a Point3<f64>,
     /// The cannula's actual pose, when the plant simulates one.
     pub cannula: Option<Isometry3<f64>>,
     /// What the controller did this period (`None` before the first).

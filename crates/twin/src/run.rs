@@ -146,7 +146,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let every = (scene.steps / 100).max(1);
     if let Some(obs) = options.observer.as_mut() {
         // The start as it is, without reading the plant (a read advances its encoder).
-        let state = watched(scene, plant.as_ref(), 0.0, &scene.initial_q, None);
+        let state = watched(plant.as_ref(), 0.0, &scene.initial_q, None);
         obs.period(&state).map_err(RunError::Observer)?;
     }
     let started = Instant::now();
@@ -197,7 +197,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 estop: report.estop,
             };
             let t_end = (k + 1) as f64 * period;
-            let state = watched(scene, plant.as_ref(), t_end, report.q_command, Some(status));
+            let state = watched(plant.as_ref(), t_end, report.q_command, Some(status));
             if let Err(e) = obs.period(&state) {
                 stopped = Some(format!("stopped at t = {t:.3} s: {e}"));
                 break;
@@ -256,7 +256,6 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
 /// What an observer sees: the plant's truth where it has one, else `q` (the ideal plant
 /// is where it was commanded).
 fn watched<'a>(
-    scene: &'a Scene,
     plant: &'a dyn Plant,
     t_s: f64,
     q: &'a [f64],
@@ -266,7 +265,6 @@ fn watched<'a>(
     PeriodState {
         t_s,
         q: truth.as_ref().map_or(q, |t| t.q),
-        rcm: &scene.trocar,
         cannula: truth.map(|t| t.cannula),
         status,
     }
