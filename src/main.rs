@@ -1,7 +1,8 @@
 //! `pivot`: the command-line front of the digital twin.
 //!
 //! Exit codes: 0 success, 1 a check failed (scene assertions), 2 bad input or arguments,
-//! 3 outputs could not be made (files, rendering), 130 interrupted.
+//! 3 outputs could not be made (files, rendering), 4 a run stopped on a non-finite value,
+//! 130 interrupted.
 
 mod cli;
 

@@ -45,6 +45,9 @@ pub enum CliError {
     Run(String),
     /// Stopped by Ctrl-C after flushing what was written. Exit code 130.
     Interrupted,
+    /// A run met a non-finite value and stopped there (outputs so far are written).
+    /// Exit code 4.
+    NonFinite(String),
 }
 
 impl CliError {
@@ -54,6 +57,7 @@ impl CliError {
             CliError::Failed(_) => 1,
             CliError::Run(_) => 3,
             CliError::Interrupted => 130,
+            CliError::NonFinite(_) => 4,
         }
     }
 }
@@ -62,6 +66,7 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CliError::Input(m) | CliError::Run(m) => f.write_str(m),
+            CliError::NonFinite(m) => write!(f, "stopped on a non-finite value: {m}"),
             CliError::Failed(lines) => {
                 write!(f, "{} assertion(s) failed:", lines.len())?;
                 for l in lines {

@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use pivot_twin::assertions::TASK_NAMES;
+use pivot_twin::rcm_watch::StopKind;
 use pivot_twin::run::write_json;
 use pivot_twin::{plot, RunOptions, RunResult, Scene, Summary};
 
@@ -240,6 +241,16 @@ fn print_table(s: &Summary, out: Option<&Path>) {
     }
 }
 
+/// A run that stopped on a non-finite value ends the command with its own exit code.
+fn non_finite(s: &Summary) -> Result<(), CliError> {
+    match (s.stop_kind, &s.stopped) {
+        (Some(StopKind::NonFinite), Some(why)) => {
+            Err(CliError::NonFinite(format!("{}: {why}", s.scene)))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Lines naming each failed assertion: which, when, by how much.
 fn failures(s: &Summary) -> Vec<String> {
     let mut v: Vec<String> = s
@@ -296,6 +307,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         if let Some(r) = recorder {
             r.report(scene);
         }
+        non_finite(&result.summary)?;
         failed.extend(failures(&result.summary));
         let interrupted = STOP.load(Ordering::Relaxed);
         results.push((label.clone().unwrap_or_default(), result));
@@ -401,6 +413,7 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
         for line in &f {
             println!("  {line}");
         }
+        non_finite(s)?;
         failed.extend(f);
         if STOP.load(Ordering::Relaxed) {
             return Err(CliError::Interrupted);

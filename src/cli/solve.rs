@@ -82,11 +82,14 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             residual: sol.tasks.iter().map(|t| t.residual).collect(),
             saturated: &sol.saturated,
         };
-        serde_json::to_writer(&mut out, &line).map_err(|e| input_error(e.to_string()))?;
-        writeln!(out).map_err(|e| input_error(format!("cannot write output: {e}")))?;
+        // A write failure is not bad input: exit 3.
+        let write_failed =
+            |e: &dyn std::fmt::Display| CliError::Run(format!("cannot write output: {e}"));
+        serde_json::to_writer(&mut out, &line).map_err(|e| write_failed(&e))?;
+        writeln!(out).map_err(|e| write_failed(&e))?;
     }
     out.flush()
-        .map_err(|e| input_error(format!("cannot write output: {e}")))
+        .map_err(|e| CliError::Run(format!("cannot write output: {e}")))
 }
 
 fn parse_problem(p: &Value, index: usize) -> Result<Problem, String> {

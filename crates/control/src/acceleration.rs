@@ -12,8 +12,9 @@ use pivot_sns::{
 };
 use pivot_tasks::{RcmAccelerationGains, RcmState};
 
+use crate::controller::{check_config, check_finite, shape_insertion, start_within};
 use crate::stack::{Frames, TaskStack};
-use crate::ControllerError;
+use crate::{ControllerError, InsertionRange};
 
 /// Acceleration-level settings (SI units).
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +36,8 @@ pub struct AccelerationConfig {
     /// (braked to rest) this period instead (paper Sec. III-D).
     pub look_ahead: usize,
     pub solver: SolverConfig,
+    /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
+    pub insertion: Option<InsertionRange>,
     pub shaft_start: String,
     pub shaft_end: String,
     pub tip: String,
@@ -60,6 +63,8 @@ pub struct AccelerationStepReport<'a> {
     pub held: bool,
     /// J_tip q̇ at the measured state (base frame).
     pub tip_twist: Vector6<f64>,
+    /// The insertion range held back the insertion part of the input this period.
+    pub insertion_limited: bool,
 }
 
 #[derive(Debug)]
@@ -89,6 +94,7 @@ impl AccelerationController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         crate::controller::check_limits(&chain, &limits)?;
+        check_config(config.period_s, config.insertion.as_ref())?;
         let frames = Frames {
             shaft_start: &config.shaft_start,
             shaft_end: &config.shaft_end,
@@ -137,9 +143,10 @@ impl AccelerationController {
         &self.stack.chain
     }
 
-    /// Restarts the command from `q` at rest.
+    /// Restarts the command from `q` at rest, brought within the position limits (see
+    /// [`VelocityController::reset`](crate::VelocityController::reset)).
     pub fn reset(&mut self, q: &[f64]) {
-        self.q.copy_from_slice(q);
+        start_within(&self.limits, q, &mut self.q);
         self.dq.fill(0.0);
         self.ddq.fill(0.0);
         self.input_prev = Vector6::zeros();
@@ -154,6 +161,10 @@ impl AccelerationController {
         trocar: &Point3<f64>,
         input_twist: &Vector6<f64>,
     ) -> Result<AccelerationStepReport<'_>, ControllerError> {
+        check_finite("q_measured", q_measured.iter().copied())?;
+        check_finite("dq_measured", dq_measured.iter().copied())?;
+        check_finite("trocar", trocar.iter().copied())?;
+        check_finite("input_twist", input_twist.iter().copied())?;
         if !self.started {
             self.reset(q_measured);
         }
@@ -170,20 +181,25 @@ impl AccelerationController {
             &mut st.x_rcm,
             &mut st.b_rcm,
         )?;
+        let t = self.config.period_s;
+        let mut input = *input_twist;
+        let insertion_limited = self
+            .config
+            .insertion
+            .is_some_and(|r| shape_insertion(&r, &rcm, self.config.tip_gain, t, &mut input));
         st.tip.evaluate_acceleration(
             &st.chain,
             &mut st.data,
-            input_twist,
+            &input,
             dq_measured,
             self.config.tip_accel_gain,
             &mut st.j_tip,
             &mut st.x_tip,
             &mut st.b_tip,
         )?;
-        let t = self.config.period_s;
         // Feed-forward: the input's own rate of change (backward difference), K'_p scaled.
-        let rate = (input_twist - self.input_prev) * (self.config.tip_gain / t);
-        self.input_prev = *input_twist;
+        let rate = (input - self.input_prev) * (self.config.tip_gain / t);
+        self.input_prev = input;
         for r in 0..st.x_tip.len() {
             st.x_tip[r] += rate[r];
         }
@@ -216,6 +232,8 @@ impl AccelerationController {
             self.q[i] += self.dq[i] * t + 0.5 * self.ddq[i] * t * t;
             self.dq[i] += self.ddq[i] * t;
         }
+        check_finite("q_command", self.q.iter().copied())?;
+        check_finite("dq_command", self.dq.iter().copied())?;
         Ok(AccelerationStepReport {
             ddq: &self.ddq,
             dq: &self.dq,
@@ -229,6 +247,7 @@ impl AccelerationController {
             estop,
             held,
             tip_twist: st.tip.achieved(dq_measured),
+            insertion_limited,
         })
     }
 

@@ -3,6 +3,7 @@ use pivot_kinematics::Chain;
 use pivot_sns::{velocity_box, JointLimits, SolverConfig, Task, TaskReport, VelocityBoxConfig};
 use pivot_tasks::RcmState;
 
+use crate::insertion::InsertionRange;
 use crate::stack::{Frames, TaskStack};
 
 /// Controller settings (SI units).
@@ -23,6 +24,8 @@ pub struct ControllerConfig {
     /// acceleration-aware window around the previous command).
     pub acceleration_window: bool,
     pub solver: SolverConfig,
+    /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
+    pub insertion: Option<InsertionRange>,
     /// Link names: shaft start and end (the RCM task) and the tool tip.
     pub shaft_start: String,
     pub shaft_end: String,
@@ -45,6 +48,88 @@ pub enum ControllerError {
     Kinematics(#[from] pivot_kinematics::KinematicsError),
     #[error("solver: {0}")]
     Solver(#[from] pivot_sns::SnsError),
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        what: &'static str,
+        index: usize,
+        value: f64,
+    },
+    #[error("{0}")]
+    Config(String),
+}
+
+impl ControllerError {
+    /// A non-finite value reached or left the controller (a reading, a target, a box,
+    /// a command): the period cannot give a trustworthy command.
+    pub fn is_non_finite(&self) -> bool {
+        use pivot_sns::SnsError as E;
+        matches!(
+            self,
+            ControllerError::NonFinite { .. }
+                | ControllerError::Solver(
+                    E::NonFiniteBox { .. }
+                        | E::NonFiniteJacobian { .. }
+                        | E::NonFiniteTarget { .. }
+                        | E::NonFiniteSolution { .. }
+                        | E::NonFiniteResidual { .. }
+                )
+        )
+    }
+}
+
+/// Every value must be finite; the error names the first that is not.
+pub(crate) fn check_finite(
+    what: &'static str,
+    values: impl IntoIterator<Item = f64>,
+) -> Result<(), ControllerError> {
+    match values.into_iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((index, value)) => Err(ControllerError::NonFinite { what, index, value }),
+        None => Ok(()),
+    }
+}
+
+/// The settings both levels share: a positive finite period and a valid insertion range.
+pub(crate) fn check_config(
+    period_s: f64,
+    insertion: Option<&InsertionRange>,
+) -> Result<(), ControllerError> {
+    if !(period_s.is_finite() && period_s > 0.0) {
+        return Err(ControllerError::Config(format!(
+            "control period {period_s} s must be positive and finite"
+        )));
+    }
+    if let Some(r) = insertion {
+        r.validate().map_err(ControllerError::Config)?;
+    }
+    Ok(())
+}
+
+/// Starts a command inside the position limits: a reading a little past a bound (an
+/// encoder's noise or quantum) starts on the bound, never beyond it.
+pub(crate) fn start_within(limits: &[JointLimits], q: &[f64], out: &mut [f64]) {
+    for ((o, &qi), l) in out.iter_mut().zip(q).zip(limits) {
+        *o = qi.clamp(l.position_min, l.position_max);
+    }
+}
+
+/// Limits the insertion part of the input twist (scaled by K'_p into the tip twist) to
+/// the insertion range at the port's depth this period.
+pub(crate) fn shape_insertion(
+    range: &InsertionRange,
+    rcm: &RcmState,
+    tip_gain: f64,
+    period_s: f64,
+    input: &mut Vector6<f64>,
+) -> bool {
+    if tip_gain <= 0.0 {
+        return false;
+    }
+    let mut tip = *input * tip_gain;
+    let limited = range.shape(rcm.depth, &rcm.axis, period_s, &mut tip);
+    if limited {
+        *input = tip / tip_gain;
+    }
+    limited
 }
 
 /// One valid limit set per joint of the chain.
@@ -83,6 +168,8 @@ pub struct StepReport<'a> {
     pub rcm: RcmState,
     /// The tip twist J_tip q̇ this command achieves at the measured q (base frame).
     pub tip_twist: Vector6<f64>,
+    /// The insertion range held back the insertion part of the input this period.
+    pub insertion_limited: bool,
 }
 
 /// The controller: model, limits, tasks, solver, and the commanded joint state.
@@ -105,6 +192,7 @@ impl VelocityController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         check_limits(&chain, &limits)?;
+        check_config(config.period_s, config.insertion.as_ref())?;
         let frames = Frames {
             shaft_start: &config.shaft_start,
             shaft_end: &config.shaft_end,
@@ -132,15 +220,19 @@ impl VelocityController {
         &self.stack.chain
     }
 
-    /// Restarts the position command from `q` (rad), at rest.
+    /// Restarts the position command from `q` (rad), at rest, brought within the
+    /// position limits. Start from where the plant really is (a scene's start pose), not
+    /// from a noisy reading: the box is formed from this command.
     pub fn reset(&mut self, q: &[f64]) {
-        self.q_command.copy_from_slice(q);
+        start_within(&self.limits, q, &mut self.q_command);
         self.dq_command.fill(0.0);
         self.started = true;
     }
 
-    /// One control period: joint readings in, command out. The first step starts the
-    /// position command at the measured q.
+    /// One control period: joint readings in, command out. Without a [`reset`](Self::reset)
+    /// first, the first step starts the position command at the measured q (within the
+    /// limits). A non-finite reading, target, box or command is an error: no command is
+    /// sent from it.
     pub fn step(
         &mut self,
         q_measured: &[f64],
@@ -148,6 +240,10 @@ impl VelocityController {
         trocar: &Point3<f64>,
         input_twist: &Vector6<f64>,
     ) -> Result<StepReport<'_>, ControllerError> {
+        check_finite("q_measured", q_measured.iter().copied())?;
+        check_finite("dq_measured", dq_measured.iter().copied())?;
+        check_finite("trocar", trocar.iter().copied())?;
+        check_finite("input_twist", input_twist.iter().copied())?;
         if !self.started {
             self.reset(q_measured);
         }
@@ -161,13 +257,18 @@ impl VelocityController {
             &mut st.j_rcm,
             &mut st.x_rcm,
         );
-        st.tip.evaluate(
-            &st.chain,
-            &st.data,
-            input_twist,
-            &mut st.j_tip,
-            &mut st.x_tip,
-        );
+        let mut input = *input_twist;
+        let insertion_limited = self.config.insertion.is_some_and(|r| {
+            shape_insertion(
+                &r,
+                &rcm,
+                self.config.tip_gain,
+                self.config.period_s,
+                &mut input,
+            )
+        });
+        st.tip
+            .evaluate(&st.chain, &st.data, &input, &mut st.j_tip, &mut st.x_tip);
         // The box is formed at the commanded state: it is the command that must never
         // pass a limit, whatever the plant does.
         let box_cfg = VelocityBoxConfig {
@@ -193,6 +294,7 @@ impl VelocityController {
             self.dq_command[i] = solution.dq[i];
             self.q_command[i] += solution.dq[i] * t;
         }
+        check_finite("q_command", self.q_command.iter().copied())?;
         Ok(StepReport {
             dq: &self.dq_command,
             q_command: &self.q_command,
@@ -203,6 +305,7 @@ impl VelocityController {
             saturated: &solution.saturated,
             rcm,
             tip_twist: st.tip.achieved(&self.dq_command),
+            insertion_limited,
         })
     }
 

@@ -8,7 +8,9 @@
 
 mod acceleration;
 mod controller;
+mod insertion;
 mod stack;
 
 pub use acceleration::{AccelerationConfig, AccelerationController, AccelerationStepReport};
 pub use controller::{ControllerConfig, ControllerError, StepReport, VelocityController};
+pub use insertion::InsertionRange;

@@ -26,4 +26,10 @@ pub enum SnsError {
     NonFiniteTarget { task: usize, row: usize, value: f64 },
     #[error("the stack has no joints")]
     NoJoints,
+    /// Finite input whose answer overflowed (e.g. entries near 1e308): no command is
+    /// better than a non-finite one.
+    #[error("the answer for joint {joint} is not finite ({value}): the input is too large to solve in floating point")]
+    NonFiniteSolution { joint: usize, value: f64 },
+    #[error("tasks[{task}]: what the answer achieves (J dq) is not finite: the input is too large to solve in floating point")]
+    NonFiniteResidual { task: usize },
 }

@@ -297,6 +297,12 @@ impl Solver {
         for i in 0..n {
             self.dq[i] = self.dq[i].clamp(lo[i], hi[i]);
             self.solution.dq[i] = self.dq[i];
+            if !self.dq[i].is_finite() {
+                return Err(SnsError::NonFiniteSolution {
+                    joint: i,
+                    value: self.dq[i],
+                });
+            }
         }
         self.solution.tasks.clear();
         for (k, task) in tasks.iter().enumerate() {
@@ -317,6 +323,9 @@ impl Solver {
             for r in 0..rows {
                 residual = residual.max((self.c[r] - scale * dx[r] - task.bias(r)).abs());
                 dx_max = dx_max.max(dx[r].abs());
+            }
+            if !(residual.is_finite() && self.c[..rows].iter().all(|c| c.is_finite())) {
+                return Err(SnsError::NonFiniteResidual { task: k });
             }
             let status = match self.achieved[k] {
                 None => TaskStatus::Infeasible,

@@ -40,6 +40,8 @@ pub fn header(joint_names: &[String], measured: bool, acceleration: bool) -> Str
     cols.push("deviation_rad".into());
     cols.push("estop".into());
     cols.push("held".into());
+    cols.push("rcm_lost".into());
+    cols.push("insertion_limited".into());
     cols.push("solve_us".into());
     if measured {
         for q in ["q_meas", "dq_meas"] {
@@ -88,10 +90,12 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
     }
     write!(
         w,
-        ",{},{},{},{}",
+        ",{},{},{},{},{},{}",
         trace.deviation_rad[k],
         u8::from(trace.estop[k]),
         u8::from(trace.held[k]),
+        u8::from(trace.rcm_lost[k]),
+        u8::from(trace.insertion_limited[k]),
         trace.solve_us[k]
     )?;
     if trace.measured() {

@@ -12,7 +12,8 @@ use pivot_control::{AccelerationController, ControllerError, VelocityController}
 use crate::input::InputCursor;
 use crate::observe::{Observer, PeriodState, Status};
 use crate::physics_plant::PhysicsPlant;
-use crate::plant::{IdealPlant, Plant};
+use crate::plant::{IdealPlant, Plant, Truth};
+use crate::rcm_watch::{OnRcmLost, StopKind, REST_SPEED};
 use crate::scene::Scene;
 use crate::summary::{RunFacts, Summary};
 use crate::trace::Trace;
@@ -87,6 +88,14 @@ impl Controller {
         })
     }
 
+    /// Starts the command at `q`: where the plant really starts, not a noisy reading.
+    fn reset(&mut self, q: &[f64]) {
+        match self {
+            Controller::Velocity(c) => c.reset(q),
+            Controller::Acceleration(c) => c.reset(q),
+        }
+    }
+
     fn step(
         &mut self,
         q: &[f64],
@@ -142,7 +151,11 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let mut trace = Trace::with_capacity(n, scene.steps, tolerances.is_some());
     let (mut q, mut dq, mut dq_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut cursor = InputCursor::default();
-    let mut stopped = None;
+    let mut stopped: Option<(StopKind, String)> = None;
+    // The limits hold for the command: it starts where the plant starts, within them.
+    ctl.reset(&scene.initial_q);
+    // Set when the RCM is lost with `on_rcm_lost = "stop"`: (time, model error).
+    let mut stopping: Option<(f64, f64)> = None;
     let every = (scene.steps / 100).max(1);
     if let Some(obs) = options.observer.as_mut() {
         // The start as it is, without reading the plant (a read advances its encoder).
@@ -152,24 +165,50 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let started = Instant::now();
     for k in 0..scene.steps {
         if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-            stopped = Some(format!("interrupted at t = {:.3} s", k as f64 * period));
+            let why = format!("interrupted at t = {:.3} s", k as f64 * period);
+            stopped = Some((StopKind::Interrupted, why));
             break;
         }
         let t = k as f64 * period;
-        let input = scene.input.twist(t, &mut cursor);
+        let mut input = scene.input.twist(t, &mut cursor);
+        if stopping.is_some() {
+            input = nalgebra::Vector6::zeros();
+        }
         plant.read(&mut q, &mut dq);
         let clock = Instant::now();
-        let report: Period = match ctl.step(&q, &dq, &scene.trocar, &input) {
+        let mut report: Period = match ctl.step(&q, &dq, &scene.trocar, &input) {
             Ok(r) => r,
+            Err(e) if e.is_non_finite() => {
+                let why = format!("non-finite value at t = {t:.3} s (period {k}): {e}");
+                stopped = Some((StopKind::NonFinite, why));
+                break;
+            }
             Err(e) => {
-                stopped = Some(format!("controller failed at t = {t:.3} s: {e}"));
+                let why = format!("controller failed at t = {t:.3} s: {e}");
+                stopped = Some((StopKind::Controller, why));
                 break;
             }
         };
+        let rcm_status = report
+            .tasks
+            .first()
+            .map_or(pivot_sns::TaskStatus::Met, |r| r.status);
+        let rcm_error = report.rcm.error.norm();
+        report.rcm_lost = scene.rcm_watch.lost(t, rcm_status, rcm_error);
+        if report.rcm_lost && stopping.is_none() && scene.rcm_watch.on_lost == OnRcmLost::Stop {
+            stopping = Some((t, rcm_error));
+        }
         let solve_us = clock.elapsed().as_secs_f64() * 1e6;
         let mut commanded = input * scene.controller.tip_gain;
         if scene.controller.translation_only {
             commanded.fixed_rows_mut::<3>(3).fill(0.0);
+        }
+        plant.command(report.q_command, report.dq);
+        let truth = plant.truth();
+        if let Some(what) = truth.as_ref().and_then(non_finite_truth) {
+            let why = format!("non-finite value at t = {t:.3} s (period {k}): plant {what}");
+            stopped = Some((StopKind::NonFinite, why));
+            break;
         }
         trace.push(
             t,
@@ -181,9 +220,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             report.tip_twist,
             solve_us,
         );
-        plant.command(report.q_command, report.dq);
         dq_prev.copy_from_slice(report.dq);
-        if let (Some(truth), Some(tol)) = (plant.truth(), tolerances) {
+        let at_rest = report.dq.iter().all(|v| v.abs() < REST_SPEED);
+        if let (Some(truth), Some(tol)) = (truth, tolerances) {
             trace.push_truth(&truth, &scene.limits, tol);
         }
         if let Some((w, path)) = &mut log_out {
@@ -199,15 +238,34 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             let t_end = (k + 1) as f64 * period;
             let state = watched(plant.as_ref(), t_end, report.q_command, Some(status));
             if let Err(e) = obs.period(&state) {
-                stopped = Some(format!("stopped at t = {t:.3} s: {e}"));
+                stopped = Some((StopKind::Observer, format!("stopped at t = {t:.3} s: {e}")));
                 break;
             }
+        }
+        if let Some((since, error)) = stopping.filter(|_| at_rest) {
+            let why = format!(
+                "RCM lost at t = {since:.3} s (model error {:.3} mm): brought to rest at t = {:.3} s",
+                error * 1e3,
+                (k + 1) as f64 * period
+            );
+            stopped = Some((StopKind::RcmLost, why));
+            if let Some(p) = options.progress.as_mut() {
+                p(k + 1, scene.steps);
+            }
+            break;
         }
         if let Some(p) = options.progress.as_mut() {
             if (k + 1) % every == 0 || k + 1 == scene.steps {
                 p(k + 1, scene.steps);
             }
         }
+    }
+    if let (Some((since, error)), None) = (stopping, &stopped) {
+        let why = format!(
+            "RCM lost at t = {since:.3} s (model error {:.3} mm): stopping, not at rest when the scene ended",
+            error * 1e3
+        );
+        stopped = Some((StopKind::RcmLost, why));
     }
     let wall_s = started.elapsed().as_secs_f64();
     if let Some((mut w, path)) = log_out {
@@ -234,6 +292,8 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             wall_s,
             stopped,
             tolerances,
+            rcm_watch: scene.rcm_watch,
+            insertion: scene.controller.insertion,
             level: if scene.acceleration.is_some() {
                 "acceleration"
             } else {
@@ -251,6 +311,28 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     }
     observer_result.map_err(RunError::Observer)?;
     Ok(RunResult { summary, trace })
+}
+
+/// The first non-finite quantity of the plant's truth, by name.
+fn non_finite_truth(truth: &Truth) -> Option<&'static str> {
+    let p = &truth.port;
+    if !truth.q.iter().all(|v| v.is_finite()) {
+        Some("joint positions")
+    } else if !truth.dq.iter().all(|v| v.is_finite()) {
+        Some("joint velocities")
+    } else if ![
+        p.lateral_offset_m,
+        p.insertion_depth_m,
+        p.contact_force_n,
+        p.trocar_displacement_m,
+    ]
+    .iter()
+    .all(|v| v.is_finite())
+    {
+        Some("port measurement")
+    } else {
+        None
+    }
 }
 
 /// What an observer sees: the plant's truth where it has one, else `q` (the ideal plant

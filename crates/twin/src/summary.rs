@@ -4,6 +4,8 @@ use pivot_sns::{JointLimits, TaskStatus};
 use serde::Serialize;
 
 use crate::assertions::{Assertion, Metric, Reading, Verdict, TASK_NAMES};
+use crate::rcm_watch::{OnRcmLost, RcmWatch, StopKind};
+use crate::safety_summary::{episodes, rcm_lost_events, Insertion, RcmLostEvent};
 use crate::trace::Trace;
 
 #[derive(Clone, Debug, Serialize)]
@@ -13,6 +15,9 @@ pub struct Summary {
     /// False when the run stopped early; `stopped` says why.
     pub completed: bool,
     pub stopped: Option<String>,
+    /// Why it stopped, as a code: `interrupted`, `controller`, `non-finite`, `rcm-lost`,
+    /// `observer`; `null` when it ran to the end.
+    pub stop_kind: Option<StopKind>,
     /// `"velocity"` or `"acceleration"`.
     pub level: &'static str,
     pub duration_s: f64,
@@ -24,6 +29,7 @@ pub struct Summary {
     pub limits: Limits,
     pub violations: Violations,
     pub rcm: Rcm,
+    pub insertion: Insertion,
     pub tip: Tip,
     pub scaling: Scaling,
     pub saturation: Saturation,
@@ -59,19 +65,13 @@ pub struct EstopEvent {
 
 /// E-stop episodes from the per-period flags.
 fn estop_events(flags: &[bool], t: &[f64]) -> Vec<EstopEvent> {
-    let mut events: Vec<EstopEvent> = Vec::new();
-    for (k, &on) in flags.iter().enumerate() {
-        let open = events.last().is_some_and(|e| e.end_s.is_none());
-        if on && !open {
-            events.push(EstopEvent {
-                start_s: t[k],
-                end_s: None,
-            });
-        } else if !on && open {
-            events.last_mut().unwrap().end_s = Some(t[k - 1]);
-        }
-    }
-    events
+    episodes(flags)
+        .into_iter()
+        .map(|(a, b)| EstopEvent {
+            start_s: t[a],
+            end_s: b.map(|b| t[b]),
+        })
+        .collect()
 }
 
 /// Drop-and-recover cycles of one scale series (see [`Summary::scale_oscillations`]).
@@ -145,6 +145,16 @@ pub struct Rcm {
     pub measured_max_m: Option<f64>,
     pub measured_max_at_s: Option<f64>,
     pub measured_rms_m: Option<f64>,
+    /// The alarm in force: error threshold (m), settling time (s), the reaction.
+    pub alarm_m: f64,
+    pub settling_s: f64,
+    pub on_lost: OnRcmLost,
+    /// Episodes in which the RCM was lost (task not met, or error above the alarm after
+    /// the settling time), and the periods they cover.
+    pub lost: Vec<RcmLostEvent>,
+    pub lost_periods: usize,
+    /// The largest model error from the settling time on (m).
+    pub after_settling_max_m: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -214,10 +224,12 @@ pub struct RunFacts<'a> {
     pub period_s: f64,
     pub planned_steps: usize,
     pub wall_s: f64,
-    pub stopped: Option<String>,
+    pub stopped: Option<(StopKind, String)>,
     /// Physics plant tolerances for `measured_violations`.
     pub tolerances: Option<crate::trace::Tolerances>,
     pub level: &'static str,
+    pub rcm_watch: RcmWatch,
+    pub insertion: Option<pivot_control::InsertionRange>,
 }
 
 impl Summary {
@@ -285,7 +297,8 @@ impl Summary {
             scene: facts.scene.to_string(),
             scene_file: facts.scene_file.to_string(),
             completed: facts.stopped.is_none() && steps == facts.planned_steps,
-            stopped: facts.stopped,
+            stop_kind: facts.stopped.as_ref().map(|s| s.0),
+            stopped: facts.stopped.map(|s| s.1),
             level: facts.level,
             duration_s,
             period_s: facts.period_s,
@@ -316,7 +329,19 @@ impl Summary {
                 measured_max_m: measured.map(|m| m.0 .0),
                 measured_max_at_s: measured.map(|m| m.0 .1),
                 measured_rms_m: measured.map(|m| m.1),
+                alarm_m: facts.rcm_watch.alarm_m,
+                settling_s: facts.rcm_watch.settling_s,
+                on_lost: facts.rcm_watch.on_lost,
+                lost: rcm_lost_events(trace),
+                lost_periods: trace.rcm_lost.iter().filter(|&&l| l).count(),
+                after_settling_max_m: trace
+                    .t_s
+                    .iter()
+                    .zip(&trace.rcm_error_m)
+                    .filter(|(&t, _)| t >= facts.rcm_watch.settling_s)
+                    .fold(0.0, |m, (_, &e)| m.max(e)),
             },
+            insertion: Insertion::new(trace, facts.insertion),
             tip: Tip {
                 deviation_max_rad: dev_max,
                 deviation_max_at_s: dev_at,
@@ -422,6 +447,23 @@ impl Summary {
                 self.estop.events.first().map(|e| e.start_s),
             ),
             Metric::EstopPeriods => count(self.estop.periods, None),
+            Metric::RcmLostEvents => count(
+                self.rcm.lost.len(),
+                self.rcm.lost.first().map(|e| e.start_s),
+            ),
+            Metric::RcmAfterSettlingMax => Reading {
+                value: self.rcm.after_settling_max_m,
+                at_s: None,
+            },
+            Metric::InsertionMin => Reading {
+                value: self.insertion.min_m,
+                at_s: None,
+            },
+            Metric::InsertionMax => Reading {
+                value: self.insertion.max_m,
+                at_s: None,
+            },
+            Metric::InsertionPeriodsAtBound => count(self.insertion.periods_at_bound, None),
             Metric::ScaleOscillations => count(self.scale_oscillations, None),
             // NaN (never passes) when the plant measured nothing; scenes are checked for this.
             Metric::RcmMeasuredMax => Reading {

@@ -37,6 +37,10 @@ pub struct Trace {
     pub solve_us: Vec<f64>,
     pub estop: Vec<bool>,
     pub held: Vec<bool>,
+    /// The RCM was lost this period (see `rcm_watch`).
+    pub rcm_lost: Vec<bool>,
+    /// The insertion range held back the insertion part of the input.
+    pub insertion_limited: Vec<bool>,
     /// Periods with a commanded value beyond its limit, and the first such time.
     pub violations: [Count; 3],
     /// The plant's truth (physics plant only; empty otherwise): joint state after the
@@ -89,6 +93,10 @@ pub struct Period<'a> {
     pub estop: bool,
     /// The look-ahead held the robot (acceleration level).
     pub held: bool,
+    /// The insertion range held back the insertion part of the input.
+    pub insertion_limited: bool,
+    /// The RCM was lost (set by the loop's watch, not by the controller).
+    pub rcm_lost: bool,
 }
 
 impl<'a> From<StepReport<'a>> for Period<'a> {
@@ -104,6 +112,8 @@ impl<'a> From<StepReport<'a>> for Period<'a> {
             tip_twist: r.tip_twist,
             estop: false,
             held: false,
+            insertion_limited: r.insertion_limited,
+            rcm_lost: false,
         }
     }
 }
@@ -121,6 +131,8 @@ impl<'a> From<AccelerationStepReport<'a>> for Period<'a> {
             tip_twist: r.tip_twist,
             estop: r.estop,
             held: r.held,
+            insertion_limited: r.insertion_limited,
+            rcm_lost: false,
         }
     }
 }
@@ -160,6 +172,8 @@ impl Trace {
             solve_us: Vec::with_capacity(steps),
             estop: Vec::with_capacity(steps),
             held: Vec::with_capacity(steps),
+            rcm_lost: Vec::with_capacity(steps),
+            insertion_limited: Vec::with_capacity(steps),
             violations: [Count::default(); 3],
             q_true: Vec::with_capacity(truth),
             dq_true: Vec::with_capacity(truth),
@@ -248,6 +262,8 @@ impl Trace {
         self.solve_us.push(solve_us);
         self.estop.push(report.estop);
         self.held.push(report.held);
+        self.rcm_lost.push(report.rcm_lost);
+        self.insertion_limited.push(report.insertion_limited);
         let (mut pos, mut vel, mut acc) = (false, false, false);
         for (j, l) in limits.iter().enumerate() {
             let q = report.q_command[j];

@@ -3,10 +3,12 @@
 
 mod error;
 mod resolve;
+mod safety;
 pub mod schema;
 pub mod source;
 mod video;
 
 pub use error::SceneError;
 pub use resolve::{PhysicsSetup, Scene, DEFAULT_ACCELERATION};
+pub use safety::{DEFAULT_INSERTION_DECELERATION_M_S2, DEFAULT_INSERTION_MARGIN_M};
 pub use video::{CameraSettings, VideoSettings};

@@ -52,6 +52,8 @@ pub struct Scene {
     /// The port axis: the shaft's direction at the start (unit, base frame).
     pub port_axis: Vector3<f64>,
     pub video: VideoSettings,
+    /// When the RCM counts as lost, and what the run does then.
+    pub rcm_watch: crate::rcm_watch::RcmWatch,
 }
 
 /// Everything the physics plant needs, checked.
@@ -150,7 +152,7 @@ impl Locator<'_> {
     }
 
     /// Each value must be finite and ≥ 0.
-    fn non_negative(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
+    pub(super) fn non_negative(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
         match values.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
             Some((key, v)) => Err(self.error(key, format!("{v} must be a finite number ≥ 0"))),
             None => Ok(()),
@@ -294,6 +296,13 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         }
     };
 
+    let start_depth = {
+        let lambda = ((trocar.coords - ps).dot(&shaft) / shaft.norm_squared()).clamp(0.0, 1.0);
+        (1.0 - lambda) * shaft.norm()
+    };
+    let insertion = super::safety::insertion_range(&file, shaft.norm(), start_depth, at)?;
+    let rcm_watch = super::safety::rcm_watch(&file, at)?;
+
     let input = input(&file, dir, &axis, at)?;
 
     let physics = match file.plant {
@@ -371,6 +380,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             exact_scale: c.exact_scale,
             ..SolverConfig::default()
         },
+        insertion: Some(insertion),
         shaft_start: r.shaft_start.clone(),
         shaft_end: r.shaft_end.clone(),
         tip: r.tip.clone(),
@@ -390,6 +400,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             super::schema::AccelerationBox::Original => AccelerationBoxKind::Original,
         },
         solver: controller.solver,
+        insertion: Some(insertion),
         shaft_start: r.shaft_start.clone(),
         shaft_end: r.shaft_end.clone(),
         tip: r.tip.clone(),
@@ -411,6 +422,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         urdf,
         port_axis: axis,
         video,
+        rcm_watch,
         file,
     })
 }

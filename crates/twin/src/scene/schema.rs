@@ -118,6 +118,11 @@ pub struct TrocarSection {
     pub position_m: Option<[f64; 3]>,
     /// Or: on the shaft at the start, this far from the shaft end towards its start (m).
     pub insertion_depth_m: Option<f64>,
+    /// The insertion depth is kept within [min, max] (m); default: 20 mm from each end
+    /// of the shaft (widened to include the start).
+    pub insertion_range_m: Option<[f64; 2]>,
+    /// Deceleration (m/s²) of the insertion motion when it stops at a bound of the range.
+    pub insertion_deceleration_m_s2: Option<f64>,
     #[serde(default)]
     pub body: TrocarBodySection,
 }
@@ -228,6 +233,11 @@ pub struct ControllerSection {
     pub tip_accel_gain: f64,
     /// Acceleration level look-ahead window (periods; 0 = off).
     pub look_ahead: usize,
+    /// The RCM counts as lost above this model error (m), after `rcm_settling_s` (s).
+    pub rcm_alarm_m: f64,
+    pub rcm_settling_s: f64,
+    /// `"stop"` (bring the robot to rest, end the run) or `"warn"` when the RCM is lost.
+    pub on_rcm_lost: crate::rcm_watch::OnRcmLost,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -257,6 +267,9 @@ impl Default for ControllerSection {
             rcm_accel_kd: 40.0,
             tip_accel_gain: 30.0,
             look_ahead: 0,
+            rcm_alarm_m: crate::rcm_watch::RcmWatch::default().alarm_m,
+            rcm_settling_s: crate::rcm_watch::RcmWatch::default().settling_s,
+            on_rcm_lost: crate::rcm_watch::OnRcmLost::default(),
         }
     }
 }

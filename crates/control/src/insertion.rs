@@ -1,0 +1,129 @@
+//! The insertion range: the port must stay on the shaft. The insertion depth (shaft end
+//! to port, along the shaft) is treated like a joint position with limits: approaching a
+//! bound, the insertion component of the commanded tip velocity is held to a braking
+//! envelope, so it slows and stops within `deceleration_m_s2`; lateral motion stays free.
+
+use nalgebra::{Vector3, Vector6};
+use pivot_sns::braking_speed;
+
+/// Limits on the insertion depth (m) and the deceleration (m/s²) used to stop at them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InsertionRange {
+    pub min_m: f64,
+    pub max_m: f64,
+    pub deceleration_m_s2: f64,
+}
+
+/// Past a bound, the depth is brought back at this rate (1/s), as the RCM gain does.
+const RETURN_RATE_PER_S: f64 = 10.0;
+
+impl InsertionRange {
+    /// The range is an interval of non-negative depths and the deceleration is positive.
+    pub fn validate(&self) -> Result<(), String> {
+        let Self {
+            min_m,
+            max_m,
+            deceleration_m_s2: a,
+        } = *self;
+        if !(min_m.is_finite() && max_m.is_finite() && 0.0 <= min_m && min_m < max_m) {
+            return Err(format!(
+                "insertion range [{min_m}, {max_m}] m must be finite with 0 ≤ min < max"
+            ));
+        }
+        if !(a.is_finite() && a > 0.0) {
+            return Err(format!("insertion deceleration {a} m/s² must be positive"));
+        }
+        Ok(())
+    }
+
+    /// The allowed insertion rate ḋ (m/s) at depth `depth_m`: the braking envelope of
+    /// each bound, and a return towards the range from outside it.
+    pub fn rate_bounds(&self, depth_m: f64, period_s: f64) -> (f64, f64) {
+        let a = self.deceleration_m_s2;
+        let side = |room: f64| {
+            if room >= 0.0 {
+                braking_speed(room, a, period_s)
+            } else {
+                room * RETURN_RATE_PER_S
+            }
+        };
+        let hi = side(self.max_m - depth_m);
+        let lo = -side(depth_m - self.min_m);
+        (lo, hi.max(lo))
+    }
+
+    /// Limits the insertion component of the tip twist `twist` (base frame; the linear
+    /// part in m/s) at depth `depth_m` along the unit shaft axis `axis` (start → end, the
+    /// direction of deeper insertion). Returns whether it was limited.
+    pub fn shape(
+        &self,
+        depth_m: f64,
+        axis: &Vector3<f64>,
+        period_s: f64,
+        twist: &mut Vector6<f64>,
+    ) -> bool {
+        let (lo, hi) = self.rate_bounds(depth_m, period_s);
+        let mut v = twist.fixed_rows_mut::<3>(0);
+        let along = v.dot(axis);
+        let allowed = along.clamp(lo, hi);
+        if allowed == along {
+            return false;
+        }
+        v += axis * (allowed - along);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RANGE: InsertionRange = InsertionRange {
+        min_m: 0.02,
+        max_m: 0.28,
+        deceleration_m_s2: 0.2,
+    };
+
+    #[test]
+    fn lateral_motion_passes_and_the_axial_part_stops_at_a_bound() {
+        let axis = Vector3::new(0.0, 0.6, 0.8);
+        let lateral = Vector3::new(1.0, 0.0, 0.0) * 0.05;
+        let mut twist = Vector6::zeros();
+        twist
+            .fixed_rows_mut::<3>(0)
+            .copy_from(&(lateral + axis * 0.05));
+        // At the deep bound: no further insertion, the lateral part untouched.
+        assert!(RANGE.shape(0.28, &axis, 1e-3, &mut twist));
+        let v = twist.fixed_rows::<3>(0).into_owned();
+        assert!(v.dot(&axis).abs() < 1e-15);
+        assert!((v - lateral).norm() < 1e-15);
+        // Mid-range: nothing changes.
+        let mut free = Vector6::zeros();
+        free.fixed_rows_mut::<3>(0).copy_from(&(axis * 0.05));
+        assert!(!RANGE.shape(0.15, &axis, 1e-3, &mut free));
+    }
+
+    #[test]
+    fn a_withdrawal_under_the_envelope_stops_inside_the_range() {
+        // Withdraw at 0.1 m/s from mid-range, always at the fastest allowed rate:
+        // the depth never passes the bound and the rate never drops faster than allowed.
+        let (t, mut depth, mut rate) = (1e-3, 0.15, -0.1f64);
+        for _ in 0..5000 {
+            let (lo, _) = RANGE.rate_bounds(depth, t);
+            let next = rate.max(lo).min(0.0);
+            assert!(next - rate <= RANGE.deceleration_m_s2 * t + 1e-12);
+            rate = next;
+            depth += rate * t;
+            assert!(depth >= RANGE.min_m - 1e-12, "depth {depth}");
+        }
+        assert!(rate.abs() < 1e-9 && (depth - RANGE.min_m).abs() < 1e-6);
+    }
+
+    #[test]
+    fn outside_the_range_it_moves_back() {
+        let (lo, hi) = RANGE.rate_bounds(0.30, 1e-3);
+        assert!(hi < 0.0 && lo <= hi);
+        let (lo, hi) = RANGE.rate_bounds(0.0, 1e-3);
+        assert!(lo > 0.0 && hi >= lo);
+    }
+}

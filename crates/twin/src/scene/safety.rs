@@ -1,0 +1,71 @@
+//! The scene's safety settings: the insertion range at the port and the RCM alarm.
+
+use pivot_control::InsertionRange;
+
+use super::resolve::Locator;
+use super::schema::SceneFile;
+use super::SceneError;
+use crate::rcm_watch::RcmWatch;
+
+/// How far from each end of the shaft the port is kept by default (m).
+pub const DEFAULT_INSERTION_MARGIN_M: f64 = 0.02;
+/// Default deceleration of the insertion motion at a bound of the range (m/s²).
+pub const DEFAULT_INSERTION_DECELERATION_M_S2: f64 = 0.2;
+
+/// The insertion range for a shaft `shaft_m` long whose port starts at depth `start_m`.
+/// Without `trocar.insertion_range_m` it is 20 mm from each end, widened to the start; a
+/// range given that does not hold the start is refused.
+pub(super) fn insertion_range(
+    file: &SceneFile,
+    shaft_m: f64,
+    start_m: f64,
+    at: &Locator,
+) -> Result<InsertionRange, SceneError> {
+    let t = &file.trocar;
+    let deceleration_m_s2 = t
+        .insertion_deceleration_m_s2
+        .unwrap_or(DEFAULT_INSERTION_DECELERATION_M_S2);
+    at.positive(&[("trocar.insertion_deceleration_m_s2", deceleration_m_s2)])?;
+    let key = "trocar.insertion_range_m";
+    let range = match t.insertion_range_m {
+        Some([min_m, max_m]) => {
+            let range = InsertionRange {
+                min_m,
+                max_m,
+                deceleration_m_s2,
+            };
+            range.validate().map_err(|m| at.error(key, m))?;
+            if max_m > shaft_m {
+                return Err(at.error(
+                    key,
+                    format!("max {max_m} m is beyond the shaft's length ({shaft_m:.4} m)"),
+                ));
+            }
+            if !(min_m..=max_m).contains(&start_m) {
+                return Err(at.error(
+                    key,
+                    format!("the port starts at depth {start_m:.4} m, outside [{min_m}, {max_m}]"),
+                ));
+            }
+            range
+        }
+        None => InsertionRange {
+            min_m: DEFAULT_INSERTION_MARGIN_M.min(start_m),
+            max_m: (shaft_m - DEFAULT_INSERTION_MARGIN_M).max(start_m),
+            deceleration_m_s2,
+        },
+    };
+    Ok(range)
+}
+
+/// `controller.rcm_alarm_m`, `rcm_settling_s`, `on_rcm_lost`.
+pub(super) fn rcm_watch(file: &SceneFile, at: &Locator) -> Result<RcmWatch, SceneError> {
+    let c = &file.controller;
+    at.positive(&[("controller.rcm_alarm_m", c.rcm_alarm_m)])?;
+    at.non_negative(&[("controller.rcm_settling_s", c.rcm_settling_s)])?;
+    Ok(RcmWatch {
+        alarm_m: c.rcm_alarm_m,
+        settling_s: c.rcm_settling_s,
+        on_lost: c.on_rcm_lost,
+    })
+}

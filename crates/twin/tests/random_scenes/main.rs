@@ -1,0 +1,210 @@
+//! Hard limits and the port on seeded random valid scenes (see `generator`): for every
+//! period of every case, checked from the trace independently of the summary's counts,
+//! - no commanded position, speed or acceleration beyond its limit (by more than 1e-9);
+//! - the insertion depth inside its range;
+//! - no non-finite value;
+//! - every period with the model RCM error above the alarm (after the settling time)
+//!   inside a reported `rcm.lost` event;
+//! - the run either completes or stops because the RCM was lost (never a controller
+//!   error or a non-finite value).
+//!
+//! CI runs a few hundred short cases; `cargo test --release -p pivot-twin --test
+//! random_scenes -- --ignored --nocapture` runs the large family and prints the figures
+//! for the note. `PIVOT_CASES=path` also writes each case's overrides, one JSON array a
+//! line, to replay them through `pivot run`.
+
+mod generator;
+
+use std::io::Write;
+
+use generator::{case, Base, Case};
+use pivot_twin::rcm_watch::StopKind;
+use pivot_twin::{run, RunOptions, RunResult, Scene};
+
+const TOLERANCE: f64 = 1e-9;
+/// The insertion depth may pass its bound by at most this (m): the depth is the model's
+/// at the measured state, so encoder noise moves it by micrometres.
+const INSERTION_TOLERANCE_M: f64 = 1e-4;
+
+/// What one case showed.
+struct Outcome {
+    periods: usize,
+    rcm_events: usize,
+    /// Largest model RCM error from the settling time on (m).
+    rcm_after_settling_m: f64,
+    stopped_rcm: bool,
+}
+
+fn check(bases: &[Base], c: &Case) -> Result<Outcome, String> {
+    let base = &bases[c.base];
+    let scene = Scene::load(&base.path, &c.overrides)
+        .map_err(|e| format!("a generated scene was refused: {e}"))?;
+    let RunResult { summary, trace } =
+        run(&scene, RunOptions::default()).map_err(|e| format!("run failed: {e}"))?;
+    match summary.stop_kind {
+        None | Some(StopKind::RcmLost) => {}
+        Some(k) => return Err(format!("stopped ({k:?}): {:?}", summary.stopped)),
+    }
+    let n = trace.joints;
+    let t = scene.controller.period_s;
+    // With `controller.acceleration_window = false` a velocity-level scene asks for no
+    // bound on its accelerations.
+    let bounded_acceleration = scene.acceleration.is_some() || scene.controller.acceleration_window;
+    for k in 0..trace.len() {
+        for (j, l) in scene.limits.iter().enumerate() {
+            let q = trace.at(&trace.q_cmd, k, j);
+            let dq = trace.at(&trace.dq_cmd, k, j);
+            let prev = if k == 0 {
+                0.0
+            } else {
+                trace.at(&trace.dq_cmd, k - 1, j)
+            };
+            let ddq = (dq - prev) / t;
+            let at = || format!("t = {:.4} s, joint {j}", trace.t_s[k]);
+            if !(q.is_finite() && dq.is_finite()) {
+                return Err(format!("non-finite command at {}", at()));
+            }
+            if q < l.position_min - TOLERANCE || q > l.position_max + TOLERANCE {
+                return Err(format!(
+                    "q_cmd {q} outside [{}, {}] at {}",
+                    l.position_min,
+                    l.position_max,
+                    at()
+                ));
+            }
+            if dq.abs() > l.velocity_max + TOLERANCE {
+                return Err(format!("dq_cmd {dq} beyond {} at {}", l.velocity_max, at()));
+            }
+            if bounded_acceleration && ddq.abs() > l.acceleration_max + TOLERANCE {
+                return Err(format!(
+                    "ddq {ddq} beyond {} at {}",
+                    l.acceleration_max,
+                    at()
+                ));
+            }
+        }
+        let depth = trace.insertion_depth_m[k];
+        if let Some(r) = scene.controller.insertion {
+            if depth < r.min_m - INSERTION_TOLERANCE_M || depth > r.max_m + INSERTION_TOLERANCE_M {
+                return Err(format!(
+                    "insertion depth {depth} outside [{}, {}] at t = {:.4} s",
+                    r.min_m, r.max_m, trace.t_s[k]
+                ));
+            }
+        }
+        let e = trace.rcm_error_m[k];
+        let finite = e.is_finite()
+            && depth.is_finite()
+            && trace.twist_ach[k].iter().all(|v| v.is_finite())
+            && trace.dq_lo[k * n..(k + 1) * n]
+                .iter()
+                .all(|v| v.is_finite())
+            && trace.dq_hi[k * n..(k + 1) * n]
+                .iter()
+                .all(|v| v.is_finite());
+        if !finite {
+            return Err(format!(
+                "non-finite trace value at t = {:.4} s",
+                trace.t_s[k]
+            ));
+        }
+        let w = &scene.rcm_watch;
+        if trace.t_s[k] >= w.settling_s && e > w.alarm_m {
+            let tk = trace.t_s[k];
+            let covered = summary
+                .rcm
+                .lost
+                .iter()
+                .any(|ev| ev.start_s <= tk && ev.end_s.is_none_or(|end| tk <= end));
+            if !covered {
+                return Err(format!(
+                    "RCM error {e} m above the alarm at t = {tk:.4} s outside every rcm.lost event"
+                ));
+            }
+        }
+    }
+    Ok(Outcome {
+        periods: trace.len(),
+        rcm_events: summary.rcm.lost.len(),
+        rcm_after_settling_m: summary.rcm.after_settling_max_m,
+        stopped_rcm: summary.stop_kind == Some(StopKind::RcmLost),
+    })
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+/// Runs cases `range` of the family and fails naming every failing case with the command
+/// that reproduces it.
+fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64) {
+    let bases = Base::both();
+    let mut dump = std::env::var_os("PIVOT_CASES").map(|p| {
+        std::io::BufWriter::new(std::fs::File::create(p).expect("PIVOT_CASES is writable"))
+    });
+    let (mut failures, mut outcomes) = (Vec::new(), Vec::new());
+    for i in range {
+        let c = case(&bases, seed, i, duration_s);
+        if let Some(w) = dump.as_mut() {
+            let scene = bases[c.base].path.display().to_string();
+            let line = serde_json::json!({"case": i, "scene": scene, "set": c.overrides});
+            writeln!(w, "{line}").unwrap();
+        }
+        match check(&bases, &c) {
+            Ok(o) => outcomes.push(o),
+            Err(e) => {
+                let sets: Vec<String> =
+                    c.overrides.iter().map(|o| format!("--set '{o}'")).collect();
+                failures.push(format!(
+                    "case {i}: {e}\n  pivot run {} {}",
+                    bases[c.base].path.display(),
+                    sets.join(" ")
+                ));
+            }
+        }
+    }
+    let mut after: Vec<f64> = outcomes.iter().map(|o| o.rcm_after_settling_m).collect();
+    after.sort_by(f64::total_cmp);
+    if !after.is_empty() {
+        println!(
+            "seed {seed}: {} cases passed, {} failed; {} periods; {} with RCM events ({} stopped on them); \
+             model RCM error after settling per case: max {:.3e} m, p99 {:.3e} m, median {:.3e} m",
+            outcomes.len(),
+            failures.len(),
+            outcomes.iter().map(|o| o.periods).sum::<usize>(),
+            outcomes.iter().filter(|o| o.rcm_events > 0).count(),
+            outcomes.iter().filter(|o| o.stopped_rcm).count(),
+            after[after.len() - 1],
+            percentile(&after, 99.0),
+            percentile(&after, 50.0),
+        );
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of the cases failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn limits_and_port_hold_on_random_scenes_first_half() {
+    family(12, 0..150, 0.8);
+}
+
+#[test]
+fn limits_and_port_hold_on_random_scenes_second_half() {
+    family(12, 150..300, 0.8);
+}
+
+/// The large family for the note (about 1,500 cases of 2 s).
+#[test]
+#[ignore]
+fn limits_and_port_hold_on_many_random_scenes() {
+    let count = std::env::var("PIVOT_RANDOM_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1500);
+    family(1200, 0..count, 2.0);
+}
