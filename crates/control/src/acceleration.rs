@@ -182,21 +182,38 @@ impl AccelerationController {
             &mut st.b_rcm,
         )?;
         let t = self.config.period_s;
-        let mut input = *input_twist;
-        let insertion_limited = self
-            .config
-            .insertion
-            .is_some_and(|r| shape_insertion(&r, &rcm, self.config.tip_gain, t, &mut input));
         st.tip.evaluate_acceleration(
             &st.chain,
             &mut st.data,
-            &input,
+            input_twist,
             dq_measured,
             self.config.tip_accel_gain,
             &mut st.j_tip,
             &mut st.x_tip,
             &mut st.b_tip,
         )?;
+        let mut input = *input_twist;
+        let insertion_limited = match self.config.insertion {
+            Some(range) => {
+                // The tip follows its command with the lag 1/K_a: what it will still travel
+                // along the shaft is counted as travelled, so it stops at the bound, not
+                // beyond it.
+                let gain = self.config.tip_accel_gain;
+                let lag_s = if gain > 0.0 { 1.0 / gain } else { 0.0 };
+                let now = st.tip.achieved(dq_measured);
+                let ahead = RcmState {
+                    depth: rcm.depth + now.fixed_rows::<3>(0).dot(&rcm.axis) * lag_s,
+                    ..rcm
+                };
+                let limited = shape_insertion(&range, &ahead, self.config.tip_gain, t, &mut input);
+                // The target is K_a (K'_p input − J q̇): linear in the input.
+                for r in 0..st.x_tip.len().min(3) {
+                    st.x_tip[r] += gain * self.config.tip_gain * (input[r] - input_twist[r]);
+                }
+                limited
+            }
+            None => false,
+        };
         // Feed-forward: the input's own rate of change (backward difference), K'_p scaled.
         let rate = (input - self.input_prev) * (self.config.tip_gain / t);
         self.input_prev = input;

@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+
 use pivot_twin::trace::Trace;
 use pivot_twin::{run, RunOptions, Scene};
 
@@ -39,36 +41,10 @@ fn variants(path: &Path) -> Vec<Scene> {
 /// trace with the scene's own limits.
 fn assert_within_limits(scene: &Scene, trace: &Trace) {
     assert_eq!(trace.dq_cmd.len(), trace.len() * trace.joints);
-    let t = scene.controller.period_s;
+    if let Some(crossing) = common::first_crossing(scene, trace) {
+        panic!("{crossing}");
+    }
     for k in 0..trace.len() {
-        for (j, l) in scene.limits.iter().enumerate() {
-            let q = trace.at(&trace.q_cmd, k, j);
-            let dq = trace.at(&trace.dq_cmd, k, j);
-            let prev = if k == 0 {
-                0.0
-            } else {
-                trace.at(&trace.dq_cmd, k - 1, j)
-            };
-            let at = trace.t_s[k];
-            assert!(
-                q >= l.position_min - 1e-9 && q <= l.position_max + 1e-9,
-                "{}: t = {at}: joint {j} at {q} beyond [{}, {}]",
-                scene.name,
-                l.position_min,
-                l.position_max
-            );
-            assert!(
-                dq.abs() <= l.velocity_max + 1e-9,
-                "{}: t = {at}: joint {j} speed {dq}",
-                scene.name
-            );
-            let acc = (dq - prev) / t;
-            assert!(
-                acc.abs() <= l.acceleration_max + 1e-6,
-                "{}: t = {at}: joint {j} acceleration {acc}",
-                scene.name
-            );
-        }
         // On the physics twin: the shaft within 1 mm of the cannula's real centre, every
         // joint's real speed within 5 % of its limit.
         if trace.measured() {

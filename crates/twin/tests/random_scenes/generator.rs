@@ -52,7 +52,6 @@ impl Base {
 
 /// One generated case: which base and its overrides.
 pub struct Case {
-    pub index: u64,
     pub base: usize,
     pub overrides: Vec<String>,
 }
@@ -169,7 +168,6 @@ pub fn case(bases: &[Base], seed: u64, index: u64, duration_s: f64) -> Case {
     }
     input(&mut rng, base, duration_s, &mut o);
     Case {
-        index,
         base: b,
         overrides: o,
     }

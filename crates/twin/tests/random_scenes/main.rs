@@ -13,6 +13,8 @@
 //! for the note. `PIVOT_CASES=path` also writes each case's overrides, one JSON array a
 //! line, to replay them through `pivot run`.
 
+#[path = "../common/mod.rs"]
+mod common;
 mod generator;
 
 use std::io::Write;
@@ -21,7 +23,6 @@ use generator::{case, Base, Case};
 use pivot_twin::rcm_watch::StopKind;
 use pivot_twin::{run, RunOptions, RunResult, Scene};
 
-const TOLERANCE: f64 = 1e-9;
 /// The insertion depth may pass its bound by at most this (m): the depth is the model's
 /// at the measured state, so encoder noise moves it by micrometres.
 const INSERTION_TOLERANCE_M: f64 = 1e-4;
@@ -45,44 +46,11 @@ fn check(bases: &[Base], c: &Case) -> Result<Outcome, String> {
         None | Some(StopKind::RcmLost) => {}
         Some(k) => return Err(format!("stopped ({k:?}): {:?}", summary.stopped)),
     }
+    if let Some(crossing) = common::first_crossing(&scene, &trace) {
+        return Err(crossing);
+    }
     let n = trace.joints;
-    let t = scene.controller.period_s;
-    // With `controller.acceleration_window = false` a velocity-level scene asks for no
-    // bound on its accelerations.
-    let bounded_acceleration = scene.acceleration.is_some() || scene.controller.acceleration_window;
     for k in 0..trace.len() {
-        for (j, l) in scene.limits.iter().enumerate() {
-            let q = trace.at(&trace.q_cmd, k, j);
-            let dq = trace.at(&trace.dq_cmd, k, j);
-            let prev = if k == 0 {
-                0.0
-            } else {
-                trace.at(&trace.dq_cmd, k - 1, j)
-            };
-            let ddq = (dq - prev) / t;
-            let at = || format!("t = {:.4} s, joint {j}", trace.t_s[k]);
-            if !(q.is_finite() && dq.is_finite()) {
-                return Err(format!("non-finite command at {}", at()));
-            }
-            if q < l.position_min - TOLERANCE || q > l.position_max + TOLERANCE {
-                return Err(format!(
-                    "q_cmd {q} outside [{}, {}] at {}",
-                    l.position_min,
-                    l.position_max,
-                    at()
-                ));
-            }
-            if dq.abs() > l.velocity_max + TOLERANCE {
-                return Err(format!("dq_cmd {dq} beyond {} at {}", l.velocity_max, at()));
-            }
-            if bounded_acceleration && ddq.abs() > l.acceleration_max + TOLERANCE {
-                return Err(format!(
-                    "ddq {ddq} beyond {} at {}",
-                    l.acceleration_max,
-                    at()
-                ));
-            }
-        }
         let depth = trace.insertion_depth_m[k];
         if let Some(r) = scene.controller.insertion {
             if depth < r.min_m - INSERTION_TOLERANCE_M || depth > r.max_m + INSERTION_TOLERANCE_M {

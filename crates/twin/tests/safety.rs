@@ -1,0 +1,241 @@
+//! Regression tests of the hard limits and the port, each named after what it pins down:
+//! starts on a bound read through real encoders, the insertion range, RCM loss as an
+//! event, and the non-finite guard.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use pivot_twin::rcm_watch::StopKind;
+use pivot_twin::{run, RunOptions, RunResult, Scene};
+
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(name)
+}
+
+fn run_with(name: &str, sets: &[&str]) -> (Scene, RunResult) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let scene = Scene::load(&scene_path(name), &sets).unwrap();
+    let result = run(&scene, RunOptions::default()).unwrap();
+    (scene, result)
+}
+
+/// Issue 12, case 1: joint 1 starts exactly on its lower bound, read through a noisy
+/// encoder on the physics plant. The command used to start at the reading (−4.5e-6 rad)
+/// and stay beyond the bound for thousands of periods at acceleration level.
+#[test]
+fn start_on_a_bound_read_through_a_noisy_encoder_is_never_commanded_beyond_it() {
+    let (scene, r) = run_with(
+        "paper-acceleration.toml",
+        &[
+            "duration_s=2",
+            "limits.joints.joint_1.position=[0.0, 0.35]",
+            "encoder.noise_rad=1e-5",
+        ],
+    );
+    assert_eq!(common::first_crossing(&scene, &r.trace), None);
+    assert_eq!(r.summary.violations.position, 0);
+    // The first command starts on the bound, not at the reading.
+    assert!(r.trace.q_cmd[0] >= 0.0, "q_cmd = {}", r.trace.q_cmd[0]);
+}
+
+/// Issue 12, case 1 at velocity level: a start 3e-5 rad inside the bound read through a
+/// 1e-4 rad encoder quantum (reads 0, outside). The box used to be formed at the reading
+/// and crossed: 0.03 rad/s in the first period, 30 rad/s² against a 9.2 rad/s² limit.
+#[test]
+fn start_near_a_bound_read_through_a_coarse_encoder_has_no_acceleration_spike() {
+    let (scene, r) = run_with(
+        "paper-velocity.toml",
+        &[
+            "duration_s=2",
+            "robot.initial_q[0]=3e-5",
+            "limits.joints.joint_1.position=[3e-5, 0.423]",
+            "encoder.quantum_rad=1e-4",
+        ],
+    );
+    assert_eq!(common::first_crossing(&scene, &r.trace), None);
+    let limit = &scene.limits[0];
+    let first_acc = r.trace.dq_cmd[0].abs() / scene.controller.period_s;
+    assert!(first_acc <= limit.acceleration_max, "{first_acc} rad/s²");
+    assert_eq!(r.summary.violations.acceleration, 0);
+}
+
+/// Issue 12, case 2: a helix along the shaft withdraws the instrument (and, reversed,
+/// pushes it in) far beyond the shaft; the insertion depth stays within its range, is held
+/// at the bound for a while, and lateral motion goes on meanwhile.
+#[test]
+fn withdrawing_or_pushing_in_stops_at_the_insertion_range() {
+    for pitch in [-0.3, 0.3] {
+        let (scene, r) = run_with(
+            "paper-velocity.toml",
+            &[
+                "duration_s=4",
+                "plant=\"ideal\"",
+                "input={ kind = \"helix\" }",
+                "input.radius_m=0.02",
+                "input.period_s=2.0",
+                "input.ramp_s=0.2",
+                &format!("input.pitch_m={pitch}"),
+            ],
+        );
+        let range = scene.controller.insertion.unwrap();
+        let s = &r.summary;
+        assert!(s.completed, "{:?}", s.stopped);
+        assert!(
+            s.insertion.min_m >= range.min_m - 1e-6 && s.insertion.max_m <= range.max_m + 1e-6,
+            "pitch {pitch}: depth {}..{} against {:?}",
+            s.insertion.min_m,
+            s.insertion.max_m,
+            range
+        );
+        // It did reach the bound (within 5 mm: the joint limits scale the tip task down on
+        // the way, so the envelope is approached more slowly), and was held there.
+        let reached = if pitch < 0.0 {
+            s.insertion.min_m - range.min_m
+        } else {
+            range.max_m - s.insertion.max_m
+        };
+        assert!(
+            reached < 5e-3,
+            "pitch {pitch}: {reached} m short of the bound"
+        );
+        assert!(
+            s.insertion.periods_at_bound > 100,
+            "{}",
+            s.insertion.periods_at_bound
+        );
+        // While held at the bound the tip still moves sideways.
+        let lateral = (0..r.trace.len())
+            .filter(|&k| r.trace.insertion_limited[k])
+            .map(|k| {
+                let v = r.trace.twist_ach[k].fixed_rows::<3>(0).into_owned();
+                (v - scene.port_axis * v.dot(&scene.port_axis)).norm()
+            })
+            .fold(0.0, f64::max);
+        assert!(lateral > 0.01, "lateral speed at the bound {lateral} m/s");
+        assert_eq!(common::first_crossing(&scene, &r.trace), None);
+        assert!(s.rcm.model_max_m < 1e-3, "RCM {}", s.rcm.model_max_m);
+    }
+}
+
+/// Without the range (the old behaviour) the same withdrawal pulls the tip out of the
+/// port: the test above can fail.
+#[test]
+fn without_the_range_the_same_withdrawal_leaves_the_port() {
+    let sets: Vec<String> = [
+        "duration_s=4",
+        "plant=\"ideal\"",
+        "input={ kind = \"helix\" }",
+        "input.radius_m=0.02",
+        "input.period_s=2.0",
+        "input.ramp_s=0.2",
+        "input.pitch_m=-0.3",
+    ]
+    .map(String::from)
+    .to_vec();
+    let mut scene = Scene::load(&scene_path("paper-velocity.toml"), &sets).unwrap();
+    scene.controller.insertion = None;
+    let r = run(&scene, RunOptions::default()).unwrap();
+    assert!(
+        r.summary.insertion.min_m < 0.01,
+        "{}",
+        r.summary.insertion.min_m
+    );
+}
+
+/// Issue 12, case 3: an RCM error above the alarm is an event in the log and the summary,
+/// and with `on_rcm_lost = "stop"` (the default) the robot is brought to rest and the run
+/// ends there, not completed.
+#[test]
+fn an_rcm_error_above_the_alarm_is_an_event_and_stops_the_robot() {
+    // An alarm below what the controller holds on this run after settling (about 10 µm).
+    let (scene, r) = run_with(
+        "paper-velocity.toml",
+        &["duration_s=3", "controller.rcm_alarm_m=5e-6"],
+    );
+    let s = &r.summary;
+    assert!(!s.completed);
+    assert_eq!(s.stop_kind, Some(StopKind::RcmLost));
+    let first = s.rcm.lost.first().expect("a lost event");
+    assert!(first.max_m > 5e-6 && first.start_s >= scene.rcm_watch.settling_s);
+    // At rest at the end, with no limit crossed on the way.
+    let n = r.trace.joints;
+    let last = &r.trace.dq_cmd[(r.trace.len() - 1) * n..];
+    assert!(last.iter().all(|v| v.abs() < 1e-4), "{last:?}");
+    assert_eq!(common::first_crossing(&scene, &r.trace), None);
+    // Every flagged period is inside a reported event, and the other way round.
+    let flagged = r.trace.rcm_lost.iter().filter(|&&l| l).count();
+    assert_eq!(flagged, s.rcm.lost_periods);
+    assert!(flagged > 0);
+
+    // With "warn" the run goes on to the end and reports the same first event.
+    let (_, w) = run_with(
+        "paper-velocity.toml",
+        &[
+            "duration_s=3",
+            "controller.rcm_alarm_m=5e-6",
+            "controller.on_rcm_lost=\"warn\"",
+        ],
+    );
+    assert!(w.summary.completed);
+    assert_eq!(w.summary.rcm.lost[0].start_s, first.start_s);
+}
+
+/// The RCM task itself scaled (a registered trocar 5 mm off the shaft, a slow arm) is a
+/// loss from the first period, whatever the settling time.
+#[test]
+fn a_scaled_rcm_task_is_a_loss_at_once() {
+    let base = Scene::load(&scene_path("paper-velocity.toml"), &[]).unwrap();
+    let side = base.port_axis.cross(&nalgebra::Vector3::z()).normalize();
+    let p = base.trocar.coords + side * 5e-3;
+    let trocar = format!(
+        "trocar={{ position_m = [{:?}, {:?}, {:?}] }}",
+        p.x, p.y, p.z
+    );
+    let (_, r) = run_with(
+        "paper-velocity.toml",
+        &[
+            "duration_s=1",
+            "plant=\"ideal\"",
+            "limits.acceleration_rad_s2=0.5",
+            &trocar,
+            "controller.on_rcm_lost=\"warn\"",
+        ],
+    );
+    let s = &r.summary;
+    assert!(
+        s.scaling.scaled_periods[0] > 0,
+        "the RCM task was never scaled"
+    );
+    assert_eq!(s.rcm.lost[0].start_s, 0.0);
+}
+
+/// Issue 12, case 4: huge gains or input sizes overflow to NaN inside the solve; the run
+/// stops at that period, says so, and records nothing non-finite.
+#[test]
+fn a_non_finite_value_stops_the_run_at_its_period() {
+    for set in ["input.radius_m=1e308", "controller.tip_gain=1e308"] {
+        let (_, r) = run_with(
+            "paper-velocity.toml",
+            &["duration_s=1", set, "controller.on_rcm_lost=\"warn\""],
+        );
+        let s = &r.summary;
+        assert!(!s.completed, "{set}");
+        assert_eq!(
+            s.stop_kind,
+            Some(StopKind::NonFinite),
+            "{set}: {:?}",
+            s.stopped
+        );
+        assert!(
+            s.stopped.as_ref().unwrap().contains("period"),
+            "{:?}",
+            s.stopped
+        );
+        assert!(r.trace.q_cmd.iter().all(|v| v.is_finite()));
+        assert!(r.trace.dq_cmd.iter().all(|v| v.is_finite()));
+        assert!(s.violations.position + s.violations.velocity == 0);
+    }
+}
