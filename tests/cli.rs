@@ -342,3 +342,63 @@ fn solve_refuses_bad_files_naming_problem_and_field() {
         &["/no/such/file.json"],
     );
 }
+
+/// Every value at the edge of floating point: the solver must not answer `null` or claim
+/// `met` for an answer it could not compute.
+#[test]
+fn solve_never_prints_null_or_met_for_an_overflowing_problem() {
+    let big = 1e308;
+    let problem = serde_json::json!({"problems": [{"id": "huge", "n": 3,
+        "lo": [-big, -big, -big], "hi": [big, big, big],
+        "tasks": [{"J": [[big, big, big]], "dx": [big]}]}]});
+    let path = temp_file("huge.json", &problem.to_string());
+    let out = pivot(&["solve", path.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(!text.contains("null"), "{text}");
+    if out.status.success() {
+        let line: Value = serde_json::from_str(text.trim()).unwrap();
+        assert_ne!(line["status"][0], "met", "{text}");
+    } else {
+        refused(&out, &["huge", "not finite"]);
+    }
+}
+
+/// A run that overflows to NaN stops at that period with exit code 4, a summary that says
+/// so, and a log with nothing non-finite in it.
+#[test]
+fn a_run_that_meets_a_non_finite_value_exits_4() {
+    let dir = std::env::temp_dir().join(format!("pivot-cli-nonfinite-{}", std::process::id()));
+    let scene = root().join("scenes/paper-velocity.toml");
+    let out = pivot(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "-q",
+        "--set",
+        "duration_s=0.5",
+        "--set",
+        "plant=\"ideal\"",
+        "--set",
+        "input.radius_m=1e308",
+        "--set",
+        "controller.on_rcm_lost=\"warn\"",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["completed"], false);
+    assert_eq!(summary["stop_kind"], "non-finite");
+    let log = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let rows = log.lines().count() - 1;
+    assert_eq!(rows as u64, summary["steps"].as_u64().unwrap());
+    for bad in ["NaN", "inf"] {
+        assert!(!log.contains(bad), "the log holds {bad}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -162,19 +162,14 @@ fn the_same_scene_gives_the_same_log() {
         let out_dir = dir.join(format!("run{k}"));
         let out = run_quietly("gen3-6dof-translation.toml", &out_dir, &["duration_s=2"]);
         assert!(out.status.success(), "{}", stderr(&out));
-        let (header, rows) = csv(&out_dir.join("log.csv"));
-        let timing = header.iter().position(|h| h == "solve_us").unwrap();
-        let rows: Vec<Vec<String>> = rows
-            .into_iter()
-            .map(|mut r| {
-                r.remove(timing);
-                r
-            })
-            .collect();
+        let log = std::fs::read(out_dir.join("log.csv")).unwrap();
         assert!(!out_dir.join("fig3_rcm_deviation.png").exists());
-        logs.push(rows);
+        // Wall-clock times are in timing.csv, on request only.
+        assert!(!out_dir.join("timing.csv").exists());
+        logs.push(log);
     }
-    assert_eq!(logs[0].len(), 2000);
+    assert_eq!(String::from_utf8_lossy(&logs[0]).lines().count(), 2001);
+    // Byte for byte.
     assert!(logs[0] == logs[1], "two runs of one scene differ");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -288,6 +283,35 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
                 "joint_1".into(),
                 "outside".into(),
             ],
+        },
+        Case {
+            name: "insertion-range-without-the-start",
+            text: good.replacen(
+                "insertion_depth_m = 0.12",
+                "insertion_depth_m = 0.12\ninsertion_range_m = [0.15, 0.3]",
+                1,
+            ),
+            line_of: "insertion_range_m",
+            needles: vec![
+                "trocar.insertion_range_m".into(),
+                "outside [0.15, 0.3]".into(),
+            ],
+        },
+        Case {
+            name: "insertion-range-beyond-the-shaft",
+            text: good.replacen(
+                "insertion_depth_m = 0.12",
+                "insertion_depth_m = 0.12\ninsertion_range_m = [0.02, 0.5]",
+                1,
+            ),
+            line_of: "insertion_range_m",
+            needles: vec!["trocar.insertion_range_m".into(), "shaft".into()],
+        },
+        Case {
+            name: "rcm-alarm-zero",
+            text: good.replacen("rcm_kp = 10.0", "rcm_kp = 10.0\nrcm_alarm_m = 0.0", 1),
+            line_of: "rcm_alarm_m",
+            needles: vec!["controller.rcm_alarm_m".into()],
         },
     ];
     for case in cases {

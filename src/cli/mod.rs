@@ -7,7 +7,7 @@ mod solve;
 mod video;
 
 use std::fmt;
-use std::path::PathBuf;
+use std::path::Path;
 
 use clap::{Parser, Subcommand};
 
@@ -43,8 +43,9 @@ pub enum CliError {
     Failed(Vec<String>),
     /// A run could not write its outputs or its controller could not start. Exit code 3.
     Run(String),
-    /// Stopped by Ctrl-C after flushing what was written. Exit code 130.
-    Interrupted,
+    /// Stopped by a signal (SIGINT, SIGTERM, SIGHUP) after flushing what was written.
+    /// Exit code 128 + the signal's number: 130, 143, 129.
+    Interrupted(i32),
     /// A run met a non-finite value and stopped there (outputs so far are written).
     /// Exit code 4.
     NonFinite(String),
@@ -56,7 +57,7 @@ impl CliError {
             CliError::Input(_) => 2,
             CliError::Failed(_) => 1,
             CliError::Run(_) => 3,
-            CliError::Interrupted => 130,
+            CliError::Interrupted(signal) => (128 + signal).clamp(0, 255) as u8,
             CliError::NonFinite(_) => 4,
         }
     }
@@ -74,8 +75,23 @@ impl fmt::Display for CliError {
                 }
                 Ok(())
             }
-            CliError::Interrupted => f.write_str("interrupted; outputs so far are flushed"),
+            CliError::Interrupted(signal) => write!(
+                f,
+                "interrupted by {}; outputs so far are flushed",
+                signal_name(*signal)
+            ),
         }
+    }
+}
+
+/// The conventional name of a stop signal.
+fn signal_name(signal: i32) -> String {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    match signal {
+        SIGINT => "SIGINT".into(),
+        SIGTERM => "SIGTERM".into(),
+        SIGHUP => "SIGHUP".into(),
+        other => format!("signal {other}"),
     }
 }
 
@@ -92,8 +108,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
 }
 
-/// Reads a whole input file, naming it on failure.
-pub fn read_input(path: &PathBuf) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))
+/// Reads a whole input file under the one text policy (UTF-8, a BOM skipped), naming the
+/// file, and the line of a bad byte, on failure.
+pub fn read_input(path: &Path) -> Result<String, CliError> {
+    pivot_twin::text::read_text(path).map_err(|e| input_error(e.to_string()))
 }

@@ -2,7 +2,7 @@
 //! terminal summary and exit codes.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use pivot_twin::assertions::TASK_NAMES;
@@ -51,16 +51,22 @@ impl VideoArgs {
         self.video.is_some() || self.frames.is_some()
     }
 
-    /// The flags as scene overrides, so that the scene's checks name them.
-    fn overrides(&self) -> Vec<String> {
+    /// The flags as scene overrides, so that the scene's checks name them; a value TOML
+    /// cannot carry is refused here, naming the flag.
+    fn overrides(&self) -> Result<Vec<String>, CliError> {
         let mut v = Vec::new();
         if let Some(fps) = self.fps {
+            if !(fps.is_finite() && fps > 0.0) {
+                return Err(input_error(format!(
+                    "--fps {fps}: must be a positive number of frames per second"
+                )));
+            }
             v.push(format!("video.fps={fps:?}"));
         }
         if let Some((w, h)) = self.size {
             v.push(format!("video.size=[{w}, {h}]"));
         }
-        v
+        Ok(v)
     }
 }
 
@@ -83,12 +89,36 @@ pub struct CheckArgs {
     set: Vec<String>,
 }
 
-/// Set by Ctrl-C; runs stop after the current period and keep what they wrote.
+/// Set by SIGINT (Ctrl-C), SIGTERM (schedulers, CI runners) or SIGHUP (a closed terminal);
+/// runs stop after the current period and keep what they wrote.
 static STOP: AtomicBool = AtomicBool::new(false);
+/// Which of them arrived first.
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
 
 fn install_interrupt() {
-    // Only the first call can install; later ones fail harmlessly.
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for signal in [SIGINT, SIGTERM, SIGHUP] {
+            // SAFETY: the handler only stores to atomics, which is async-signal-safe.
+            // Should registering fail, the signal keeps its default action (the process
+            // ends), which is no worse than before.
+            let _ = unsafe {
+                signal_hook::low_level::register(signal, move || {
+                    let _ = SIGNAL.compare_exchange(0, signal, Ordering::SeqCst, Ordering::SeqCst);
+                    STOP.store(true, Ordering::SeqCst);
+                })
+            };
+        }
+    });
+}
+
+/// The error for a run stopped by a signal.
+fn interrupted() -> CliError {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => CliError::Interrupted(signal_hook::consts::SIGINT),
+        signal => CliError::Interrupted(signal),
+    }
 }
 
 /// One run of a scene, or one per value of its sweep: (label, scene).
@@ -136,6 +166,7 @@ fn run_one(
     let options = RunOptions {
         log: scene.file.outputs.log,
         plots: scene.file.outputs.plots,
+        timing: scene.file.outputs.timing,
         out_dir,
         stop: Some(&STOP),
         progress: Some(&mut tick),
@@ -278,7 +309,7 @@ fn failures(s: &Summary) -> Vec<String> {
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     install_interrupt();
     let mut set = args.set.clone();
-    set.extend(args.video.overrides());
+    set.extend(args.video.overrides()?);
     let runs = variants(&args.scene, &set)?;
     let base_dir = args
         .out
@@ -309,10 +340,10 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         }
         non_finite(&result.summary)?;
         failed.extend(failures(&result.summary));
-        let interrupted = STOP.load(Ordering::Relaxed);
+        let stopped_by_signal = STOP.load(Ordering::Relaxed);
         results.push((label.clone().unwrap_or_default(), result));
-        if interrupted {
-            return Err(CliError::Interrupted);
+        if stopped_by_signal {
+            return Err(interrupted());
         }
     }
     if sweep {
@@ -416,7 +447,7 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
         non_finite(s)?;
         failed.extend(f);
         if STOP.load(Ordering::Relaxed) {
-            return Err(CliError::Interrupted);
+            return Err(interrupted());
         }
     }
     if failed.is_empty() {

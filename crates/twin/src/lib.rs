@@ -17,6 +17,7 @@ pub mod run;
 pub mod safety_summary;
 pub mod scene;
 pub mod summary;
+pub mod text;
 pub mod trace;
 
 pub use run::{run, RunError, RunOptions, RunResult};

@@ -1,6 +1,7 @@
 //! log.csv: one row per control period, written as the run goes (buffered; flushed at the
 //! end and whenever a run stops early). Numbers print in Rust's shortest round-trip form,
-//! so the log of a scene is the same byte for byte on every run except `solve_us`.
+//! so the log of a scene is the same byte for byte on every run. Wall-clock timings are
+//! not in it: `timing.csv` holds them, on request.
 
 use std::io::{self, Write};
 
@@ -42,7 +43,6 @@ pub fn header(joint_names: &[String], measured: bool, acceleration: bool) -> Str
     cols.push("held".into());
     cols.push("rcm_lost".into());
     cols.push("insertion_limited".into());
-    cols.push("solve_us".into());
     if measured {
         for q in ["q_meas", "dq_meas"] {
             cols.extend(joint_names.iter().map(|j| format!("{q}.{j}")));
@@ -90,13 +90,12 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
     }
     write!(
         w,
-        ",{},{},{},{},{},{}",
+        ",{},{},{},{},{}",
         trace.deviation_rad[k],
         u8::from(trace.estop[k]),
         u8::from(trace.held[k]),
         u8::from(trace.rcm_lost[k]),
         u8::from(trace.insertion_limited[k]),
-        trace.solve_us[k]
     )?;
     if trace.measured() {
         for series in [&trace.q_true, &trace.dq_true] {
@@ -112,4 +111,14 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
         )?;
     }
     writeln!(w)
+}
+
+/// timing.csv: the wall time of each period's controller step (µs), which differs from run
+/// to run and so is kept out of log.csv.
+pub fn write_timing(w: &mut impl Write, trace: &Trace) -> io::Result<()> {
+    writeln!(w, "t_s,solve_us")?;
+    for (t, us) in trace.t_s.iter().zip(&trace.solve_us) {
+        writeln!(w, "{t},{us}")?;
+    }
+    Ok(())
 }

@@ -27,6 +27,8 @@ pub struct RunOptions<'a> {
     pub out_dir: Option<PathBuf>,
     pub log: bool,
     pub plots: bool,
+    /// Also write timing.csv (wall-clock controller step times; not reproducible).
+    pub timing: bool,
     /// Set from outside (Ctrl-C) to stop after the current period.
     pub stop: Option<&'a AtomicBool>,
     /// Called with (periods done, periods planned) about a hundred times per run.
@@ -270,6 +272,13 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let wall_s = started.elapsed().as_secs_f64();
     if let Some((mut w, path)) = log_out {
         w.flush().map_err(io_error(&path))?;
+    }
+    if let (Some(dir), true) = (&options.out_dir, options.timing) {
+        let path = dir.join("timing.csv");
+        let mut w = BufWriter::new(File::create(&path).map_err(io_error(&path))?);
+        log::write_timing(&mut w, &trace)
+            .and_then(|()| w.flush())
+            .map_err(io_error(&path))?;
     }
     let observer_result = match options.observer.as_mut() {
         Some(obs) => obs.finish(),

@@ -13,13 +13,14 @@ pub struct SceneError {
 }
 
 impl SceneError {
+    /// Messages longer than a few lines are cut: they may echo what the user wrote.
     pub fn new(file: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             file: file.into(),
             line: None,
             column: None,
             key: None,
-            message: message.into(),
+            message: crate::text::truncated(&message.into(), 400),
         }
     }
 

@@ -81,17 +81,38 @@ impl Scene {
     /// as a TOML value, or as a string when it is not one.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
         let file_name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SceneError::new(&file_name, format!("cannot read: {e}")))?;
+        let text = crate::text::read_text(path)
+            .map_err(|e| SceneError::new(&file_name, e.message).at_line(e.line))?;
         let map = SourceMap::new(&text);
         let at_offset = |e: &toml::de::Error| {
-            let mut err = SceneError::new(&file_name, e.message().trim_end());
-            if let Some(span) = e.span() {
-                let (line, col) = map.line_col(span.start);
-                err = err.at_line(Some(line)).at_column(Some(col));
-                if let Some(key) = map.key_at(span.start) {
-                    err = err.key(key.to_string());
+            let message = e.message().trim_end();
+            let mut err = SceneError::new(&file_name, message);
+            // "missing field `x`": name the key and its table, not what the span starts at.
+            let missing = message
+                .strip_prefix("missing field `")
+                .and_then(|m| m.split('`').next());
+            match (e.span(), missing) {
+                (Some(span), Some(field)) => {
+                    let table = map.key_at(span.start).filter(|_| span.start > 0);
+                    err = match &table {
+                        Some(t) => err
+                            .at_line(Some(map.line_col(span.start).0))
+                            .key(format!("{t}.{field}")),
+                        None => err.key(field.to_string()),
+                    };
+                    err.message = match table {
+                        Some(t) => format!("missing key `{field}` in [{t}]"),
+                        None => format!("missing key `{field}` (or its table [{field}])"),
+                    };
                 }
+                (Some(span), None) => {
+                    let (line, col) = map.line_col(span.start);
+                    err = err.at_line(Some(line)).at_column(Some(col));
+                    if let Some(key) = map.key_at(span.start) {
+                        err = err.key(key.to_string());
+                    }
+                }
+                _ => {}
             }
             err
         };
@@ -109,8 +130,11 @@ impl Scene {
                 if let Err(e) = toml::from_str::<SceneFile>(&text) {
                     return Err(at_offset(&e));
                 }
-                return Err(SceneError::new(&file_name, e.message().trim_end())
-                    .key(format!("--set {}", overrides.join(" --set "))));
+                let err = SceneError::new(&file_name, e.message().trim_end());
+                if overrides.is_empty() {
+                    return Err(err);
+                }
+                return Err(err.key(format!("--set {}", overrides.join(" --set "))));
             }
         };
         let locate = Locator {
@@ -141,6 +165,18 @@ impl Locator<'_> {
             return err.key(format!("{key} (from --set {arg})"));
         }
         err.at_line(self.map.line_of(&path)).key(key)
+    }
+
+    /// Whether the user wrote `key` (in the file or with `--set`), not a default.
+    pub(super) fn written(&self, key: &str) -> bool {
+        let Some(path) = KeyPath::parse(key) else {
+            return false;
+        };
+        self.map.span_of(&path).is_some()
+            || self
+                .overridden
+                .iter()
+                .any(|(k, _)| path.starts_with(k) || k.starts_with(&path))
     }
 
     /// Each value must be finite and > 0.
@@ -218,6 +254,16 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         ("controller.tip_accel_gain", c.tip_accel_gain),
     ])?;
 
+    if c.look_ahead > MAX_LOOK_AHEAD {
+        return Err(at.error(
+            "controller.look_ahead",
+            format!(
+                "{} periods: each period would simulate that many ahead; at most {MAX_LOOK_AHEAD}",
+                c.look_ahead
+            ),
+        ));
+    }
+
     let urdf = dir.join(&file.robot.urdf);
     let r = &file.robot;
     let chain = Chain::from_urdf_file(&urdf, &r.base, &r.tip)
@@ -241,6 +287,15 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
 
     let limits = joint_limits(&chain, &file, at)?;
     let n = chain.dof();
+    if n > MAX_JOINTS {
+        return Err(at.error(
+            "robot.tip",
+            format!(
+                "the chain {} → {} has {n} joints; pivot supports at most {MAX_JOINTS}",
+                r.base, r.tip
+            ),
+        ));
+    }
     if r.initial_q.len() != n {
         return Err(at.error(
             "robot.initial_q",
@@ -259,8 +314,10 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             return Err(at.error(
                 &format!("robot.initial_q[{i}]"),
                 format!(
-                    "{name} starts at {q}, outside its position limits [{}, {}]",
-                    l.position_min, l.position_max
+                    "{name} starts at {}, outside its position limits [{}, {}]",
+                    readable(q),
+                    readable(l.position_min),
+                    readable(l.position_max)
                 ),
             ));
         }
@@ -328,6 +385,18 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         if a.max.is_none() && a.min.is_none() {
             return Err(at.error(&format!("assert[{i}]"), "give max, min or both"));
         }
+        if let (Some(lo), Some(hi)) = (a.min, a.max) {
+            if lo > hi {
+                return Err(at.error(
+                    &format!("assert[{i}].min"),
+                    format!(
+                        "min {} is above max {}: the assertion could never pass",
+                        readable(lo),
+                        readable(hi)
+                    ),
+                ));
+            }
+        }
         for (k, v) in [("max", a.max), ("min", a.min)] {
             if v.is_some_and(f64::is_nan) {
                 return Err(at.error(&format!("assert[{i}].{k}"), "NaN is not a bound"));
@@ -343,21 +412,39 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         if KeyPath::parse(&sweep.key).is_none() || sweep.values.is_empty() {
             return Err(at.error("sweep", "needs a key path and at least one value"));
         }
+        if let Some(i) = sweep.values.iter().position(|v| !v.is_finite()) {
+            return Err(at.error(
+                &format!("sweep.values[{i}]"),
+                format!("{} is not a finite number", sweep.values[i]),
+            ));
+        }
     }
 
     let name = file.name.clone().unwrap_or_else(|| {
         path.file_stem()
             .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
     });
-    if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
-        return Err(at.error("name", format!("\"{name}\" cannot name a directory")));
+    if name.is_empty()
+        || name.contains(['/', '\\'])
+        || name.chars().any(char::is_control)
+        || name.len() > MAX_NAME_BYTES
+        || name == "."
+        || name == ".."
+    {
+        return Err(at.error(
+            "name",
+            format!(
+                "{:?} cannot name a directory (no slashes or control characters, at most {MAX_NAME_BYTES} bytes)",
+                crate::text::truncated(&name, 60)
+            ),
+        ));
     }
     let out_dir = file
         .outputs
         .dir
         .as_ref()
         .map_or_else(|| Path::new("out").join(&name), PathBuf::from);
-    let steps = (file.duration_s / period).round() as usize;
+    let steps = periods(file.duration_s, period, at)?;
     let mut framed: Vec<Point3<f64>> = chain
         .link_names()
         .iter()
@@ -526,8 +613,14 @@ fn physics_setup(
             b.tilt_damping_n_m_s_rad,
         ),
     ])?;
-    if b.capsules < 3 {
-        return Err(at.error("trocar.body.capsules", "a ring needs at least 3 capsules"));
+    if !(3..=MAX_CAPSULES).contains(&b.capsules) {
+        return Err(at.error(
+            "trocar.body.capsules",
+            format!(
+                "{} capsules: a ring needs at least 3 and at most {MAX_CAPSULES}",
+                b.capsules
+            ),
+        ));
     }
     let push_n = finite3("trocar.body.push_n", b.push_n, at)?;
     at.non_negative(&[
@@ -569,6 +662,58 @@ fn physics_setup(
         velocity_tolerance: p.velocity_tolerance,
         model,
     })
+}
+
+/// The most control periods one run may have: its trace is kept in memory (about 1 kB a
+/// period for the 9-joint robot on the physics plant), so 10 million periods (2.8 h at
+/// 1 ms) is about 10 GB.
+pub const MAX_PERIODS: usize = 10_000_000;
+/// The look-ahead simulates this many periods per period at most.
+pub const MAX_LOOK_AHEAD: usize = 1_000;
+/// Capsules per cannula ring (each is a collider the physics step tests).
+pub const MAX_CAPSULES: usize = 256;
+/// A scene's name becomes a directory name.
+pub const MAX_NAME_BYTES: usize = 100;
+/// Joints of a chain: saturation is recorded as a 64-bit mask per period.
+pub const MAX_JOINTS: usize = 64;
+
+/// A number as a person writes it: at most 6 significant digits (0.4, not
+/// 0.39999999999999997), in scientific form when very large or small.
+pub fn readable(v: f64) -> String {
+    let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(v);
+    let a = rounded.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e6).contains(&a) {
+        format!("{rounded:e}")
+    } else {
+        format!("{rounded}")
+    }
+}
+
+/// The number of control periods in `duration_s`: at least one, at most [`MAX_PERIODS`].
+fn periods(duration_s: f64, period_s: f64, at: &Locator) -> Result<usize, SceneError> {
+    let n = (duration_s / period_s).round();
+    if n < 1.0 {
+        return Err(at.error(
+            "duration_s",
+            format!(
+                "{} s is shorter than one control period ({} s)",
+                readable(duration_s),
+                readable(period_s)
+            ),
+        ));
+    }
+    if n > MAX_PERIODS as f64 {
+        return Err(at.error(
+            "duration_s",
+            format!(
+                "{} s at a period of {} s is {:.3e} periods; a run may have at most {MAX_PERIODS}",
+                readable(duration_s),
+                readable(period_s),
+                n
+            ),
+        ));
+    }
+    Ok(n as usize)
 }
 
 pub(super) fn finite3(key: &str, v: [f64; 3], at: &Locator) -> Result<Vector3<f64>, SceneError> {
@@ -676,8 +821,8 @@ fn input(
             .as_ref()
             .ok_or_else(|| at.error("input.file", "a csv input needs file = \"...\""))?;
         let csv = dir.join(name);
-        let text = std::fs::read_to_string(&csv)
-            .map_err(|e| at.error("input.file", format!("cannot read {}: {e}", csv.display())))?;
+        let text =
+            crate::text::read_text(&csv).map_err(|e| at.error("input.file", e.to_string()))?;
         return RecordedTwists::parse(&csv.display().to_string(), &text)
             .map(Input::Recorded)
             .map_err(|e| at.error("input.file", e.to_string()));

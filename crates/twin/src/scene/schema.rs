@@ -325,6 +325,8 @@ pub struct OutputsSection {
     pub dir: Option<String>,
     pub log: bool,
     pub plots: bool,
+    /// timing.csv: each period's controller step wall time (differs between runs).
+    pub timing: bool,
 }
 
 impl Default for OutputsSection {
@@ -333,6 +335,7 @@ impl Default for OutputsSection {
             dir: None,
             log: true,
             plots: true,
+            timing: false,
         }
     }
 }

@@ -49,13 +49,20 @@ pub(super) fn video_settings(
     at: &Locator,
 ) -> Result<VideoSettings, SceneError> {
     at.positive(&[("video.fps", v.fps)])?;
-    if v.fps > 1.0 / period_s + 1e-9 {
+    // The default frame rate follows a slow control loop down; a rate the user wrote is
+    // checked against it.
+    let rate_hz = 1.0 / period_s;
+    let fps = if at.written("video.fps") {
+        v.fps
+    } else {
+        v.fps.min(rate_hz)
+    };
+    if fps > rate_hz + 1e-9 {
         return Err(at.error(
             "video.fps",
             format!(
-                "{} frames/s is faster than the control loop ({} Hz)",
-                v.fps,
-                1.0 / period_s
+                "{fps} frames/s is faster than the control loop ({} Hz)",
+                crate::scene::resolve::readable(rate_hz)
             ),
         ));
     }
@@ -117,7 +124,7 @@ pub(super) fn video_settings(
         ));
     }
     Ok(VideoSettings {
-        fps: v.fps,
+        fps,
         width,
         height,
         msaa: v.msaa,

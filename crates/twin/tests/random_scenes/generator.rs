@@ -78,7 +78,6 @@ pub fn case(bases: &[Base], seed: u64, index: u64, duration_s: f64) -> Case {
     let acceleration = rng.unit() < 0.4;
     if acceleration {
         o.push("controller.level=\"acceleration\"".into());
-        o.push("controller.on_rcm_lost=\"warn\"".into());
         if rng.unit() < 0.15 {
             o.push(format!("controller.look_ahead={}", 1 + rng.below(8)));
         }

@@ -1,0 +1,81 @@
+//! Stopped processes: SIGINT, SIGTERM and SIGHUP during a run all flush the log at a row
+//! boundary, write a summary that says the run did not complete, and exit with the
+//! conventional code 128 + signal.
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{root, scratch};
+use serde_json::Value;
+
+fn stop_a_run_with(signal: &str, code: i32) {
+    let dir = scratch(&format!("signal-{signal}"));
+    let scene = root().join("scenes/paper-velocity.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+            "--set",
+            "duration_s=600",
+            "--set",
+            "plant=\"ideal\"",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run is well under way: its log has grown past its buffer.
+    let log = dir.join("log.csv");
+    let start = Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let sent = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{signal}: {err}");
+    assert!(err.contains(&format!("SIG{signal}")), "{signal}: {err}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["completed"], false);
+    assert_eq!(summary["stop_kind"], "interrupted");
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.ends_with('\n'), "{signal}: the log ends mid-row");
+    let mut lines = text.lines();
+    let columns = lines.next().unwrap().split(',').count();
+    let mut rows = 0;
+    for line in lines {
+        assert_eq!(line.split(',').count(), columns, "{signal}: a cut row");
+        rows += 1;
+    }
+    assert_eq!(rows, summary["steps"].as_u64().unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sigint_flushes_and_exits_130() {
+    stop_a_run_with("INT", 130);
+}
+
+#[test]
+fn sigterm_flushes_and_exits_143() {
+    stop_a_run_with("TERM", 143);
+}
+
+#[test]
+fn sighup_flushes_and_exits_129() {
+    stop_a_run_with("HUP", 129);
+}
