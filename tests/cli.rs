@@ -376,7 +376,7 @@ fn a_run_that_meets_a_non_finite_value_exits_4() {
         dir.to_str().unwrap(),
         "-q",
         "--set",
-        "duration_s=0.5",
+        "duration_s=1.5",
         "--set",
         "plant=\"ideal\"",
         "--set",

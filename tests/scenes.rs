@@ -586,3 +586,72 @@ fn look_ahead_holds_the_robot_instead_of_oscillating() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Absurd but valid limits (a speed of 1e308, a range of ±1e308) used to hang the joint
+/// figure: its axis came from the limits. Now it comes from the data and the run ends.
+#[test]
+fn absurd_limits_still_give_figures_and_a_summary() {
+    let dir = scratch("absurd-limits");
+    let scene_path = scene("paper-velocity.toml");
+    let out = pivot(&[
+        "run",
+        &scene_path,
+        "--out",
+        dir.to_str().unwrap(),
+        "-q",
+        "--set",
+        "duration_s=1.2",
+        "--set",
+        "plant=\"ideal\"",
+        "--set",
+        "limits.joints.joint_2.velocity=1e308",
+        "--set",
+        "limits.joints.joint_3.position=[-1e308, 1e308]",
+        "--set",
+        "limits.joints.joint_4.acceleration=1e308",
+    ]);
+    assert!(out.status.code().is_some(), "{}", stderr(&out));
+    assert!(dir.join("summary.json").exists(), "{}", stderr(&out));
+    assert!(dir.join("fig5_joints.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 14's misplaced blame: a slow control loop (20 Hz) used to be refused as
+/// "video.fps faster than the control loop", a default the user never wrote, even without
+/// a video; a zero-length run used to pass as completed; a min above its max was accepted.
+#[test]
+fn refusals_name_what_the_user_wrote() {
+    let dir = scratch("blame");
+    let out = run_quietly(
+        "paper-velocity.toml",
+        &dir,
+        &[
+            "duration_s=1.5",
+            "plant=\"ideal\"",
+            "controller.period_s=0.05",
+        ],
+    );
+    let err = stderr(&out);
+    assert!(!err.contains("video.fps"), "{err}");
+    assert!(dir.join("summary.json").exists(), "{err}");
+    for (set, needle) in [
+        ("duration_s=5e-324", "duration_s"),
+        ("duration_s=1e20", "at most"),
+        ("controller.look_ahead=100000000", "controller.look_ahead"),
+        ("trocar.body.capsules=100000", "trocar.body.capsules"),
+        (
+            "assert=[{ metric = \"rcm.model_max_m\", min = 2.0, max = 1.0 }]",
+            "assert[0].min",
+        ),
+        (
+            "sweep={ key = \"controller.rcm_kp\", values = [nan] }",
+            "sweep.values[0]",
+        ),
+    ] {
+        let out = run_quietly("paper-velocity.toml", &dir.join("refused"), &[set]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(needle), "{set}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -13,7 +13,7 @@ use serde_json::Value;
 fn stop_a_run_with(signal: &str, code: i32) {
     let dir = scratch(&format!("signal-{signal}"));
     let scene = root().join("scenes/paper-velocity.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
         .args([
             "run",
             scene.to_str().unwrap(),

@@ -56,7 +56,8 @@ impl VideoArgs {
     fn overrides(&self) -> Result<Vec<String>, CliError> {
         let mut v = Vec::new();
         if let Some(fps) = self.fps {
-            if !(fps.is_finite() && fps > 0.0) {
+            // TOML cannot carry NaN as Rust prints it: refuse it here, naming the flag.
+            if !fps.is_finite() {
                 return Err(input_error(format!(
                     "--fps {fps}: must be a positive number of frames per second"
                 )));

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs the `pivot` binary built for these tests.
+#[allow(dead_code)] // each test binary uses its own subset of these helpers
 pub fn pivot(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pivot"))
         .args(args)

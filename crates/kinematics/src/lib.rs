@@ -12,7 +12,9 @@
 
 mod chain;
 mod error;
+mod lint;
 mod load;
+pub mod text;
 mod trig;
 
 pub use chain::{Chain, ChainData, JointKind, JointSpec, LinkId};

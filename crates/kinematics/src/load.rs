@@ -16,9 +16,16 @@ impl Chain {
         tip: &str,
     ) -> Result<Chain, KinematicsError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| KinematicsError::Io {
+        let bytes = std::fs::read(path).map_err(|source| KinematicsError::Io {
             file: path.to_path_buf(),
             source,
+        })?;
+        let text = crate::text::decode(&path.display().to_string(), bytes).map_err(|e| {
+            KinematicsError::Parse {
+                file: path.to_path_buf(),
+                line: e.line,
+                message: e.message,
+            }
         })?;
         Self::from_urdf_str(&text, path, base, tip)
     }
@@ -32,6 +39,7 @@ impl Chain {
         tip: &str,
     ) -> Result<Chain, KinematicsError> {
         let file = file.as_ref().to_path_buf();
+        crate::lint::check(text, &file)?;
         // urdf-rs panics on some malformed input deep in its XML layer; never let that out.
         let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
         let robot = match parsed {

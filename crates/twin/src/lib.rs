@@ -8,6 +8,7 @@
 pub mod assertions;
 pub mod input;
 pub mod log;
+mod metrics;
 pub mod observe;
 pub mod physics_plant;
 pub mod plant;

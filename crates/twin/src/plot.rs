@@ -142,6 +142,9 @@ fn draw_panel<DB: DrawingBackend>(
     let pad = ((y1 - y0) * 0.06).max(1e-12 * (1.0 + y1.abs()));
     y0 -= pad;
     y1 += pad;
+    if !(y0.is_finite() && y1.is_finite()) {
+        return Ok(());
+    }
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 15))
@@ -295,9 +298,18 @@ fn joint_panels(trace: &Trace, summary: &Summary, quantities: &[Quantity]) -> Ve
                     l.acceleration_max[j],
                 ),
             };
+            // A limit far outside the data (a speed limit of 1e308, say) would set the
+            // axis and hide the data: it is drawn only when it is near it.
+            let (d0, d1) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.1), b.max(p.1))
+                });
+            let reach = 10.0 * (d1 - d0).max(d0.abs()).max(d1.abs()).max(1.0);
+            let near = |v: f64| v >= d0 - reach && v <= d1 + reach;
             let mut lines = vec![line("", color, points)];
-            lines.extend(limit("", t, lo));
-            lines.extend(limit("", t, hi));
+            lines.extend(limit("", t, lo).filter(|_| near(lo)));
+            lines.extend(limit("", t, hi).filter(|_| near(hi)));
             panels.push(Panel {
                 title: format!("{} {what}", summary.joints[j]),
                 y_label: unit.into(),

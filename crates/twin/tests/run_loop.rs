@@ -76,7 +76,7 @@ fn a_run_cut_short_flushes_its_log_and_reports_it() {
             plots: false,
             stop: Some(&stop),
             progress: Some(&mut progress),
-            observer: None,
+            ..RunOptions::default()
         },
     )
     .unwrap();

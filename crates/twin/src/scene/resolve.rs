@@ -243,6 +243,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         ("controller.period_s", c.period_s),
     ])?;
     let period = c.period_s;
+    let steps = periods(file.duration_s, period, at)?;
     at.non_negative(&[
         ("controller.rcm_kp", c.rcm_kp),
         ("controller.rcm_kv", c.rcm_kv),
@@ -444,7 +445,6 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         .dir
         .as_ref()
         .map_or_else(|| Path::new("out").join(&name), PathBuf::from);
-    let steps = periods(file.duration_s, period, at)?;
     let mut framed: Vec<Point3<f64>> = chain
         .link_names()
         .iter()
@@ -848,7 +848,11 @@ fn input(
     if !(ramp_s.is_finite() && ramp_s >= 0.0 && 2.0 * ramp_s <= duration_s) {
         return Err(at.error(
             "input.ramp_s",
-            format!("{ramp_s} must be ≥ 0 and at most half the motion's duration ({duration_s} s)"),
+            format!(
+                "{} must be ≥ 0 and at most half the motion's duration ({} s)",
+                readable(ramp_s),
+                readable(duration_s)
+            ),
         ));
     }
     let normal = match s.normal {
