@@ -402,3 +402,17 @@ fn a_run_that_meets_a_non_finite_value_exits_4() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `"n": 3.0` is a whole number; a BOM before the JSON is skipped as in every input.
+#[test]
+fn solve_takes_a_whole_float_and_a_byte_order_mark() {
+    let text = "\u{feff}{\"problems\": [{\"id\": \"f\", \"n\": 2.0, \"lo\": [-1, -1], \"hi\": [1, 1], \"tasks\": [{\"J\": [[1, 0]], \"dx\": [0.5]}]}]}";
+    let path = temp_file("float-n.json", text);
+    let lines = stdout_lines(&pivot(&["solve", path.to_str().unwrap()]));
+    assert_eq!(lines[0]["dq"][0], 0.5);
+    let path = temp_file("huge-n.json", &text.replace("2.0", "1e12"));
+    refused(
+        &pivot(&["solve", path.to_str().unwrap()]),
+        &["n", "whole number"],
+    );
+}

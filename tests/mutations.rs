@@ -135,7 +135,7 @@ fn mutate(text: &str, rng: &mut Rng) -> Vec<u8> {
     let k = rng.below(lines.len());
     let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
     match rng.below(8) {
-        0 | 1 | 2 => {
+        0..=2 => {
             // Replace the value of a `key = value` line, or a number inside the line.
             let l = &out[k];
             if let Some((key, _)) = l.split_once(" = ") {
@@ -179,10 +179,13 @@ fn mutate(text: &str, rng: &mut Rng) -> Vec<u8> {
     t.into_bytes()
 }
 
+/// Writes one case's input into a directory and returns the arguments to run and what
+/// a refusal must name.
+type MakeCase = Box<dyn Fn(&Path, &mut Rng) -> (Vec<String>, String)>;
+
 struct Format {
     name: &'static str,
-    /// Writes case `i`'s input into `dir` and returns the arguments and the file named.
-    make: Box<dyn Fn(&Path, &mut Rng) -> (Vec<String>, String)>,
+    make: MakeCase,
 }
 
 fn scene_text() -> String {

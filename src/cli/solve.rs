@@ -7,6 +7,9 @@
 //! and the field.
 
 use std::io::{BufWriter, Write};
+
+/// The most joints a `pivot solve` problem may have.
+const MAX_JOINTS: usize = 1024;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -96,9 +99,23 @@ fn parse_problem(p: &Value, index: usize) -> Result<Problem, String> {
     let id = p.get("id").cloned().unwrap_or(Value::from(index));
     let at =
         |field: &str, what: String| format!("problem {id} (problems[{index}]): {field}: {what}");
-    let n = match p.get("n").and_then(Value::as_u64) {
-        Some(n) if n > 0 => n as usize,
-        _ => return Err(at("n", "needs a positive whole number of joints".into())),
+    // A whole number written as 3.0 is still a whole number; sizes are capped so a
+    // typo cannot ask for gigabytes.
+    let whole = |v: &Value| {
+        v.as_u64().or_else(|| {
+            v.as_f64()
+                .filter(|x| x.fract() == 0.0 && *x >= 0.0)
+                .map(|x| x as u64)
+        })
+    };
+    let n = match p.get("n").and_then(whole) {
+        Some(n) if n > 0 && n <= MAX_JOINTS as u64 => n as usize,
+        _ => {
+            return Err(at(
+                "n",
+                format!("needs a whole number of joints from 1 to {MAX_JOINTS}"),
+            ))
+        }
     };
     let lo = numbers(p.get("lo"), Some(n)).map_err(|e| at("lo", e))?;
     let hi = numbers(p.get("hi"), Some(n)).map_err(|e| at("hi", e))?;
