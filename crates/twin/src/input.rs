@@ -130,7 +130,11 @@ impl RecordedTwists {
             match lines.next() {
                 Some((_, l)) if l.trim().is_empty() || l.trim_start().starts_with('#') => {}
                 Some((i, l)) => break (i + 1, l),
-                None => return Err(SceneError::new(file, "empty file: expected a header")),
+                None => {
+                    return Err(
+                        SceneError::new(file, "empty file: expected a header").at_line(Some(1))
+                    )
+                }
             }
         };
         let names: Vec<&str> = header.1.split(',').map(str::trim).collect();

@@ -62,24 +62,30 @@ fn start_near_a_bound_read_through_a_coarse_encoder_has_no_acceleration_spike() 
     assert_eq!(r.summary.violations.acceleration, 0);
 }
 
+/// A 4 s helix on the ideal plant advancing `pitch_m` along the shaft per 2 s lap.
+fn helix_along_the_shaft(pitch_m: f64) -> Vec<String> {
+    [
+        "duration_s=4",
+        "plant=\"ideal\"",
+        "input={ kind = \"helix\" }",
+        "input.radius_m=0.02",
+        "input.period_s=2.0",
+        "input.ramp_s=0.2",
+        &format!("input.pitch_m={pitch_m}"),
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
 /// Issue 12, case 2: a helix along the shaft withdraws the instrument (and, reversed,
 /// pushes it in) far beyond the shaft; the insertion depth stays within its range, is held
 /// at the bound for a while, and lateral motion goes on meanwhile.
 #[test]
 fn withdrawing_or_pushing_in_stops_at_the_insertion_range() {
     for pitch in [-0.3, 0.3] {
-        let (scene, r) = run_with(
-            "paper-velocity.toml",
-            &[
-                "duration_s=4",
-                "plant=\"ideal\"",
-                "input={ kind = \"helix\" }",
-                "input.radius_m=0.02",
-                "input.period_s=2.0",
-                "input.ramp_s=0.2",
-                &format!("input.pitch_m={pitch}"),
-            ],
-        );
+        let sets = helix_along_the_shaft(pitch);
+        let scene = Scene::load(&scene_path("paper-velocity.toml"), &sets).unwrap();
+        let r = run(&scene, RunOptions::default()).unwrap();
         let range = scene.controller.insertion.unwrap();
         let s = &r.summary;
         assert!(s.completed, "{:?}", s.stopped);
@@ -124,17 +130,7 @@ fn withdrawing_or_pushing_in_stops_at_the_insertion_range() {
 /// port: the test above can fail.
 #[test]
 fn without_the_range_the_same_withdrawal_leaves_the_port() {
-    let sets: Vec<String> = [
-        "duration_s=4",
-        "plant=\"ideal\"",
-        "input={ kind = \"helix\" }",
-        "input.radius_m=0.02",
-        "input.period_s=2.0",
-        "input.ramp_s=0.2",
-        "input.pitch_m=-0.3",
-    ]
-    .map(String::from)
-    .to_vec();
+    let sets = helix_along_the_shaft(-0.3);
     let mut scene = Scene::load(&scene_path("paper-velocity.toml"), &sets).unwrap();
     scene.controller.insertion = None;
     let r = run(&scene, RunOptions::default()).unwrap();

@@ -692,9 +692,16 @@ pub fn readable(v: f64) -> String {
 /// The number of control periods in `duration_s`: at least one, at most [`MAX_PERIODS`].
 fn periods(duration_s: f64, period_s: f64, at: &Locator) -> Result<usize, SceneError> {
     let n = (duration_s / period_s).round();
+    // Blame the value no controller has: a period below 10 µs or above 1 s.
+    let odd_period = !(1e-5..=1.0).contains(&period_s);
+    let key = if odd_period {
+        "controller.period_s"
+    } else {
+        "duration_s"
+    };
     if n < 1.0 {
         return Err(at.error(
-            "duration_s",
+            key,
             format!(
                 "{} s is shorter than one control period ({} s)",
                 readable(duration_s),
@@ -704,7 +711,7 @@ fn periods(duration_s: f64, period_s: f64, at: &Locator) -> Result<usize, SceneE
     }
     if n > MAX_PERIODS as f64 {
         return Err(at.error(
-            "duration_s",
+            key,
             format!(
                 "{} s at a period of {} s is {:.3e} periods; a run may have at most {MAX_PERIODS}",
                 readable(duration_s),
