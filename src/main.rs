@@ -2,7 +2,7 @@
 //!
 //! Exit codes: 0 success, 1 a check failed (scene assertions), 2 bad input or arguments,
 //! 3 outputs could not be made (files, rendering), 4 a run stopped on a non-finite value,
-//! 130 interrupted.
+//! 130 / 143 / 129 stopped by SIGINT / SIGTERM / SIGHUP (128 + the signal).
 
 mod cli;
 
@@ -12,6 +12,7 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     quiet_headless_vulkan();
+    end_quietly_on_a_closed_pipe();
     let args = cli::Args::parse();
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
@@ -19,6 +20,16 @@ fn main() -> ExitCode {
             eprintln!("pivot: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+/// `pivot solve ... | head` closes the pipe early. Rust ignores SIGPIPE, so the next print
+/// would panic; a command-line tool ends quietly instead, as with the default action. Runs
+/// write their files before they print, so nothing is lost.
+fn end_quietly_on_a_closed_pipe() {
+    // SAFETY: restoring a signal's default action at start-up, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

@@ -352,7 +352,7 @@ mod tests {
             ),
             ("t_s,vx,vy,vz,wx,wy,wz\n0,0,0\n", "x.csv:2: 3 values"),
             ("t,vx\n", "x.csv:1: header"),
-            ("", "x.csv: empty"),
+            ("", "x.csv:1: empty"),
         ];
         for (text, want) in cases {
             let e = RecordedTwists::parse("x.csv", text)

@@ -146,6 +146,13 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, strict_insert
             writeln!(w, "{line}").unwrap();
         }
         let result = check(&bases, &c).and_then(|o| match o.insertion.first {
+            Some(t) if !strict_insertion => {
+                println!(
+                    "case {i}: insertion depth beyond its range from t = {t:.4} s, by {:.3e} m (RCM lost) / {:.3e} m (RCM held)",
+                    o.insertion.while_lost_m, o.insertion.otherwise_m
+                );
+                Ok(o)
+            }
             Some(t) if strict_insertion => Err(format!(
                 "insertion depth beyond its range by {:.3e} m from t = {t:.4} s",
                 o.insertion.while_lost_m.max(o.insertion.otherwise_m)
