@@ -308,6 +308,16 @@ fn bad_scenes_are_refused_with_file_line_and_key() {
             needles: vec!["trocar.insertion_range_m".into(), "shaft".into()],
         },
         Case {
+            name: "wrong-length-array",
+            text: good.replacen(
+                "position = [-0.194, 0.423]",
+                "position = [-0.1, 0.0, 0.4]",
+                1,
+            ),
+            line_of: "position = [-0.1, 0.0, 0.4]",
+            needles: vec!["limits.joints.joint_1.position".into(), "length 3".into()],
+        },
+        Case {
             name: "rcm-alarm-zero",
             text: good.replacen("rcm_kp = 10.0", "rcm_kp = 10.0\nrcm_alarm_m = 0.0", 1),
             line_of: "rcm_alarm_m",

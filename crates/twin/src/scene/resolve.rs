@@ -123,14 +123,20 @@ impl Scene {
                 .map_err(|m| SceneError::new(&file_name, m).key(format!("--set {arg}")))?;
             overridden.push((key, arg.clone()));
         }
-        let file = match SceneFile::deserialize(table) {
+        let file = match SceneFile::deserialize(table.clone()) {
             Ok(f) => f,
             Err(e) => {
                 // Report with the file's own spans when the file alone is at fault.
                 if let Err(e) = toml::from_str::<SceneFile>(&text) {
                     return Err(at_offset(&e));
                 }
-                let err = SceneError::new(&file_name, e.message().trim_end());
+                let mut err = SceneError::new(&file_name, e.message().trim_end());
+                // A fixed-size array of the wrong length carries no span: find it.
+                if let Some(key) = wrong_length_array(&table, e.message()) {
+                    let path = KeyPath::parse(&key).unwrap_or_default();
+                    err = err.at_line(map.line_of(&path)).key(key);
+                    return Err(err);
+                }
                 if overrides.is_empty() {
                     return Err(err);
                 }
@@ -144,6 +150,55 @@ impl Scene {
         };
         resolve(path, file, &locate)
     }
+}
+
+/// Keys whose values are fixed-size arrays, and their sizes.
+const FIXED_ARRAYS: [(&str, usize); 11] = [
+    ("position", 2),
+    ("insertion_range_m", 2),
+    ("size", 2),
+    ("gravity_m_s2", 3),
+    ("offset_m", 3),
+    ("push_n", 3),
+    ("position_m", 3),
+    ("normal", 3),
+    ("angular_rad_s", 3),
+    ("eye_m", 3),
+    ("target_m", 3),
+];
+
+/// For serde's "invalid length N" (no span): the path of the first array of that length
+/// under a key that takes a fixed-size array of another length.
+fn wrong_length_array(table: &toml::Table, message: &str) -> Option<String> {
+    let n: usize = message
+        .strip_prefix("invalid length ")?
+        .split(|c: char| !c.is_ascii_digit())
+        .next()?
+        .parse()
+        .ok()?;
+    let mut stack: Vec<(String, &toml::Table)> = vec![(String::new(), table)];
+    while let Some((prefix, t)) = stack.pop() {
+        for (k, v) in t {
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(sub) => stack.push((path, sub)),
+                toml::Value::Array(a) if a.len() == n => {
+                    if FIXED_ARRAYS
+                        .iter()
+                        .any(|(key, size)| key == k && *size != n)
+                    {
+                        return Some(path);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    None
 }
 
 /// Turns key paths into located errors.
