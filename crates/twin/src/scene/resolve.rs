@@ -186,13 +186,13 @@ fn wrong_length_array(table: &toml::Table, message: &str) -> Option<String> {
             };
             match v {
                 toml::Value::Table(sub) => stack.push((path, sub)),
-                toml::Value::Array(a) if a.len() == n => {
-                    if FIXED_ARRAYS
-                        .iter()
-                        .any(|(key, size)| key == k && *size != n)
-                    {
-                        return Some(path);
-                    }
+                toml::Value::Array(a)
+                    if a.len() == n
+                        && FIXED_ARRAYS
+                            .iter()
+                            .any(|(key, size)| key == k && *size != n) =>
+                {
+                    return Some(path);
                 }
                 _ => {}
             }
