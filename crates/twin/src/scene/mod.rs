@@ -1,14 +1,22 @@
 //! Scene files: the format (`schema`), locating faults in them (`source`), and resolving a
 //! file into a runnable [`Scene`] (`resolve`).
 
+mod asserts;
+mod checks;
 mod error;
+mod limits;
+mod motion;
+mod physics;
 mod resolve;
 mod safety;
 pub mod schema;
 pub mod source;
 mod video;
 
+pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_LOOK_AHEAD, MAX_NAME_BYTES, MAX_PERIODS};
 pub use error::SceneError;
-pub use resolve::{PhysicsSetup, Scene, DEFAULT_ACCELERATION};
+pub use limits::DEFAULT_ACCELERATION;
+pub use physics::PhysicsSetup;
+pub use resolve::Scene;
 pub use safety::{DEFAULT_INSERTION_DECELERATION_M_S2, DEFAULT_INSERTION_MARGIN_M};
 pub use video::{CameraSettings, VideoSettings};

@@ -62,7 +62,7 @@ pub(super) fn video_settings(
             "video.fps",
             format!(
                 "{fps} frames/s is faster than the control loop ({} Hz)",
-                crate::scene::resolve::readable(rate_hz)
+                super::checks::readable(rate_hz)
             ),
         ));
     }

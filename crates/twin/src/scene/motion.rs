@@ -1,0 +1,129 @@
+//! The `[input]` section: an analytic tip path or a recorded CSV of twists.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+
+use super::checks::readable;
+use super::resolve::{finite3, Locator};
+use super::schema::{InputKind, SceneFile};
+use super::SceneError;
+
+use crate::input::{Input, PathMotion, RecordedTwists, Shape, Timing};
+
+pub(super) fn input(
+    file: &SceneFile,
+    dir: &Path,
+    shaft_axis: &Vector3<f64>,
+    at: &Locator,
+) -> Result<Input, SceneError> {
+    let s = &file.input;
+    let only_for = |key: &str, present: bool, kinds: &str| {
+        if present {
+            Err(at.error(
+                &format!("input.{key}"),
+                format!("only used by {kinds} inputs"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    if s.kind == InputKind::Csv {
+        for (key, present) in [
+            ("radius_m", s.radius_m.is_some()),
+            ("period_s", s.period_s.is_some()),
+            ("pitch_m", s.pitch_m.is_some()),
+            ("normal", s.normal.is_some()),
+            ("start_s", s.start_s.is_some()),
+            ("duration_s", s.duration_s.is_some()),
+            ("ramp_s", s.ramp_s.is_some()),
+            ("angular_rad_s", s.angular_rad_s.is_some()),
+        ] {
+            only_for(key, present, "path (circle, figure-eight, helix)")?;
+        }
+        let name = s
+            .file
+            .as_ref()
+            .ok_or_else(|| at.error("input.file", "a csv input needs file = \"...\""))?;
+        let csv = dir.join(name);
+        let text =
+            crate::text::read_text(&csv).map_err(|e| at.error("input.file", e.to_string()))?;
+        return RecordedTwists::parse(&csv.display().to_string(), &text)
+            .map(Input::Recorded)
+            .map_err(|e| at.error("input.file", e.to_string()));
+    }
+    only_for("file", s.file.is_some(), "csv")?;
+    if s.kind != InputKind::Helix {
+        only_for("pitch_m", s.pitch_m.is_some(), "helix")?;
+    }
+    let need = |key: &str, v: Option<f64>| {
+        let key = format!("input.{key}");
+        let v = v.ok_or_else(|| at.error(&key, "missing"))?;
+        at.positive(&[(&key, v)]).map(|()| v)
+    };
+    let radius_m = need("radius_m", s.radius_m)?;
+    let lap_s = need("period_s", s.period_s)?;
+    let start_s = s.start_s.unwrap_or(0.0);
+    at.non_negative(&[("input.start_s", start_s)])?;
+    let duration_s = match s.duration_s {
+        Some(d) => need("duration_s", Some(d))?,
+        None => (file.duration_s - start_s).max(0.0),
+    };
+    let ramp_s = s.ramp_s.unwrap_or(0.0);
+    if !(ramp_s.is_finite() && ramp_s >= 0.0 && 2.0 * ramp_s <= duration_s) {
+        return Err(at.error(
+            "input.ramp_s",
+            format!(
+                "{} must be ≥ 0 and at most half the motion's duration ({} s)",
+                readable(ramp_s),
+                readable(duration_s)
+            ),
+        ));
+    }
+    let normal = match s.normal {
+        Some(v) => {
+            let v = finite3("input.normal", v, at)?;
+            if v.norm() < 1e-9 {
+                return Err(at.error("input.normal", "must not be zero"));
+            }
+            v.normalize()
+        }
+        None => *shaft_axis,
+    };
+    // u: the base axis least aligned with the normal, made orthogonal to it.
+    let mut reference = Vector3::zeros();
+    reference[normal.iamin()] = 1.0;
+    let u = (reference - normal * normal.dot(&reference)).normalize();
+    let w = normal.cross(&u);
+    let shape = match s.kind {
+        InputKind::Circle => Shape::Circle,
+        InputKind::FigureEight => Shape::FigureEight,
+        InputKind::Helix => Shape::Helix {
+            pitch_m: s.pitch_m.unwrap_or(0.0),
+        },
+        InputKind::Csv => unreachable!("handled above"),
+    };
+    if let Shape::Helix { pitch_m } = shape {
+        if !pitch_m.is_finite() {
+            return Err(at.error("input.pitch_m", "must be finite"));
+        }
+    }
+    let angular_rad_s = match s.angular_rad_s {
+        Some(v) => finite3("input.angular_rad_s", v, at)?,
+        None => Vector3::zeros(),
+    };
+    Ok(Input::Path(PathMotion {
+        shape,
+        radius_m,
+        lap_s,
+        u,
+        w,
+        normal,
+        timing: Timing {
+            start_s,
+            duration_s,
+            ramp_s,
+        },
+        angular_rad_s,
+    }))
+}
