@@ -650,6 +650,10 @@ fn refusals_name_what_the_user_wrote() {
         ("controller.look_ahead=100000000", "controller.look_ahead"),
         ("trocar.body.capsules=100000", "trocar.body.capsules"),
         (
+            "physics.solver_iterations=100000",
+            "physics.solver_iterations",
+        ),
+        (
             "assert=[{ metric = \"rcm.model_max_m\", min = 2.0, max = 1.0 }]",
             "assert[0].min",
         ),

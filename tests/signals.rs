@@ -79,3 +79,37 @@ fn sigterm_flushes_and_exits_143() {
 fn sighup_flushes_and_exits_129() {
     stop_a_run_with("HUP", 129);
 }
+
+/// `check` stops on SIGTERM too, after its current period, with the same exit code.
+#[test]
+fn sigterm_stops_check_with_143() {
+    let scene = root().join("scenes/paper-velocity.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args([
+            "check",
+            scene.to_str().unwrap(),
+            "--set",
+            "duration_s=600",
+            "--set",
+            "plant=\"ideal\"",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let start = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    assert!(start.elapsed() < Duration::from_secs(10));
+    assert_eq!(
+        out.status.code(),
+        Some(143),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

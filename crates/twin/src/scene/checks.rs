@@ -60,6 +60,8 @@ pub(super) fn wrong_length_array(table: &toml::Table, message: &str) -> Option<S
 pub const MAX_PERIODS: usize = 10_000_000;
 /// The look-ahead simulates this many periods per period at most.
 pub const MAX_LOOK_AHEAD: usize = 1_000;
+/// Rapier solver iterations per physics step.
+pub const MAX_SOLVER_ITERATIONS: usize = 100;
 /// Capsules per cannula ring (each is a collider the physics step tests).
 pub const MAX_CAPSULES: usize = 256;
 /// A scene's name becomes a directory name.

@@ -13,7 +13,7 @@ use super::SceneError;
 use pivot_physics::model::Primitive;
 use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, RobotModel, TrocarConfig};
 
-use super::checks::MAX_CAPSULES;
+use super::checks::{MAX_CAPSULES, MAX_SOLVER_ITERATIONS};
 
 /// Everything the physics plant needs, checked.
 #[derive(Clone, Debug)]
@@ -58,8 +58,14 @@ pub(super) fn physics_setup(
             ));
         }
     }
-    if p.solver_iterations == 0 {
-        return Err(at.error("physics.solver_iterations", "must be at least 1"));
+    if !(1..=MAX_SOLVER_ITERATIONS).contains(&p.solver_iterations) {
+        return Err(at.error(
+            "physics.solver_iterations",
+            format!(
+                "{}: must be from 1 to {MAX_SOLVER_ITERATIONS} (more only slow the step down)",
+                p.solver_iterations
+            ),
+        ));
     }
     let gravity = finite3("physics.gravity_m_s2", p.gravity_m_s2, at)?;
     let mut gains = Vec::new();
