@@ -321,10 +321,20 @@ fn joint_panels(trace: &Trace, summary: &Summary, quantities: &[Quantity]) -> Ve
 }
 
 /// The figures of a run: Figs. 3–5, and at acceleration level Figs. 7–8.
-pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), RunError> {
+/// The run's figures; `stopped` is asked before each one, so a signal during plotting
+/// ends it after the figure being drawn.
+pub fn run_figures(
+    trace: &Trace,
+    summary: &Summary,
+    dir: &Path,
+    stopped: &dyn Fn() -> bool,
+) -> Result<(), RunError> {
     let t = &trace.t_s;
     let scene = &summary.scene;
     let n = trace.joints as u32;
+    if stopped() {
+        return Ok(());
+    }
     save(
         &dir.join("fig3_rcm_deviation"),
         &format!("{scene}: task errors"),
@@ -359,6 +369,9 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
             ],
         },
     ];
+    if stopped() {
+        return Ok(());
+    }
     save(
         &dir.join("fig4_scales_speed"),
         &format!("{scene}: task scales and tip speed"),
@@ -368,6 +381,9 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
     )?;
 
     use Quantity::{Acceleration, Position, Velocity};
+    if stopped() {
+        return Ok(());
+    }
     save(
         &dir.join("fig5_joints"),
         &format!("{scene}: commanded joint positions and velocities (limits dashed)"),
@@ -376,6 +392,9 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
         (1200, 170 * n + 40),
     )?;
     if summary.level != "acceleration" {
+        return Ok(());
+    }
+    if stopped() {
         return Ok(());
     }
     save(
@@ -395,6 +414,9 @@ pub fn run_figures(trace: &Trace, summary: &Summary, dir: &Path) -> Result<(), R
             series(t, |k| if trace.estop[k] { 1.0 } else { 0.0 }),
         )],
     });
+    if stopped() {
+        return Ok(());
+    }
     save(
         &dir.join("fig8_task_errors"),
         &format!("{scene}: task errors and e-stops"),

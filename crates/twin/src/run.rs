@@ -316,9 +316,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         // The summary first: figures take a while, and a stop asked for meanwhile (or a
         // failing figure) must not cost the run its summary. A stopped run gets no figures.
         write_json(&dir.join("summary.json"), &summary)?;
-        let stop_asked = options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-        if options.plots && !trace.is_empty() && !stop_asked {
-            plot::run_figures(&trace, &summary, dir)?;
+        let stop_asked = || options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        if options.plots && !trace.is_empty() {
+            plot::run_figures(&trace, &summary, dir, &stop_asked)?;
         }
     }
     observer_result.map_err(RunError::Observer)?;
