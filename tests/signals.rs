@@ -4,31 +4,36 @@
 
 mod common;
 
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{root, scratch};
 use serde_json::Value;
 
-fn stop_a_run_with(signal: &str, code: i32) {
-    let dir = scratch(&format!("signal-{signal}"));
+/// `pivot <command> paper-velocity <extra>` for 600 simulated seconds on the ideal plant.
+fn spawn_long(command: &str, extra: &[&str]) -> Child {
     let scene = root().join("scenes/paper-velocity.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args([
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-            "-q",
-            "--set",
-            "duration_s=600",
-            "--set",
-            "plant=\"ideal\"",
-        ])
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args([command, scene.to_str().unwrap()])
+        .args(extra)
+        .args(["--set", "duration_s=600", "--set", "plant=\"ideal\""])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
+        .unwrap()
+}
+
+fn send(signal: &str, child: &Child) {
+    let sent = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
         .unwrap();
+    assert!(sent.success());
+}
+
+fn stop_a_run_with(signal: &str, code: i32) {
+    let dir = scratch(&format!("signal-{signal}"));
+    let child = spawn_long("run", &["--out", dir.to_str().unwrap(), "-q"]);
     // Wait until the run is well under way: its log has grown past its buffer.
     let log = dir.join("log.csv");
     let start = Instant::now();
@@ -39,11 +44,7 @@ fn stop_a_run_with(signal: &str, code: i32) {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    let sent = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    send(signal, &child);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(code), "{signal}: {err}");
@@ -83,26 +84,9 @@ fn sighup_flushes_and_exits_129() {
 /// `check` stops on SIGTERM too, after its current period, with the same exit code.
 #[test]
 fn sigterm_stops_check_with_143() {
-    let scene = root().join("scenes/paper-velocity.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args([
-            "check",
-            scene.to_str().unwrap(),
-            "--set",
-            "duration_s=600",
-            "--set",
-            "plant=\"ideal\"",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_long("check", &[]);
     std::thread::sleep(Duration::from_millis(1500));
-    let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    send("TERM", &child);
     let start = Instant::now();
     let out = child.wait_with_output().unwrap();
     assert!(start.elapsed() < Duration::from_secs(10));

@@ -12,7 +12,7 @@ use pivot_sns::{
 };
 use pivot_tasks::{RcmAccelerationGains, RcmState};
 
-use crate::controller::{check_config, check_finite, shape_insertion, start_within};
+use crate::controller::{check_config, check_finite, check_inputs, shape_insertion, start_within};
 use crate::stack::{Frames, TaskStack};
 use crate::{ControllerError, InsertionRange};
 
@@ -161,10 +161,7 @@ impl AccelerationController {
         trocar: &Point3<f64>,
         input_twist: &Vector6<f64>,
     ) -> Result<AccelerationStepReport<'_>, ControllerError> {
-        check_finite("q_measured", q_measured.iter().copied())?;
-        check_finite("dq_measured", dq_measured.iter().copied())?;
-        check_finite("trocar", trocar.iter().copied())?;
-        check_finite("input_twist", input_twist.iter().copied())?;
+        check_inputs(q_measured, dq_measured, trocar, input_twist)?;
         if !self.started {
             self.reset(q_measured);
         }

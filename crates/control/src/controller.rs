@@ -88,6 +88,19 @@ pub(crate) fn check_finite(
     }
 }
 
+/// What a period reads must be finite: the joint readings, the trocar, the input.
+pub(crate) fn check_inputs(
+    q_measured: &[f64],
+    dq_measured: &[f64],
+    trocar: &Point3<f64>,
+    input_twist: &Vector6<f64>,
+) -> Result<(), ControllerError> {
+    check_finite("q_measured", q_measured.iter().copied())?;
+    check_finite("dq_measured", dq_measured.iter().copied())?;
+    check_finite("trocar", trocar.iter().copied())?;
+    check_finite("input_twist", input_twist.iter().copied())
+}
+
 /// The settings both levels share: a positive finite period and a valid insertion range.
 pub(crate) fn check_config(
     period_s: f64,
@@ -240,10 +253,7 @@ impl VelocityController {
         trocar: &Point3<f64>,
         input_twist: &Vector6<f64>,
     ) -> Result<StepReport<'_>, ControllerError> {
-        check_finite("q_measured", q_measured.iter().copied())?;
-        check_finite("dq_measured", dq_measured.iter().copied())?;
-        check_finite("trocar", trocar.iter().copied())?;
-        check_finite("input_twist", input_twist.iter().copied())?;
+        check_inputs(q_measured, dq_measured, trocar, input_twist)?;
         if !self.started {
             self.reset(q_measured);
         }
