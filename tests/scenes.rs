@@ -3,19 +3,8 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::Output;
-
-use common::{pivot, root, scratch};
+use common::{csv, pivot, read_summary, root, run_quietly, scene, scratch, stderr};
 use serde_json::Value;
-
-fn scene(name: &str) -> String {
-    root().join("scenes").join(name).display().to_string()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// The paper-velocity scene with its URDF made absolute, so it can live anywhere.
 fn paper_scene_text() -> String {
@@ -30,30 +19,6 @@ fn paper_scene_text() -> String {
 /// The 1-based line of the first occurrence of `needle` in `text`.
 fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).expect(needle) + 1
-}
-
-fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
-    (header, rows)
-}
-
-/// `pivot run SCENE --out DIR -q` without figures, with `--set` for each of `sets`.
-fn run_quietly(scene_name: &str, out_dir: &Path, sets: &[&str]) -> Output {
-    let scene_path = scene(scene_name);
-    let mut args = vec!["run", &scene_path, "--out", out_dir.to_str().unwrap(), "-q"];
-    for set in ["outputs.plots=false"].iter().chain(sets) {
-        args.extend(["--set", set]);
-    }
-    pivot(&args)
-}
-
-fn read_summary(dir: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 #[test]
@@ -397,8 +362,8 @@ fn episodes(mask: &[bool], gap: usize) -> Vec<(usize, usize)> {
 
 /// The paper-velocity scene shows, in its own log, what the paper's Figs. 4–5 show: a joint
 /// at its position limit for a while with the tip task fully met (saturation without
-/// scaling), then a velocity limit followed by a position limit on that joint, with a
-/// velocity limit on another, forcing the tip task to scale down; afterwards it recovers.
+/// scaling), then a velocity limit followed by a position limit on that joint forcing the
+/// tip task to scale down; afterwards it recovers, and the tip keeps its direction.
 #[test]
 fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
     let dir = scratch("paper");
@@ -413,12 +378,8 @@ fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
     let t: Vec<f64> = rows.iter().map(|r| num(r, col("t_s"))).collect();
     let saturated =
         |r: &Vec<String>, j: usize| r[col("saturated")].split(';').any(|s| s == j.to_string());
-    // Joint 1 (index 0) and joint 6 (index 5), as in the paper.
-    let (q1, dq1, dq6) = (
-        col("q_cmd.joint_1"),
-        col("dq_cmd.joint_1"),
-        col("dq_cmd.joint_6"),
-    );
+    // Joint 1 (index 0), as in the paper.
+    let (q1, dq1) = (col("q_cmd.joint_1"), col("dq_cmd.joint_1"));
     let at_position_limit: Vec<bool> = rows
         .iter()
         .map(|r| {
@@ -449,23 +410,31 @@ fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
         "joint 1 held at its limit unscaled for only {longest} s"
     );
 
-    // A scaled episode of ≥ 0.25 s (gaps under 15 ms bridged) in which joint 6 is at its
-    // velocity limit, preceded within 1 s by joint 1 at its velocity limit and within
-    // 0.5 s by joint 1 at its position limit.
+    // A scaled episode of ≥ 40 ms (gaps under 15 ms bridged) ending within 0.5 s of joint 1
+    // at its position limit, preceded within 1 s by joint 1 at its velocity limit. (Before
+    // the synchronized stop, joint 6's velocity limit drove a 0.3 s episode after joint 1
+    // had been released; now the tip is slowed as joint 1 nears its limit.)
     let long: Vec<(usize, usize)> = episodes(&scaled, 15)
         .into_iter()
-        .filter(|&(a, b)| t[b] - t[a] >= 0.25)
+        .filter(|&(a, b)| t[b] - t[a] >= 0.04)
         .collect();
     let shown = long.iter().any(|&(a, b)| {
         let from = |s: f64| t.iter().position(|&x| x >= t[a] - s).unwrap();
-        (a..=b).any(|k| at_velocity_limit(&rows[k], dq6, 5))
+        let to = t.iter().rposition(|&x| x <= t[b] + 0.5).unwrap();
+        (a..=to).any(|k| at_position_limit[k])
             && (from(1.0)..=b).any(|k| at_velocity_limit(&rows[k], dq1, 0))
-            && (from(0.5)..=b).any(|k| at_position_limit[k])
     });
+    assert!(shown, "no scaled episode at joint 1's limit: {long:?}");
+    // The direction is kept throughout (issue 13): at most 0.1 % of the moving periods
+    // off direction, no episode over 0.2 mm sideways.
+    let tip = &summary["tip"];
+    let off = tip["off_direction_periods"].as_f64().unwrap();
+    let moving = tip["moving_periods"].as_f64().unwrap();
     assert!(
-        shown,
-        "no scaled episode driven by joints 1 and 6: {long:?}"
+        off <= 1e-3 * moving,
+        "{off} of {moving} periods off direction"
     );
+    assert!(tip["max_off_path_m"].as_f64().unwrap() <= 2e-4);
     let min_scale = summary["scaling"]["min_scale"][1].as_f64().unwrap();
     assert!(min_scale < 0.9, "the scale barely moved: {min_scale}");
     // It recovers: the last scaled period is well before the end.

@@ -25,3 +25,43 @@ pub fn scratch(test: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// A bundled scene's path.
+#[allow(dead_code)]
+pub fn scene(name: &str) -> String {
+    root().join("scenes").join(name).display().to_string()
+}
+
+#[allow(dead_code)]
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A CSV file as its header and rows of fields.
+#[allow(dead_code)]
+pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// `pivot run SCENE --out DIR -q` without figures, with `--set` for each of `sets`.
+#[allow(dead_code)]
+pub fn run_quietly(scene_name: &str, out_dir: &Path, sets: &[&str]) -> Output {
+    let scene_path = scene(scene_name);
+    let mut args = vec!["run", &scene_path, "--out", out_dir.to_str().unwrap(), "-q"];
+    for set in ["outputs.plots=false"].iter().chain(sets) {
+        args.extend(["--set", set]);
+    }
+    pivot(&args)
+}
+
+/// A run's summary.json.
+#[allow(dead_code)]
+pub fn read_summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}

@@ -4,16 +4,19 @@
 //! level, the software e-stop when the RCM task is infeasible, and exact integration of
 //! the command.
 
-use nalgebra::{Point3, Vector6};
+use nalgebra::{DMatrix, DVector, Point3, Vector6};
 use pivot_kinematics::Chain;
 use pivot_sns::{
-    acceleration_box, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, SolverConfig, Task,
-    TaskReport, TaskStatus, TriggerPoints,
+    acceleration_box, joint_acceleration_bounds, room, synchronized_acceleration_bounds,
+    synchronized_stop_time, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, SolverConfig,
+    Task, TaskReport, TaskStatus, TriggerPoints,
 };
 use pivot_tasks::{RcmAccelerationGains, RcmState};
 
-use crate::controller::{check_config, check_finite, check_inputs, shape_insertion, start_within};
-use crate::stack::{Frames, TaskStack};
+use crate::controller::{
+    check_config, check_finite, check_inputs, shape_insertion, start_within, TipInfeasible,
+};
+use crate::stack::{solve_narrowed, Frames, TaskStack};
 use crate::{ControllerError, InsertionRange};
 
 /// Acceleration-level settings (SI units).
@@ -35,12 +38,34 @@ pub struct AccelerationConfig {
     /// that foresees an e-stop or a tip scale dropping and recovering, the robot is held
     /// (braked to rest) this period instead (paper Sec. III-D).
     pub look_ahead: usize,
+    /// How the software e-stop (and a look-ahead hold) brakes.
+    pub estop: EstopKind,
+    /// Keep the motion stoppable with every joint braking together before any position
+    /// limit (the synchronized stop), so the tip is scaled down early instead of single
+    /// joints reaching their trigger points alone.
+    pub synchronized_stop: bool,
+    /// What the tip does when its full command cannot be realized.
+    pub tip_infeasible: TipInfeasible,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
     pub insertion: Option<InsertionRange>,
     pub shaft_start: String,
     pub shaft_end: String,
     pub tip: String,
+}
+
+/// How the robot brakes when the RCM task is infeasible (or the look-ahead holds it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EstopKind {
+    /// Every joint decelerates at the same fraction of its speed, q̈ = −r q̇ with
+    /// r = minᵢ Aᵢ/|q̇ᵢ|, so all reach rest together along the current joint-space
+    /// direction; the RCM task rides at first priority in the acceleration left over
+    /// (Aᵢ − r|q̇ᵢ|), inside the extended box so the stop ends before the position limits.
+    #[default]
+    OnPath,
+    /// The paper's e-stop: each joint brakes as hard as its own box allows (Fig. 8). The
+    /// joints stop at different times and the shaft can leave the port.
+    PerJoint,
 }
 
 /// What one period decided; borrowed from the controller until the next step.
@@ -84,6 +109,13 @@ pub struct AccelerationController {
     shadow: Option<Box<AccelerationController>>,
     look_q: Vec<f64>,
     look_dq: Vec<f64>,
+    /// The tip task slides when it cannot be met ([`TipInfeasible::Closest`]).
+    slide: bool,
+    /// The on-path stop as a task: J = I, target −r q̇.
+    j_stop: DMatrix<f64>,
+    x_stop: DVector<f64>,
+    /// The task reports of what was sent (the stop's RCM report during an e-stop).
+    reports: Vec<TaskReport>,
 }
 
 impl AccelerationController {
@@ -102,13 +134,14 @@ impl AccelerationController {
         };
         // The velocity-level RCM gains are not used here: the acceleration ones are in
         // `config`.
+        let (solver, slide) = config.tip_infeasible.apply(config.solver);
         let stack = TaskStack::new(
             chain.clone(),
             frames,
             (0.0, 0.0),
             config.translation_only,
             config.tip_gain,
-            config.solver,
+            solver,
         )?;
         let triggers = limits
             .iter()
@@ -133,6 +166,10 @@ impl AccelerationController {
             ddq: vec![0.0; n],
             input_prev: Vector6::zeros(),
             started: false,
+            slide,
+            j_stop: DMatrix::identity(n, n),
+            x_stop: DVector::zeros(n),
+            reports: Vec::with_capacity(2),
             limits,
             triggers,
             config,
@@ -227,22 +264,58 @@ impl AccelerationController {
             &self.q,
             &self.dq,
             &box_cfg,
-            &mut st.lo,
-            &mut st.hi,
+            &mut st.boxes.lo,
+            &mut st.boxes.hi,
         );
         let tasks = [
             Task::with_bias(&st.j_rcm, &st.x_rcm, &st.b_rcm),
-            Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip),
+            Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip).sliding(self.slide),
         ];
-        let solution = st.solver.solve(&tasks, &st.lo, &st.hi)?;
+        let (limits, q, dq) = (&self.limits, &self.q, &self.dq);
+        let solution = solve_narrowed(
+            &mut st.solver,
+            &tasks,
+            &mut st.boxes,
+            self.config
+                .synchronized_stop
+                .then_some(|lo: &mut [f64], hi: &mut [f64]| {
+                    synchronized_acceleration_bounds(limits, q, dq, t, lo, hi)
+                }),
+        )?;
         let estop = solution.tasks[0].status == TaskStatus::Infeasible;
+        self.reports.clear();
+        self.reports.extend_from_slice(&solution.tasks);
+        let braking = estop || held;
+        if !braking {
+            self.ddq.copy_from_slice(solution.dq.as_slice());
+        } else if self.config.estop == EstopKind::PerJoint {
+            // As hard as each joint's box allows, towards rest.
+            for i in 0..self.q.len() {
+                self.ddq[i] = (-self.dq[i] / t).clamp(st.boxes.lo[i], st.boxes.hi[i]);
+            }
+        } else {
+            on_path_stop_box(
+                &self.limits,
+                &self.q,
+                &self.dq,
+                t,
+                &mut st.boxes.lo,
+                &mut st.boxes.hi,
+                &mut self.x_stop,
+            );
+            let tasks = [
+                Task::with_bias(&st.j_rcm, &st.x_rcm, &st.b_rcm),
+                Task::new(&self.j_stop, &self.x_stop),
+            ];
+            let stop = st.solver.solve(&tasks, &st.boxes.lo, &st.boxes.hi)?;
+            self.ddq.copy_from_slice(stop.dq.as_slice());
+            self.reports[0] = stop.tasks[0];
+        }
+        if braking {
+            // The tip is not tracked while braking: report what the command does to it.
+            self.reports[1] = abandoned(&st.j_tip, &st.b_tip, &self.ddq);
+        }
         for i in 0..self.q.len() {
-            // E-stop (or a look-ahead hold): brake towards rest as hard as the box allows.
-            self.ddq[i] = if estop || held {
-                (-self.dq[i] / t).clamp(st.lo[i], st.hi[i])
-            } else {
-                solution.dq[i]
-            };
             self.q[i] += self.dq[i] * t + 0.5 * self.ddq[i] * t * t;
             self.dq[i] += self.ddq[i] * t;
         }
@@ -252,11 +325,11 @@ impl AccelerationController {
             ddq: &self.ddq,
             dq: &self.dq,
             q_command: &self.q,
-            lo: &st.lo,
-            hi: &st.hi,
+            lo: &st.boxes.lo,
+            hi: &st.boxes.hi,
             crossed,
-            tasks: &solution.tasks,
-            saturated: &solution.saturated,
+            tasks: &self.reports,
+            saturated: &st.solver.last().saturated,
             rcm,
             estop,
             held,
@@ -311,5 +384,81 @@ impl AccelerationController {
             }
         }
         Ok(false)
+    }
+}
+
+/// The box and target of the on-path stop (see [`EstopKind::OnPath`]): the common rate
+/// r = minᵢ Aᵢ/|q̇ᵢ| (capped so that one period reaches rest), the target q̈ = −r q̇, and
+/// around it the acceleration each joint has left, Aᵢ − r|q̇ᵢ|, for the RCM (never so much
+/// that a joint speeds up or turns back).
+///
+/// `lo`/`hi` come in as the extended box. A joint whose share of the stop ends before its
+/// limit (it travels |q̇ᵢ| (T + 1/(2r)), as in `pivot_sns::synchronized_stop_bound`) does not
+/// need its trigger-point braking: its box is the original one (speed, one-period
+/// position, ±Aᵢ). A joint whose share would overshoot keeps the extended box. The stop's
+/// window is then intersected where it overlaps; where it does not, the box wins.
+fn on_path_stop_box(
+    limits: &[JointLimits],
+    q: &[f64],
+    dq: &[f64],
+    period_s: f64,
+    lo: &mut [f64],
+    hi: &mut [f64],
+    target: &mut DVector<f64>,
+) {
+    // Rest in one period at most; r = 1/τ of the synchronized stop.
+    let rate = 1.0 / synchronized_stop_time(limits, dq).max(period_s);
+    let original = AccelerationBoxConfig {
+        period_s,
+        kind: AccelerationBoxKind::Original,
+    };
+    let no_trigger = TriggerPoints {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+    };
+    for i in 0..dq.len() {
+        let l = &limits[i];
+        let room = room(l, q[i], dq[i]);
+        let travel = dq[i].abs() * (period_s + 0.5 / rate);
+        if travel <= room {
+            let b = joint_acceleration_bounds(l, &no_trigger, q[i], dq[i], &original);
+            let a = l.acceleration_max;
+            let (blo, bhi) = (b.min.clamp(-a, a), b.max.clamp(-a, a));
+            if blo <= bhi {
+                (lo[i], hi[i]) = (blo, bhi);
+            }
+        }
+        let brake = -rate * dq[i];
+        let margin = (l.acceleration_max - rate * dq[i].abs()).max(0.0);
+        // Within the margin, but never speeding the joint up or reversing it: the next
+        // speed lies between rest and the present one.
+        let (to_rest, keep) = if dq[i] >= 0.0 {
+            (-dq[i] / period_s, 0.0)
+        } else {
+            (0.0, -dq[i] / period_s)
+        };
+        let (a, b) = ((brake - margin).max(to_rest), (brake + margin).min(keep));
+        target[i] = brake.clamp(lo[i], hi[i]);
+        if a <= hi[i] && b >= lo[i] {
+            lo[i] = lo[i].max(a);
+            hi[i] = hi[i].min(b);
+        }
+    }
+}
+
+/// The tip task's report for a braking period: not tracked (infeasible, scale 0), with the
+/// residual the sent command leaves against its scale-0 target.
+fn abandoned(j: &DMatrix<f64>, bias: &DVector<f64>, ddq: &[f64]) -> TaskReport {
+    let mut residual = 0.0f64;
+    for r in 0..j.nrows() {
+        let v: f64 = (0..ddq.len()).map(|c| j[(r, c)] * ddq[c]).sum();
+        residual = residual.max((v - bias[r]).abs());
+    }
+    TaskReport {
+        status: TaskStatus::Infeasible,
+        scale: 0.0,
+        residual,
+        lp_solved: false,
+        exact_fallback: false,
     }
 }

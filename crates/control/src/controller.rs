@@ -1,10 +1,41 @@
 use nalgebra::{Point3, Vector6};
 use pivot_kinematics::Chain;
-use pivot_sns::{velocity_box, JointLimits, SolverConfig, Task, TaskReport, VelocityBoxConfig};
+use pivot_sns::{
+    synchronized_velocity_bounds, velocity_box, JointLimits, SolverConfig, Task, TaskReport,
+    VelocityBoxConfig,
+};
 use pivot_tasks::RcmState;
 
 use crate::insertion::InsertionRange;
-use crate::stack::{Frames, TaskStack};
+use crate::stack::{solve_narrowed, Frames, TaskStack};
+
+/// What the tip does when its full command cannot be realized.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TipInfeasible {
+    /// Scale the command down along its direction (SNS); when not even rest fits, the
+    /// command closest to the tip at rest (bounded least squares, RCM first).
+    #[default]
+    Stop,
+    /// Follow the part of the full command the limits allow (bounded least squares to the
+    /// full command, RCM first): the tip slides instead of freezing, off its direction.
+    Closest,
+    /// The paper's SNS: an infeasible tip task is dropped and the RCM-only command sent.
+    Release,
+}
+
+impl TipInfeasible {
+    /// The solver settings and the tip task's sliding flag for this policy.
+    pub(crate) fn apply(self, solver: SolverConfig) -> (SolverConfig, bool) {
+        let closest = self != TipInfeasible::Release && solver.closest_when_infeasible;
+        (
+            SolverConfig {
+                closest_when_infeasible: closest,
+                ..solver
+            },
+            self == TipInfeasible::Closest,
+        )
+    }
+}
 
 /// Controller settings (SI units).
 #[derive(Clone, Debug, PartialEq)]
@@ -23,6 +54,12 @@ pub struct ControllerConfig {
     /// Also keep each joint's commanded acceleration within its limit (SNS.md §1, the
     /// acceleration-aware window around the previous command).
     pub acceleration_window: bool,
+    /// With the acceleration window: keep the motion stoppable along its own direction
+    /// (every joint braking together) before any position limit, so the tip task is scaled
+    /// down early instead of one joint braking alone (STOPPING.md, principles 1–2).
+    pub synchronized_stop: bool,
+    /// What the tip does when its full command cannot be realized.
+    pub tip_infeasible: TipInfeasible,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
     pub insertion: Option<InsertionRange>,
@@ -194,6 +231,8 @@ pub struct VelocityController {
     q_command: Vec<f64>,
     dq_command: Vec<f64>,
     started: bool,
+    /// The tip task slides when it cannot be met ([`TipInfeasible::Closest`]).
+    slide: bool,
 }
 
 impl VelocityController {
@@ -211,16 +250,18 @@ impl VelocityController {
             shaft_end: &config.shaft_end,
             tip: &config.tip,
         };
+        let (solver, slide) = config.tip_infeasible.apply(config.solver);
         let stack = TaskStack::new(
             chain,
             frames,
             (config.rcm_kp, config.rcm_kv),
             config.translation_only,
             config.tip_gain,
-            config.solver,
+            solver,
         )?;
         Ok(Self {
             stack,
+            slide,
             q_command: vec![0.0; n],
             dq_command: vec![0.0; n],
             started: false,
@@ -291,14 +332,26 @@ impl VelocityController {
             &self.q_command,
             &self.dq_command,
             &box_cfg,
-            &mut st.lo,
-            &mut st.hi,
+            &mut st.boxes.lo,
+            &mut st.boxes.hi,
         );
         let tasks = [
             Task::new(&st.j_rcm, &st.x_rcm),
-            Task::new(&st.j_tip, &st.x_tip),
+            Task::new(&st.j_tip, &st.x_tip).sliding(self.slide),
         ];
-        let solution = st.solver.solve(&tasks, &st.lo, &st.hi)?;
+        // The synchronized stop needs the window (it bounds how the stop time can grow).
+        let sync =
+            self.config.synchronized_stop && self.config.braking && box_cfg.acceleration_aware;
+        let (limits, q, dq) = (&self.limits, &self.q_command, &self.dq_command);
+        let period = self.config.period_s;
+        let solution = solve_narrowed(
+            &mut st.solver,
+            &tasks,
+            &mut st.boxes,
+            sync.then_some(|lo: &mut [f64], hi: &mut [f64]| {
+                synchronized_velocity_bounds(limits, q, dq, period, lo, hi)
+            }),
+        )?;
         let t = self.config.period_s;
         for i in 0..self.q_command.len() {
             self.dq_command[i] = solution.dq[i];
@@ -308,8 +361,8 @@ impl VelocityController {
         Ok(StepReport {
             dq: &self.dq_command,
             q_command: &self.q_command,
-            lo: &st.lo,
-            hi: &st.hi,
+            lo: &st.boxes.lo,
+            hi: &st.boxes.hi,
             crossed,
             tasks: &solution.tasks,
             saturated: &solution.saturated,

@@ -11,6 +11,10 @@ mod controller;
 mod insertion;
 mod stack;
 
-pub use acceleration::{AccelerationConfig, AccelerationController, AccelerationStepReport};
-pub use controller::{ControllerConfig, ControllerError, StepReport, VelocityController};
+pub use acceleration::{
+    AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind,
+};
+pub use controller::{
+    ControllerConfig, ControllerError, StepReport, TipInfeasible, VelocityController,
+};
 pub use insertion::InsertionRange;

@@ -29,9 +29,7 @@ pub(crate) struct TaskStack {
     pub j_tip: DMatrix<f64>,
     pub x_tip: DVector<f64>,
     pub b_tip: DVector<f64>,
-    /// The box of the period (joint velocities or accelerations).
-    pub lo: Vec<f64>,
-    pub hi: Vec<f64>,
+    pub boxes: PeriodBox,
 }
 
 impl TaskStack {
@@ -56,18 +54,57 @@ impl TaskStack {
         let rows = tip.rows();
         Ok(Self {
             data: chain.new_data(),
-            solver: Solver::with_capacity(solver, n, 2, rows),
+            // Rows for the tip task, or for the on-path stop's n-row task.
+            solver: Solver::with_capacity(solver, n, 2, rows.max(n)),
             j_rcm: DMatrix::zeros(2, n),
             x_rcm: DVector::zeros(2),
             b_rcm: DVector::zeros(2),
             j_tip: DMatrix::zeros(rows, n),
             x_tip: DVector::zeros(rows),
             b_tip: DVector::zeros(rows),
-            lo: vec![0.0; n],
-            hi: vec![0.0; n],
+            boxes: PeriodBox {
+                lo: vec![0.0; n],
+                hi: vec![0.0; n],
+                lo_hard: vec![0.0; n],
+                hi_hard: vec![0.0; n],
+            },
             chain,
             rcm,
             tip,
         })
     }
+}
+
+/// The box of a period (joint velocities or accelerations), and room to keep the hard
+/// one while the synchronized stop narrows it.
+#[derive(Debug)]
+pub(crate) struct PeriodBox {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    pub lo_hard: Vec<f64>,
+    pub hi_hard: Vec<f64>,
+}
+
+/// Solves the stack in the box narrowed by `narrow` (the synchronized stop), falling back
+/// to the hard box when that leaves the RCM task (first priority) short: the synchronized
+/// stop's bounds are there for the tip. `None` solves in the hard box.
+pub(crate) fn solve_narrowed<'s>(
+    solver: &'s mut Solver,
+    tasks: &[pivot_sns::Task],
+    b: &mut PeriodBox,
+    narrow: Option<impl FnOnce(&mut [f64], &mut [f64])>,
+) -> Result<&'s pivot_sns::Solution, pivot_sns::SnsError> {
+    let Some(narrow) = narrow else {
+        return solver.solve(tasks, &b.lo, &b.hi);
+    };
+    b.lo_hard.copy_from_slice(&b.lo);
+    b.hi_hard.copy_from_slice(&b.hi);
+    narrow(&mut b.lo, &mut b.hi);
+    let met = solver.solve(tasks, &b.lo, &b.hi)?.tasks[0].status == pivot_sns::TaskStatus::Met;
+    if met {
+        return Ok(solver.last());
+    }
+    b.lo.copy_from_slice(&b.lo_hard);
+    b.hi.copy_from_slice(&b.hi_hard);
+    solver.solve(tasks, &b.lo, &b.hi)
 }

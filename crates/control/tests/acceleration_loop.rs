@@ -5,9 +5,9 @@
 
 mod common;
 
-use common::{acceleration_config, chain, tight_joint_1, urdf_limits, Q0, T};
+use common::{acceleration_config, chain, port_at_q0, tight_joint_1, urdf_limits, Q0, T};
 use nalgebra::{Point3, Vector3, Vector6};
-use pivot_control::AccelerationController;
+use pivot_control::{AccelerationConfig, AccelerationController, EstopKind};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
 #[derive(Default, Debug)]
@@ -20,24 +20,34 @@ struct Run {
     /// A period without e-stop came after one with it.
     estop_cleared: bool,
     saturated_periods: usize,
+    /// The largest model RCM error in an e-stop period (m).
+    estop_rcm_max: f64,
+    /// The largest angle (deg) between the commanded joint velocity during an e-stop and
+    /// the one at its start: how far the stop leaves its joint-space direction.
+    estop_turn_deg: f64,
 }
 
 /// `seconds` of a lateral circle (radius r, `hz` laps per second) with the trocar 0.1 m up
 /// the shaft.
 fn run(limits: Vec<JointLimits>, kind: AccelerationBoxKind, seconds: f64, r: f64, hz: f64) -> Run {
+    run_with(limits, acceleration_config(kind, 0), seconds, r, hz)
+}
+
+/// [`run`] with any settings.
+fn run_with(
+    limits: Vec<JointLimits>,
+    config: AccelerationConfig,
+    seconds: f64,
+    r: f64,
+    hz: f64,
+) -> Run {
     let chain = chain();
-    let mut data = chain.new_data();
-    chain.forward_kinematics(&Q0, &mut data).unwrap();
-    let origin = |name: &str| data.link_pose(chain.link(name).unwrap()).translation.vector;
-    let (ps, pe) = (origin("shaft_start_link"), origin("shaft_end_link"));
-    let axis = (pe - ps).normalize();
-    let trocar = Point3::from(pe - axis * 0.1);
-    let u = axis.cross(&Vector3::z()).normalize();
-    let w = axis.cross(&u);
+    let (trocar, u, w) = port_at_q0(&chain);
     let check = limits.clone();
-    let mut ctl = AccelerationController::new(chain, limits, acceleration_config(kind, 0)).unwrap();
+    let mut ctl = AccelerationController::new(chain, limits, config).unwrap();
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut out = Run::default();
+    let mut stop_start: Option<Vec<f64>> = None;
     for k in 0..(seconds / T).round() as usize {
         let t = k as f64 * T;
         let phase = std::f64::consts::TAU * hz * t;
@@ -60,6 +70,19 @@ fn run(limits: Vec<JointLimits>, kind: AccelerationBoxKind, seconds: f64, r: f64
                     "an e-stop never speeds a joint up"
                 );
             }
+        }
+        if rep.estop {
+            out.estop_rcm_max = out.estop_rcm_max.max(rep.rcm.error.norm());
+            let start = stop_start.get_or_insert_with(|| dq.clone());
+            let (a, b) = (
+                nalgebra::DVector::from_column_slice(start),
+                nalgebra::DVector::from_column_slice(rep.dq),
+            );
+            if b.norm() > 1e-3 * a.norm() {
+                out.estop_turn_deg = out.estop_turn_deg.max(a.angle(&b).to_degrees());
+            }
+        } else {
+            stop_start = None;
         }
         out.estop_cleared |= out.estop_periods > 0 && !rep.estop;
         out.estop_periods += usize::from(rep.estop);
@@ -127,4 +150,39 @@ fn an_infeasible_rcm_task_triggers_an_e_stop_that_brakes_within_the_box() {
     let r = run(limits, AccelerationBoxKind::Extended, 3.0, 0.05, 1.0);
     assert!(r.estop_periods > 0 && r.estop_cleared, "{r:?}");
     assert_eq!((r.beyond_amax, r.beyond_limits), (0, 0), "{r:?}");
+}
+
+/// The on-path e-stop (issue 13) on the scene of the test above: the joints brake together,
+/// turning the joint-space direction less than per-joint braking does (near rest the RCM
+/// correction dominates what is left), the shaft stays far closer to the port, no joint
+/// speeds up and no limit is crossed.
+#[test]
+fn the_on_path_estop_brakes_along_the_joint_direction_and_holds_the_rcm() {
+    let chain = chain();
+    let mut limits = urdf_limits(&chain);
+    for (i, l) in limits.iter_mut().enumerate().take(7) {
+        l.position_min = Q0[i] - 0.3;
+        l.position_max = Q0[i] + 0.3;
+    }
+    let with = |estop| AccelerationConfig {
+        estop,
+        ..acceleration_config(AccelerationBoxKind::Extended, 0)
+    };
+    let per_joint = run_with(limits.clone(), with(EstopKind::PerJoint), 3.0, 0.05, 1.0);
+    let on_path = run_with(limits, with(EstopKind::OnPath), 3.0, 0.05, 1.0);
+    assert!(on_path.estop_periods > 0, "{on_path:?}");
+    assert_eq!(
+        (on_path.beyond_amax, on_path.beyond_limits),
+        (0, 0),
+        "{on_path:?}"
+    );
+    assert!(
+        per_joint.estop_turn_deg > on_path.estop_turn_deg,
+        "per-joint {per_joint:?}, on-path {on_path:?}"
+    );
+    // About 0.04 mm against 3 mm when written.
+    assert!(
+        10.0 * on_path.estop_rcm_max < per_joint.estop_rcm_max,
+        "per-joint {per_joint:?}, on-path {on_path:?}"
+    );
 }

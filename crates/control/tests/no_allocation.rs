@@ -69,3 +69,61 @@ fn acceleration_steps_allocate_nothing() {
         !report.saturated.is_empty()
     });
 }
+
+/// The stop on the path (issue 13) allocates nothing either: the synchronized bounds, the
+/// closest command of an infeasible or sliding tip task, and the on-path e-stop.
+#[test]
+fn the_stop_on_the_path_allocates_nothing() {
+    use pivot_control::{EstopKind, TipInfeasible};
+    for policy in [TipInfeasible::Stop, TipInfeasible::Closest] {
+        let (chain, limits) = tight_limits();
+        let cfg = pivot_control::ControllerConfig {
+            acceleration_window: true,
+            synchronized_stop: true,
+            tip_infeasible: policy,
+            ..config(0.1)
+        };
+        let mut ctl = VelocityController::new(chain, limits, cfg).unwrap();
+        assert_steps_allocate_nothing(|q, dq, twist| {
+            let report = ctl.step(q, dq, &TROCAR, twist).unwrap();
+            q.copy_from_slice(report.q_command);
+            dq.copy_from_slice(report.dq);
+            !report.saturated.is_empty()
+        });
+    }
+    // Narrow ranges on the arm's joints (as in acceleration_loop's e-stop test), the tip
+    // released so that the RCM becomes infeasible and the on-path e-stop brakes.
+    let chain = chain();
+    let mut limits = urdf_limits(&chain);
+    for (i, l) in limits.iter_mut().enumerate().take(7) {
+        l.position_min = Q0[i] - 0.3;
+        l.position_max = Q0[i] + 0.3;
+    }
+    let cfg = pivot_control::AccelerationConfig {
+        estop: EstopKind::OnPath,
+        synchronized_stop: true,
+        tip_infeasible: TipInfeasible::Release,
+        ..acceleration_config(AccelerationBoxKind::Extended, 0)
+    };
+    let (trocar, u, w) = common::port_at_q0(&chain);
+    let mut ctl = AccelerationController::new(chain, limits, cfg).unwrap();
+    let (mut estops, mut k) = (0, 0);
+    assert_steps_allocate_nothing(|q, dq, _| {
+        // acceleration_loop's lateral circle: 5 cm, one lap a second.
+        let t = k as f64 * 1e-3;
+        k += 1;
+        let phase = std::f64::consts::TAU * t;
+        let v = (u * -phase.sin() + w * phase.cos())
+            * (std::f64::consts::TAU * 0.05 * (t / 0.5).min(1.0));
+        let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        let report = ctl.step(q, dq, &trocar, &twist).unwrap();
+        estops += usize::from(report.estop);
+        q.copy_from_slice(report.q_command);
+        dq.copy_from_slice(report.dq);
+        !report.saturated.is_empty()
+    });
+    assert!(
+        estops > 0,
+        "the on-path e-stop must be among the steps counted"
+    );
+}

@@ -11,6 +11,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod acceleration_box;
+mod box_lsq;
 mod dense;
 mod error;
 mod limits;
@@ -18,6 +19,7 @@ mod lp;
 mod lsq;
 mod solution;
 mod solver;
+mod synchronized;
 
 pub use acceleration_box::{
     acceleration_box, joint_acceleration_bounds, trigger_distance, AccelerationBounds,
@@ -30,3 +32,7 @@ pub use limits::{
 };
 pub use solution::{Solution, TaskReport, TaskStatus};
 pub use solver::{Solver, SolverConfig, Task};
+pub use synchronized::{
+    room, synchronized_acceleration_bounds, synchronized_horizon, synchronized_speeds,
+    synchronized_stop_bound, synchronized_stop_time, synchronized_velocity_bounds,
+};

@@ -36,7 +36,9 @@ impl TaskStatus {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskReport {
     pub status: TaskStatus,
-    /// The scale s the command achieves for this task (0 when infeasible).
+    /// The scale s the command achieves for this task. When infeasible: 0, or, with
+    /// [`crate::SolverConfig::closest_when_infeasible`], the scale on the task's ray that
+    /// the closest command came nearest to (the residual says how near).
     pub scale: f64,
     /// |J·q̇ − s·ẋ|∞ for the returned q̇.
     pub residual: f64,

@@ -15,6 +15,7 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 
+use crate::box_lsq::BoxLeastSquares;
 use crate::dense::{
     dot, ensure_len, make_householder, reflect_columns, reserve_total, Mat, PivotedQr,
 };
@@ -31,6 +32,10 @@ pub struct Task<'a> {
     /// acceleration level (paper eq. (7)) it is −J̇ q̇: only the commanded acceleration is
     /// scaled, never the velocity-product term.
     pub bias: Option<DVectorView<'a, f64>>,
+    /// When the task cannot be met in full, command the least-squares answer to its full
+    /// target (inside the box and the tasks above) instead of scaling it down: the task
+    /// slides along what the limits allow rather than freezing. Off by default.
+    pub slide: bool,
 }
 
 impl<'a> Task<'a> {
@@ -39,7 +44,13 @@ impl<'a> Task<'a> {
             jacobian: jacobian.as_view(),
             target: target.as_view(),
             bias: None,
+            slide: false,
         }
+    }
+
+    /// The same task, sliding when it cannot be met (see [`Task::slide`]).
+    pub fn sliding(self, slide: bool) -> Self {
+        Self { slide, ..self }
     }
 
     /// J x = s·target + bias, with the bias never scaled.
@@ -74,6 +85,11 @@ pub struct SolverConfig {
     pub exact_scale: bool,
     /// A task counts as achieved when |J q̇ − s ẋ|∞ ≤ this × max(1, |ẋ|∞).
     pub residual_tolerance: f64,
+    /// A task that fits at no scale, not even 0, gets the command closest to its scale-0
+    /// target (bounded least squares inside the box and the tasks above; at velocity
+    /// level the tip at rest) rather than being dropped with the command of the tasks
+    /// above. On by default; off is the paper's SNS.
+    pub closest_when_infeasible: bool,
 }
 
 impl Default for SolverConfig {
@@ -83,6 +99,7 @@ impl Default for SolverConfig {
             max_damping: 1e-2,
             exact_scale: true,
             residual_tolerance: 1e-9,
+            closest_when_infeasible: true,
         }
     }
 }
@@ -122,6 +139,13 @@ pub struct Solver {
     achieved: Vec<Option<f64>>,
     fallback: Vec<bool>,
     lp_solved: Vec<bool>,
+    /// Per task: the scale of the closest command on its ray when it was dropped.
+    closest_scale: Vec<f64>,
+    /// The box and start extended by the ray's scale, for the closest command.
+    ext_x0: Vec<f64>,
+    ext_lo: Vec<f64>,
+    ext_hi: Vec<f64>,
+    ext_tol: Vec<f64>,
     lsq: DampedSolver,
     lock_qr: PivotedQr,
     kkt_qr: PivotedQr,
@@ -130,6 +154,7 @@ pub struct Solver {
     active: Vec<(usize, f64)>,
     free: Vec<usize>,
     lp: BoundedSimplex,
+    closest: BoxLeastSquares,
     solution: Solution,
 }
 
@@ -183,6 +208,11 @@ impl Solver {
             achieved: Vec::new(),
             fallback: Vec::new(),
             lp_solved: Vec::new(),
+            closest_scale: Vec::new(),
+            ext_x0: Vec::new(),
+            ext_lo: Vec::new(),
+            ext_hi: Vec::new(),
+            ext_tol: Vec::new(),
             lsq: DampedSolver::default(),
             lock_qr: PivotedQr::pivoted(),
             kkt_qr: PivotedQr::default(),
@@ -190,6 +220,7 @@ impl Solver {
             active: Vec::new(),
             free: Vec::new(),
             lp: BoundedSimplex::default(),
+            closest: BoxLeastSquares::default(),
             solution: Solution {
                 dq: DVector::zeros(0),
                 tasks: Vec::new(),
@@ -200,6 +231,11 @@ impl Solver {
 
     pub fn config(&self) -> &SolverConfig {
         &self.config
+    }
+
+    /// The last solve's answer (empty before the first).
+    pub fn last(&self) -> &Solution {
+        &self.solution
     }
 
     /// A solver whose buffers already fit `joints` joints, `tasks` tasks and tasks of up
@@ -248,6 +284,7 @@ impl Solver {
         reserve_total(&mut self.active, n);
         reserve_total(&mut self.free, n);
         self.lp.reserve(n + rows, n + 1);
+        self.closest.reserve(n + 1, n + 1, rows);
         if self.col_of.len() < n {
             self.col_of.resize(n, 0);
             self.joint_at.resize(n, 0);
@@ -260,6 +297,15 @@ impl Solver {
         reserve_total(&mut self.achieved, tasks);
         reserve_total(&mut self.fallback, tasks);
         reserve_total(&mut self.lp_solved, tasks);
+        reserve_total(&mut self.closest_scale, tasks);
+        for v in [
+            &mut self.ext_x0,
+            &mut self.ext_lo,
+            &mut self.ext_hi,
+            &mut self.ext_tol,
+        ] {
+            ensure_len(v, n + 1);
+        }
         reserve_total(&mut self.solution.tasks, tasks);
         reserve_total(&mut self.solution.saturated, n);
         if self.solution.dq.len() != n {
@@ -286,7 +332,9 @@ impl Solver {
         self.achieved.clear();
         self.fallback.clear();
         self.lp_solved.clear();
+        self.closest_scale.clear();
         for (k, task) in tasks.iter().enumerate() {
+            self.closest_scale.push(0.0);
             let (scale, lp_solved, fallback) = self.solve_task(task, lo, hi, k + 1 == tasks.len());
             self.achieved.push(scale);
             self.lp_solved.push(lp_solved);
@@ -306,7 +354,7 @@ impl Solver {
         }
         self.solution.tasks.clear();
         for (k, task) in tasks.iter().enumerate() {
-            let scale = self.achieved[k].unwrap_or(0.0);
+            let scale = self.achieved[k].unwrap_or(self.closest_scale[k]);
             let j = &task.jacobian;
             let dx = &task.target;
             let mut residual = 0.0f64;
@@ -583,6 +631,36 @@ impl Solver {
                 }
             }
         }
+        let slide = task.slide && scale.is_none_or(|s| s < 1.0);
+        if slide || (scale.is_none() && self.config.closest_when_infeasible) {
+            // Closest to the full target (sliding) or to the task's ray.
+            let s = self.closest_command(m, r, slide, lo, hi);
+            if let Some(last) = self.closest_scale.last_mut() {
+                *last = s;
+            }
+            for i in 0..n {
+                self.dq[i] = self.closest.x[i];
+            }
+            if !last {
+                self.lock(m, r, damping.rank_tol);
+            }
+            // A sliding task is reported against its full target (met or in conflict).
+            // A dropped one whose closest command lands on its ray did fit at that scale
+            // after all (the greedy sequence missed it; lower tasks get no LP): it is
+            // reported scaled. Otherwise it stays dropped, with its residual.
+            if slide {
+                return (Some(1.0), lp_solved, fallback);
+            }
+            let mut worst = 0.0f64;
+            let mut dx_max = 0.0f64;
+            for l in 0..m {
+                let v = dot(self.jac.row(l), &self.dq[..n]) - s * self.dx[l] - self.bias[l];
+                worst = worst.max(v.abs());
+                dx_max = dx_max.max(self.dx[l].abs());
+            }
+            let on_ray = worst <= self.config.residual_tolerance * dx_max.max(1.0);
+            return (on_ray.then_some(s), lp_solved, fallback);
+        }
         if let Some(s) = scale {
             for i in 0..n {
                 self.dq[i] = self.trial[i].clamp(lo[i], hi[i]);
@@ -595,6 +673,54 @@ impl Solver {
             }
         }
         (scale, lp_solved, fallback)
+    }
+
+    /// The bounded least-squares command inside the tasks above, from the current q̇:
+    /// J q̇ as close as the box allows to bias + target (`full`), or to the task's ray
+    /// bias + s·target with s ∈ [0, 1] a further unknown (the command closest to the task's
+    /// direction, at whatever scale fits best). Returns s.
+    fn closest_command(&mut self, m: usize, r: usize, full: bool, lo: &[f64], hi: &[f64]) -> f64 {
+        let n = self.n;
+        // The ray's scale is one more variable, bounded to [0, 1], with its own column.
+        let (vars, cols) = if full { (n, r) } else { (n + 1, r + 1) };
+        let ls = &mut self.closest;
+        ls.setup(vars, cols, m);
+        ls.z.fill(0.0);
+        for i in 0..n {
+            for c in 0..r {
+                ls.z[(i, c)] = self.basis[(i, self.locked + c)];
+            }
+        }
+        for l in 0..m {
+            for c in 0..r {
+                ls.a[(l, c)] = (0..n).map(|i| self.jac[(l, i)] * ls.z[(i, c)]).sum();
+            }
+            let target = if full { self.dx[l] } else { 0.0 };
+            ls.c[l] = target + self.bias[l] - dot(self.jac.row(l), &self.dq[..n]);
+        }
+        let (x0, elo, ehi, etol) = (
+            &mut self.ext_x0,
+            &mut self.ext_lo,
+            &mut self.ext_hi,
+            &mut self.ext_tol,
+        );
+        x0[..n].copy_from_slice(&self.dq[..n]);
+        elo[..n].copy_from_slice(lo);
+        ehi[..n].copy_from_slice(hi);
+        etol[..n].copy_from_slice(&self.tol[..n]);
+        if !full {
+            ls.z[(n, r)] = 1.0;
+            for l in 0..m {
+                ls.a[(l, r)] = -self.dx[l];
+            }
+            (x0[n], elo[n], ehi[n], etol[n]) = (0.0, 0.0, 1.0, 1e-12);
+        }
+        ls.solve(&x0[..vars], &elo[..vars], &ehi[..vars], &etol[..vars]);
+        if full {
+            1.0
+        } else {
+            ls.x[n]
+        }
     }
 
     /// Largest s in [0, 1] keeping every free joint of b + s·a in its box.

@@ -87,7 +87,12 @@ fn every_command_is_inside_the_box_and_every_scale_is_honest() {
                     counts[2] += 1;
                 }
                 TaskStatus::Infeasible => {
-                    assert_eq!(report.scale, 0.0);
+                    // The closest command on the task's ray, at the reported scale, and
+                    // off it (a command on it would have been reported scaled).
+                    assert!(
+                        residual > tol,
+                        "case {case} task {k}: infeasible but residual {residual:e}"
+                    );
                     counts[3] += 1;
                 }
             }

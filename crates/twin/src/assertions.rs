@@ -28,6 +28,10 @@ pub enum Metric {
     InsertionMin,
     InsertionMax,
     InsertionPeriodsAtBound,
+    TipOffDirectionPeriods,
+    TipMaxOffPath,
+    TipFrozenPeriods,
+    EstopRcmMax,
     // Measured on the physics plant.
     RcmMeasuredMax,
     RcmMeasuredRms,
@@ -66,6 +70,10 @@ impl Metric {
             Metric::InsertionMin,
             Metric::InsertionMax,
             Metric::InsertionPeriodsAtBound,
+            Metric::TipOffDirectionPeriods,
+            Metric::TipMaxOffPath,
+            Metric::TipFrozenPeriods,
+            Metric::EstopRcmMax,
         ]);
         v.extend([
             Metric::RcmMeasuredMax,
@@ -115,6 +123,10 @@ impl Metric {
             Metric::InsertionMin => "insertion.min_m".into(),
             Metric::InsertionMax => "insertion.max_m".into(),
             Metric::InsertionPeriodsAtBound => "insertion.periods_at_bound".into(),
+            Metric::TipOffDirectionPeriods => "tip.off_direction_periods".into(),
+            Metric::TipMaxOffPath => "tip.max_off_path_m".into(),
+            Metric::TipFrozenPeriods => "tip.frozen_periods".into(),
+            Metric::EstopRcmMax => "estop.rcm_max_m".into(),
             Metric::RcmMeasuredMax => "rcm.measured_max_m".into(),
             Metric::RcmMeasuredRms => "rcm.measured_rms_m".into(),
             Metric::TrocarMaxForce => "trocar.max_force_n".into(),

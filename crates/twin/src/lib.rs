@@ -10,6 +10,7 @@ pub mod input;
 pub mod log;
 mod metrics;
 pub mod observe;
+pub mod path_summary;
 pub mod physics_plant;
 pub mod plant;
 pub mod plot;

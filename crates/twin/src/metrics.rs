@@ -67,6 +67,16 @@ impl Summary {
                 at_s: None,
             },
             Metric::InsertionPeriodsAtBound => count(self.insertion.periods_at_bound, None),
+            Metric::TipOffDirectionPeriods => count(self.tip.path.off_direction_periods, None),
+            Metric::TipMaxOffPath => Reading {
+                value: self.tip.path.max_off_path_m,
+                at_s: self.tip.path.max_off_path_at_s,
+            },
+            Metric::TipFrozenPeriods => count(self.tip.path.frozen_periods, None),
+            Metric::EstopRcmMax => Reading {
+                value: self.estop.rcm_max_m,
+                at_s: None,
+            },
             Metric::ScaleOscillations => count(self.scale_oscillations, None),
             // NaN (never passes) when the plant measured nothing; scenes are checked for this.
             Metric::RcmMeasuredMax => Reading {

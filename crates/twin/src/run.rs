@@ -303,6 +303,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             tolerances,
             rcm_watch: scene.rcm_watch,
             insertion: scene.controller.insertion,
+            off_direction_deg: scene.file.outputs.off_direction_deg,
             level: if scene.acceleration.is_some() {
                 "acceleration"
             } else {

@@ -4,6 +4,7 @@ use pivot_sns::{JointLimits, TaskStatus};
 use serde::Serialize;
 
 use crate::assertions::{Assertion, Verdict, TASK_NAMES};
+use crate::path_summary::PathKeeping;
 use crate::rcm_watch::{OnRcmLost, RcmWatch, StopKind};
 use crate::safety_summary::{episodes, rcm_lost_events, Insertion, RcmLostEvent};
 use crate::trace::Trace;
@@ -54,6 +55,8 @@ pub struct Summary {
 pub struct Estop {
     pub periods: usize,
     pub events: Vec<EstopEvent>,
+    /// The largest model RCM error (m) in any e-stop period.
+    pub rcm_max_m: f64,
 }
 
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
@@ -61,15 +64,24 @@ pub struct EstopEvent {
     pub start_s: f64,
     /// The last braking period; `null` if the run ended braking.
     pub end_s: Option<f64>,
+    /// How long the stop braked (s), to the end of its last period or of the run.
+    pub duration_s: f64,
+    /// The largest model RCM error (m) while it braked.
+    pub rcm_max_m: f64,
 }
 
-/// E-stop episodes from the per-period flags.
-fn estop_events(flags: &[bool], t: &[f64]) -> Vec<EstopEvent> {
+/// E-stop episodes from the per-period flags, with the model RCM error of each period.
+fn estop_events(flags: &[bool], t: &[f64], rcm_m: &[f64], period_s: f64) -> Vec<EstopEvent> {
     episodes(flags)
         .into_iter()
-        .map(|(a, b)| EstopEvent {
-            start_s: t[a],
-            end_s: b.map(|b| t[b]),
+        .map(|(a, b)| {
+            let last = b.unwrap_or(flags.len() - 1);
+            EstopEvent {
+                start_s: t[a],
+                end_s: b.map(|b| t[b]),
+                duration_s: (last + 1 - a) as f64 * period_s,
+                rcm_max_m: rcm_m[a..=last].iter().fold(0.0, |m, &e| m.max(e)),
+            }
         })
         .collect()
 }
@@ -164,6 +176,9 @@ pub struct Tip {
     pub deviation_rms_rad: f64,
     pub commanded_path_m: f64,
     pub achieved_path_m: f64,
+    /// Direction kept, off-direction episodes, frozen periods (see `path_summary`).
+    #[serde(flatten)]
+    pub path: PathKeeping,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -230,6 +245,8 @@ pub struct RunFacts<'a> {
     pub level: &'static str,
     pub rcm_watch: RcmWatch,
     pub insertion: Option<pivot_control::InsertionRange>,
+    /// The angle (deg) beyond which a moving period is off direction.
+    pub off_direction_deg: f64,
 }
 
 impl Summary {
@@ -290,6 +307,8 @@ impl Summary {
                 peak(&shift, &trace.t_s),
             )
         });
+        let estop = estop_events(&trace.estop, &trace.t_s, &trace.rcm_error_m, facts.period_s);
+        let estop_rcm_max = estop.iter().fold(0.0f64, |m, e| m.max(e.rcm_max_m));
         let mut times = trace.solve_us.clone();
         times.sort_unstable_by(f64::total_cmp);
         let v = &trace.violations;
@@ -348,6 +367,13 @@ impl Summary {
                 deviation_rms_rad: rms(&trace.deviation_rad),
                 commanded_path_m: path(&trace.twist_cmd),
                 achieved_path_m: path(&trace.twist_ach),
+                path: PathKeeping::new(
+                    &trace.twist_cmd,
+                    &trace.twist_ach,
+                    &trace.t_s,
+                    facts.period_s,
+                    facts.off_direction_deg,
+                ),
             },
             scaling,
             saturation: Saturation {
@@ -363,7 +389,8 @@ impl Summary {
             acceleration_beyond_amax: v[2].periods,
             estop: Estop {
                 periods: trace.estop.iter().filter(|&&e| e).count(),
-                events: estop_events(&trace.estop, &trace.t_s),
+                events: estop,
+                rcm_max_m: estop_rcm_max,
             },
             scale_oscillations: (0..2)
                 .map(|task| oscillations(trace.scale.iter().map(|s| s[task]), &trace.t_s, 0.2))
@@ -414,11 +441,15 @@ mod tests {
     fn estop_episodes_and_scale_oscillations() {
         let t: Vec<f64> = (0..8).map(|k| k as f64 * 0.01).collect();
         let flags = [false, true, true, false, false, true, false, true];
-        let ev = estop_events(&flags, &t);
+        let rcm = [0.0, 1e-3, 3e-3, 0.0, 0.0, 2e-3, 0.0, 5e-4];
+        let ev = estop_events(&flags, &t, &rcm, 0.01);
         assert_eq!(ev.len(), 3);
         assert_eq!((ev[0].start_s, ev[0].end_s), (0.01, Some(0.02)));
         assert_eq!((ev[1].start_s, ev[1].end_s), (0.05, Some(0.05)));
         assert_eq!(ev[2].end_s, None);
+        assert_eq!(ev[0].rcm_max_m, 3e-3);
+        assert_eq!(ev[1].rcm_max_m, 2e-3);
+        assert_eq!((ev[0].duration_s, ev[2].duration_s), (0.02, 0.01));
         let scale = [1.0, 0.05, 1.0, 0.5, 0.0, 0.95, 1.0, 0.0];
         assert_eq!(oscillations(scale.into_iter(), &t, 0.2), 2);
         assert_eq!(oscillations(scale.into_iter(), &t, 0.005), 0);

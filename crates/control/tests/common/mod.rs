@@ -1,7 +1,7 @@
 //! The robot, limits and controller settings shared by the controller tests.
 #![allow(dead_code)]
 
-use pivot_control::{AccelerationConfig, ControllerConfig};
+use pivot_control::{AccelerationConfig, ControllerConfig, EstopKind, TipInfeasible};
 use pivot_kinematics::Chain;
 use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
@@ -50,6 +50,8 @@ pub fn config(rcm_kv: f64) -> ControllerConfig {
         translation_only: false,
         braking: true,
         acceleration_window: false,
+        synchronized_stop: false,
+        tip_infeasible: TipInfeasible::Release,
         solver: SolverConfig::default(),
         insertion: None,
         shaft_start: "shaft_start_link".into(),
@@ -70,10 +72,33 @@ pub fn acceleration_config(box_kind: AccelerationBoxKind, look_ahead: usize) -> 
         translation_only: false,
         box_kind,
         look_ahead,
+        estop: EstopKind::PerJoint,
+        synchronized_stop: false,
+        tip_infeasible: TipInfeasible::Release,
         solver: SolverConfig::default(),
         insertion: None,
         shaft_start: "shaft_start_link".into(),
         shaft_end: "shaft_end_link".into(),
         tip: "tool_tip_link".into(),
     }
+}
+
+/// The trocar 0.1 m up the shaft from its end at `Q0`, and two unit vectors across the
+/// shaft (for lateral circles).
+#[allow(dead_code)]
+pub fn port_at_q0(
+    chain: &Chain,
+) -> (
+    nalgebra::Point3<f64>,
+    nalgebra::Vector3<f64>,
+    nalgebra::Vector3<f64>,
+) {
+    let mut data = chain.new_data();
+    chain.forward_kinematics(&Q0, &mut data).unwrap();
+    let origin = |name: &str| data.link_pose(chain.link(name).unwrap()).translation.vector;
+    let (ps, pe) = (origin("shaft_start_link"), origin("shaft_end_link"));
+    let axis = (pe - ps).normalize();
+    let u = axis.cross(&nalgebra::Vector3::z()).normalize();
+    let w = axis.cross(&u);
+    (nalgebra::Point3::from(pe - axis * 0.1), u, w)
 }

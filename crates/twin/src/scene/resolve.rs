@@ -286,6 +286,19 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             ),
         ));
     }
+    let rows = 2 + if c.translation_only { 3 } else { 6 };
+    if rows > n && !c.allow_task_conflict {
+        return Err(at.error(
+            "controller.translation_only",
+            format!(
+                "the RCM (2 rows) and the tip task ({} rows) need {rows} degrees of freedom; \
+                 the chain has {n} joints, so the tip task would be in conflict the whole run. \
+                 Track translation only (`controller.translation_only = true`), or accept the \
+                 conflict with `controller.allow_task_conflict = true`",
+                rows - 2
+            ),
+        ));
+    }
     if r.initial_q.len() != n {
         return Err(at.error(
             "robot.initial_q",
@@ -391,6 +404,13 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             ),
         ));
     }
+    let deg = file.outputs.off_direction_deg;
+    if !(deg > 0.0 && deg < 180.0) {
+        return Err(at.error(
+            "outputs.off_direction_deg",
+            format!("{deg} must be an angle between 0 and 180 degrees"),
+        ));
+    }
     let out_dir = file
         .outputs
         .dir
@@ -412,6 +432,8 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         translation_only: c.translation_only,
         braking: c.braking,
         acceleration_window: c.acceleration_window,
+        synchronized_stop: c.synchronized_stop,
+        tip_infeasible: c.tip_infeasible.into(),
         solver: SolverConfig {
             damping_threshold: c.damping_threshold,
             max_damping: c.damping_max,
@@ -433,6 +455,9 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         tip_accel_gain: c.tip_accel_gain,
         translation_only: c.translation_only,
         look_ahead: c.look_ahead,
+        estop: c.estop.into(),
+        synchronized_stop: c.synchronized_stop,
+        tip_infeasible: c.tip_infeasible.into(),
         box_kind: match c.acceleration_box {
             super::schema::AccelerationBox::Extended => AccelerationBoxKind::Extended,
             super::schema::AccelerationBox::Original => AccelerationBoxKind::Original,

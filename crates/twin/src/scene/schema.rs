@@ -238,6 +238,54 @@ pub struct ControllerSection {
     pub rcm_settling_s: f64,
     /// `"stop"` (bring the robot to rest, end the run) or `"warn"` when the RCM is lost.
     pub on_rcm_lost: crate::rcm_watch::OnRcmLost,
+    /// Velocity level with the acceleration window: keep the motion stoppable with every
+    /// joint braking together (STOPPING.md), scaling the tip down early.
+    pub synchronized_stop: bool,
+    /// When the full tip command cannot be realized: `"stop"` (scale it down along its
+    /// direction), `"closest"` (follow what the limits allow), `"release"` (the paper's
+    /// SNS: drop the tip task when it fits at no scale).
+    pub tip_infeasible: TipInfeasibleKey,
+    /// Acceleration level e-stop: `"on-path"` (joints brake together, RCM held) or
+    /// `"per-joint"` (the paper's: each joint as hard as it can).
+    pub estop: EstopKey,
+    /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
+    pub allow_task_conflict: bool,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum TipInfeasibleKey {
+    #[default]
+    Stop,
+    Closest,
+    Release,
+}
+
+impl From<TipInfeasibleKey> for pivot_control::TipInfeasible {
+    fn from(k: TipInfeasibleKey) -> Self {
+        match k {
+            TipInfeasibleKey::Stop => Self::Stop,
+            TipInfeasibleKey::Closest => Self::Closest,
+            TipInfeasibleKey::Release => Self::Release,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EstopKey {
+    #[default]
+    OnPath,
+    PerJoint,
+}
+
+impl From<EstopKey> for pivot_control::EstopKind {
+    fn from(k: EstopKey) -> Self {
+        match k {
+            EstopKey::OnPath => Self::OnPath,
+            EstopKey::PerJoint => Self::PerJoint,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -270,6 +318,10 @@ impl Default for ControllerSection {
             rcm_alarm_m: crate::rcm_watch::RcmWatch::default().alarm_m,
             rcm_settling_s: crate::rcm_watch::RcmWatch::default().settling_s,
             on_rcm_lost: crate::rcm_watch::OnRcmLost::default(),
+            synchronized_stop: true,
+            tip_infeasible: TipInfeasibleKey::Stop,
+            estop: EstopKey::OnPath,
+            allow_task_conflict: false,
         }
     }
 }
@@ -327,6 +379,9 @@ pub struct OutputsSection {
     pub plots: bool,
     /// timing.csv: each period's controller step wall time (differs between runs).
     pub timing: bool,
+    /// The angle (deg) beyond which a moving tip period counts as off direction in
+    /// summary.json's `tip.off_direction_periods`.
+    pub off_direction_deg: f64,
 }
 
 impl Default for OutputsSection {
@@ -336,6 +391,7 @@ impl Default for OutputsSection {
             log: true,
             plots: true,
             timing: false,
+            off_direction_deg: crate::path_summary::DEFAULT_OFF_DIRECTION_DEG,
         }
     }
 }

@@ -64,8 +64,31 @@ fn pick<'a, T>(rng: &mut Rng, items: &'a [T]) -> &'a T {
     &items[rng.below(items.len())]
 }
 
+/// What a family may vary.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Only the velocity level with its acceleration window (the path-keeping family).
+    pub velocity_window_only: bool,
+    /// The smallest user acceleration limit of a joint (rad/s²).
+    pub min_acceleration: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            velocity_window_only: false,
+            min_acceleration: 0.05,
+        }
+    }
+}
+
 /// Case `index` of the family seeded `seed`, `duration_s` long.
 pub fn case(bases: &[Base], seed: u64, index: u64, duration_s: f64) -> Case {
+    case_with(bases, seed, index, duration_s, Options::default())
+}
+
+/// Case `index` of a family with `options`.
+pub fn case_with(bases: &[Base], seed: u64, index: u64, duration_s: f64, options: Options) -> Case {
     let mut rng = Rng::seeded(seed.wrapping_mul(0x1000_0000_01b3) ^ index);
     let b = rng.below(bases.len());
     let base = &bases[b];
@@ -75,8 +98,10 @@ pub fn case(bases: &[Base], seed: u64, index: u64, duration_s: f64) -> Case {
         "plant=\"{}\"",
         if physics { "physics" } else { "ideal" }
     ));
-    let acceleration = rng.unit() < 0.4;
-    if acceleration {
+    let acceleration = rng.unit() < 0.4 && !options.velocity_window_only;
+    if options.velocity_window_only {
+        // The velocity level with its acceleration window (the defaults).
+    } else if acceleration {
         o.push("controller.level=\"acceleration\"".into());
         if rng.unit() < 0.15 {
             o.push(format!("controller.look_ahead={}", 1 + rng.below(8)));
@@ -94,7 +119,7 @@ pub fn case(bases: &[Base], seed: u64, index: u64, duration_s: f64) -> Case {
     if rng.unit() < 0.5 {
         o.push(format!(
             "limits.acceleration_rad_s2={:?}",
-            log_uniform(&mut rng, 0.3, 30.0)
+            log_uniform(&mut rng, 0.3f64.max(options.min_acceleration), 30.0)
         ));
     }
     // User limits on random joints, the start placed inside, on or near a bound.
@@ -141,7 +166,11 @@ pub fn case(bases: &[Base], seed: u64, index: u64, duration_s: f64) -> Case {
         if rng.unit() < 0.5 {
             o.push(format!(
                 "{key}.acceleration={:?}",
-                log_uniform(&mut rng, 0.05, 3.0)
+                log_uniform(
+                    &mut rng,
+                    options.min_acceleration,
+                    3.0f64.max(options.min_acceleration)
+                )
             ));
         }
     }

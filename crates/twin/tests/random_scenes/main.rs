@@ -17,6 +17,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 mod generator;
+mod path_keeping;
 
 use std::io::Write;
 
