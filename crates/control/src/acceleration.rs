@@ -254,6 +254,17 @@ impl AccelerationController {
         for r in 0..st.x_tip.len() {
             st.x_tip[r] += rate[r];
         }
+        if self.config.tip_infeasible != TipInfeasible::Release {
+            // Scale the commanded twist, not the acceleration: the gap term −K_a J q̇ moves
+            // into the unscaled part, so scale 0 brakes the tip to rest at the rate K_a
+            // (the paper's form, kept by "release", coasts at scale 0 instead).
+            let now = st.tip.achieved(dq_measured);
+            let gain = self.config.tip_accel_gain;
+            for r in 0..st.x_tip.len() {
+                st.x_tip[r] += gain * now[r];
+                st.b_tip[r] -= gain * now[r];
+            }
+        }
         let box_cfg = AccelerationBoxConfig {
             period_s: t,
             kind: self.config.box_kind,
