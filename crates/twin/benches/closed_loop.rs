@@ -111,5 +111,87 @@ fn stages(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, whole_runs, stages);
+/// A scene's controller step closed on its own command (ideal plant), over the whole scene
+/// and round again, at the level the scene names.
+fn closed_step(
+    g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
+    name: &str,
+    file: &str,
+    sets: &[&str],
+) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(file);
+    let mut all: Vec<String> = vec!["plant=\"ideal\"".into()];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    let s = Scene::load(&path, &all).unwrap();
+    let n = s.chain.dof();
+    let (mut q, mut dq) = (s.initial_q.clone(), vec![0.0; n]);
+    let (mut k, mut cursor) = (0usize, InputCursor::default());
+    let mut vel =
+        VelocityController::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
+    let mut acc = s
+        .acceleration
+        .clone()
+        .map(|c| AccelerationController::new(s.chain.clone(), s.limits.clone(), c).unwrap());
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            if k.is_multiple_of(s.steps) {
+                cursor = InputCursor::default();
+                vel.reset(&s.initial_q);
+                if let Some(a) = acc.as_mut() {
+                    a.reset(&s.initial_q);
+                }
+                q.copy_from_slice(&s.initial_q);
+                dq.fill(0.0);
+            }
+            let t = (k % s.steps) as f64 * s.controller.period_s;
+            k += 1;
+            let twist = s.input.twist(t, &mut cursor);
+            match acc.as_mut() {
+                Some(a) => {
+                    let r = a.step(&q, &dq, &s.trocar, &twist).unwrap();
+                    q.copy_from_slice(r.q_command);
+                    dq.copy_from_slice(r.dq);
+                }
+                None => {
+                    let r = vel.step(&q, &dq, &s.trocar, &twist).unwrap();
+                    q.copy_from_slice(r.q_command);
+                    dq.copy_from_slice(r.dq);
+                }
+            }
+        })
+    });
+}
+
+/// Issue 13: the controller step with the stop on the path (pivot's defaults) beside the
+/// paper's controller, in the same run, at both levels.
+fn stop_on_path(c: &mut Criterion) {
+    let paper = [
+        "controller.synchronized_stop=false",
+        "controller.tip_infeasible=\"release\"",
+    ];
+    let mut g = c.benchmark_group("controller step: stop on the path vs the paper's");
+    closed_step(&mut g, "velocity, paper's", "paper-velocity.toml", &paper);
+    closed_step(&mut g, "velocity, on the path", "paper-velocity.toml", &[]);
+    closed_step(
+        &mut g,
+        "acceleration, paper's",
+        "paper-acceleration.toml",
+        &[],
+    );
+    closed_step(
+        &mut g,
+        "acceleration, on the path",
+        "paper-acceleration.toml",
+        &[
+            "controller.synchronized_stop=true",
+            "controller.tip_infeasible=\"stop\"",
+            "controller.estop=\"on-path\"",
+        ],
+    );
+    g.finish();
+}
+
+criterion_group!(benches, whole_runs, stages, stop_on_path);
 criterion_main!(benches);
