@@ -1,0 +1,340 @@
+//! One level of the stack: the SNS saturation sequence for a task in the null space of
+//! those above, its scale, and the fallbacks when it ends short.
+
+use super::{Scale, Solver, Task};
+use crate::dense::{dot, make_householder, reflect_columns};
+use crate::lsq::Damping;
+
+impl Solver {
+    /// One level of the stack. Returns the achieved scale (None: dropped), whether the
+    /// exact LP was solved, and whether it supplied the scale.
+    pub(super) fn solve_task(
+        &mut self,
+        task: &Task,
+        lo: &[f64],
+        hi: &[f64],
+        last: bool,
+    ) -> (Option<f64>, bool, bool) {
+        let n = self.n;
+        let m = task.jacobian.nrows();
+        let r = n - self.locked;
+        self.jac.reshape(m, n);
+        let mut jscale = 1.0f64;
+        for l in 0..m {
+            for i in 0..n {
+                let v = task.jacobian[(l, i)];
+                self.jac[(l, i)] = v;
+                jscale = jscale.max(v.abs());
+            }
+            self.dx[l] = task.target[l];
+            self.bias[l] = task.bias(l);
+        }
+        // The primary task's working basis is the identity, and saturations keep it a
+        // permutation (a saturated joint's column is swapped to the front instead of
+        // reflected), so it is tracked as one: `col_of[i]` is joint i's column.
+        let permuted = self.locked == 0;
+        self.a.reshape(m, r);
+        if permuted {
+            for i in 0..n {
+                self.col_of[i] = i;
+                self.joint_at[i] = i;
+            }
+            for l in 0..m {
+                self.a.row_mut(l).copy_from_slice(self.jac.row(l));
+            }
+        } else {
+            self.z.reshape(n, r);
+            for i in 0..n {
+                for c in 0..r {
+                    self.z[(i, c)] = self.basis[(i, self.locked + c)];
+                }
+            }
+            // A = J Z, a row of J times the rows of Z: r sums side by side.
+            for l in 0..m {
+                let out = self.a.row_mut(l);
+                out.fill(0.0);
+                for i in 0..n {
+                    let jli = self.jac[(l, i)];
+                    for (o, zic) in out.iter_mut().zip(self.z.row(i)) {
+                        *o += jli * zic;
+                    }
+                }
+            }
+        }
+        for l in 0..m {
+            self.t0[l] = self.bias[l] - dot(self.jac.row(l), &self.dq[..n]);
+        }
+        self.a0.copy_from(&self.a);
+        let damping = Damping {
+            threshold: self.config.damping_threshold,
+            max: self.config.max_damping,
+            rank_tol: 1e-10 * jscale,
+        };
+
+        self.sat_joint.clear();
+        self.sat_value.clear();
+        self.is_sat[..n].fill(false);
+        let mut best_s = -1.0;
+        let mut rank0 = None;
+        let mut accepted = false;
+        loop {
+            let p = self.sat_joint.len();
+            let f = r - p;
+            // Saturated coordinates: the lower-triangular system of the saturated rows.
+            for q in 0..p {
+                let j = self.sat_joint[q];
+                let mut s = self.sat_value[q] - self.dq[j];
+                if !permuted {
+                    for t in 0..q {
+                        s -= self.z[(j, t)] * self.zs[t];
+                    }
+                    s /= self.z[(j, q)];
+                }
+                self.zs[q] = s;
+            }
+            for l in 0..m {
+                self.c[l] = self.t0[l] - (0..p).map(|t| self.a[(l, t)] * self.zs[t]).sum::<f64>();
+            }
+            // Once the task is known to have full rank, a rank drop is all a failed
+            // Cholesky can tell, so the SVD is skipped.
+            let full_rank_only = rank0 == Some(m);
+            self.lsq.factor(&self.a, p, f, damping, full_rank_only);
+            match rank0 {
+                None => rank0 = Some(self.lsq.rank),
+                // Saturation cost the task a direction: no further saturation can help.
+                Some(r0) if self.lsq.rank < r0 => break,
+                _ => {}
+            }
+            self.lsq.solve(&self.a, p, &self.dx[..m], &mut self.wa[..f]);
+            self.lsq.solve(&self.a, p, &self.c[..m], &mut self.wb[..f]);
+            // a = Z_f w_a, b = q̇_prev + Z_s z_s + Z_f w_b, accumulated column by column so
+            // the n sums proceed side by side.
+            if permuted {
+                for i in 0..n {
+                    let c = self.col_of[i];
+                    let (wa, wb) = if c < p {
+                        (0.0, self.zs[c])
+                    } else {
+                        (self.wa[c - p], self.wb[c - p])
+                    };
+                    self.va[i] = wa;
+                    self.vb[i] = self.dq[i] + wb;
+                }
+            } else {
+                self.va[..n].fill(0.0);
+                self.vb[..n].copy_from_slice(&self.dq[..n]);
+            }
+            for t in 0..if permuted { 0 } else { r } {
+                let (wa, wb) = if t < p {
+                    (0.0, self.zs[t])
+                } else {
+                    (self.wa[t - p], self.wb[t - p])
+                };
+                for i in 0..n {
+                    let z = self.z[(i, t)];
+                    self.va[i] += z * wa;
+                    self.vb[i] += z * wb;
+                }
+            }
+            if (0..n).all(|i| {
+                let x = self.va[i] + self.vb[i];
+                x >= lo[i] - self.tol[i] && x <= hi[i] + self.tol[i]
+            }) {
+                for i in 0..n {
+                    self.trial[i] = self.va[i] + self.vb[i];
+                }
+                accepted = true;
+                break;
+            }
+            let (joint, bound) = match self.scale(lo, hi) {
+                Scale::Feasible { s, limiting } => {
+                    if s > best_s {
+                        best_s = s;
+                        for i in 0..n {
+                            self.best[i] = self.vb[i] + s * self.va[i];
+                        }
+                    }
+                    match limiting {
+                        Some(l) => l,
+                        None => break,
+                    }
+                }
+                Scale::Infeasible => match self.most_violated(lo, hi) {
+                    Some(l) => l,
+                    None => break,
+                },
+            };
+            if f == 0 {
+                break;
+            }
+            if permuted {
+                // Swap the joint's column to the front of the free ones.
+                let (c, other) = (self.col_of[joint], self.joint_at[p]);
+                for l in 0..m {
+                    let row = self.a.row_mut(l);
+                    row.swap(c, p);
+                }
+                self.joint_at.swap(c, p);
+                self.col_of[joint] = p;
+                self.col_of[other] = c;
+                self.sat_joint.push(joint);
+                self.sat_value.push(bound);
+                self.is_sat[joint] = true;
+                continue;
+            }
+            // Absorb q̇_joint = bound: reflect the free columns so that only the first of
+            // them moves this joint.
+            self.hh[..f].copy_from_slice(&self.z.row(joint)[p..r]);
+            let (beta, alpha) = make_householder(&mut self.hh[..f]);
+            if alpha.abs() <= 1e-12 {
+                break; // the free space cannot move this joint at all
+            }
+            reflect_columns(&mut self.z, p, &self.hh[..f], beta);
+            reflect_columns(&mut self.a, p, &self.hh[..f], beta);
+            self.z[(joint, p)] = alpha;
+            for t in p + 1..r {
+                self.z[(joint, t)] = 0.0;
+            }
+            self.sat_joint.push(joint);
+            self.sat_value.push(bound);
+            self.is_sat[joint] = true;
+        }
+
+        let mut scale = if accepted {
+            Some(1.0)
+        } else if best_s >= 0.0 {
+            self.trial[..n].copy_from_slice(&self.best[..n]);
+            Some(best_s)
+        } else {
+            None
+        };
+        let full_rank = rank0 == Some(m) && m <= r;
+        let mut fallback = false;
+        let mut lp_solved = false;
+        let certified = match scale {
+            Some(s) if s < 1.0 && full_rank => self.certified_optimal(m, r, lo, hi),
+            _ => false,
+        };
+        // The primary task's scale is always made exact. Below it, confirming that no
+        // scale fits costs a full LP phase 1 and is common, so a lower task the greedy
+        // drops stays dropped; an uncertified scaled answer still goes to the LP.
+        let primary = self.locked == 0;
+        let needs_lp = match scale {
+            None => primary,
+            Some(s) => s < 1.0 && !certified,
+        };
+        if self.config.exact_scale && full_rank && needs_lp {
+            lp_solved = true;
+            if let Some(s_lp) = self.exact_scale(m, lo, hi) {
+                if scale.is_none_or(|s| s_lp > s + 1e-12) {
+                    for i in 0..n {
+                        self.trial[i] = self.lp.x[i];
+                    }
+                    scale = Some(s_lp.min(1.0));
+                    fallback = true;
+                }
+            }
+        }
+        let slide = task.slide && scale.is_none_or(|s| s < 1.0);
+        if slide || (scale.is_none() && self.config.closest_when_infeasible) {
+            // Closest to the full target (sliding) or to the task's ray.
+            let s = self.closest_command(m, r, slide, lo, hi);
+            if let Some(last) = self.closest_scale.last_mut() {
+                *last = s;
+            }
+            for i in 0..n {
+                self.dq[i] = self.closest.x[i];
+            }
+            if !last {
+                self.lock(m, r, damping.rank_tol);
+            }
+            // A sliding task is reported against its full target (met or in conflict).
+            // A dropped one whose closest command lands on its ray did fit at that scale
+            // after all (the greedy sequence missed it; lower tasks get no LP): it is
+            // reported scaled. Otherwise it stays dropped, with its residual.
+            if slide {
+                return (Some(1.0), lp_solved, fallback);
+            }
+            let mut worst = 0.0f64;
+            let mut dx_max = 0.0f64;
+            for l in 0..m {
+                let v = dot(self.jac.row(l), &self.dq[..n]) - s * self.dx[l] - self.bias[l];
+                worst = worst.max(v.abs());
+                dx_max = dx_max.max(self.dx[l].abs());
+            }
+            let on_ray = worst <= self.config.residual_tolerance * dx_max.max(1.0);
+            return (on_ray.then_some(s), lp_solved, fallback);
+        }
+        if let Some(s) = scale {
+            for i in 0..n {
+                self.dq[i] = self.trial[i].clamp(lo[i], hi[i]);
+            }
+            if s >= 1.0 - 1e-12 {
+                scale = Some(1.0);
+            }
+            if !last {
+                self.lock(m, r, damping.rank_tol);
+            }
+        }
+        (scale, lp_solved, fallback)
+    }
+
+    /// Largest s in [0, 1] keeping every free joint of b + s·a in its box.
+    pub(super) fn scale(&self, lo: &[f64], hi: &[f64]) -> Scale {
+        let mut s_max = 1.0f64;
+        let mut s_min = 0.0f64;
+        let mut limiting = None;
+        for i in 0..self.n {
+            if self.is_sat[i] {
+                continue;
+            }
+            let (a, b) = (self.va[i], self.vb[i]);
+            if a.abs() <= 1e-15 {
+                if b < lo[i] - self.tol[i] || b > hi[i] + self.tol[i] {
+                    return Scale::Infeasible;
+                }
+                continue;
+            }
+            let inv = 1.0 / a;
+            let (up, low, bound) = if a > 0.0 {
+                ((hi[i] - b) * inv, (lo[i] - b) * inv, hi[i])
+            } else {
+                ((lo[i] - b) * inv, (hi[i] - b) * inv, lo[i])
+            };
+            if up < s_max {
+                s_max = up;
+                limiting = Some((i, bound));
+            }
+            s_min = s_min.max(low);
+        }
+        if s_max < s_min - 1e-12 || s_max < -1e-12 {
+            return Scale::Infeasible;
+        }
+        Scale::Feasible {
+            s: s_max.clamp(0.0, 1.0),
+            limiting,
+        }
+    }
+
+    /// The free joint of b furthest outside its box, with the bound it crosses.
+    pub(super) fn most_violated(&self, lo: &[f64], hi: &[f64]) -> Option<(usize, f64)> {
+        let mut worst = None;
+        let mut worst_by = 0.0;
+        for i in 0..self.n {
+            if self.is_sat[i] {
+                continue;
+            }
+            let b = self.vb[i];
+            let (by, bound) = if b < lo[i] {
+                (lo[i] - b, lo[i])
+            } else {
+                (b - hi[i], hi[i])
+            };
+            if by > worst_by + self.tol[i] {
+                worst_by = by;
+                worst = Some((i, bound));
+            }
+        }
+        worst
+    }
+}

@@ -1,0 +1,71 @@
+//! The solver's input checks: shapes, a non-empty box with finite, ordered bounds, finite
+//! Jacobians and targets.
+
+use super::Task;
+use crate::SnsError;
+
+pub(super) fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), SnsError> {
+    if lo.len() != hi.len() {
+        return Err(SnsError::BoxLength {
+            lo: lo.len(),
+            hi: hi.len(),
+        });
+    }
+    let n = lo.len();
+    if n == 0 {
+        return Err(SnsError::NoJoints);
+    }
+    for joint in 0..n {
+        for value in [lo[joint], hi[joint]] {
+            if !value.is_finite() {
+                return Err(SnsError::NonFiniteBox { joint, value });
+            }
+        }
+        if lo[joint] > hi[joint] {
+            return Err(SnsError::BoxCrossed {
+                joint,
+                lo: lo[joint],
+                hi: hi[joint],
+            });
+        }
+    }
+    for (k, t) in tasks.iter().enumerate() {
+        let (rows, cols) = t.jacobian.shape();
+        let bias_ok = t.bias.as_ref().is_none_or(|b| b.len() == rows);
+        if cols != n || rows != t.target.len() || rows == 0 || !bias_ok {
+            return Err(SnsError::TaskShape {
+                task: k,
+                rows,
+                cols,
+                target: t.target.len(),
+                joints: n,
+            });
+        }
+        for row in 0..rows {
+            for col in 0..cols {
+                let value = t.jacobian[(row, col)];
+                if !value.is_finite() {
+                    return Err(SnsError::NonFiniteJacobian {
+                        task: k,
+                        row,
+                        col,
+                        value,
+                    });
+                }
+            }
+            let value = if t.target[row].is_finite() {
+                t.bias(row)
+            } else {
+                t.target[row]
+            };
+            if !value.is_finite() {
+                return Err(SnsError::NonFiniteTarget {
+                    task: k,
+                    row,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
