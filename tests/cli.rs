@@ -383,6 +383,10 @@ fn a_run_that_meets_a_non_finite_value_exits_4() {
         "input.radius_m=1e308",
         "--set",
         "controller.on_rcm_lost=\"warn\"",
+        // Sliding removes the insertion part of the 1e308 twist (inf − inf); with the
+        // default "stop" the whole twist is scaled down and stays finite.
+        "--set",
+        "controller.tip_infeasible=\"closest\"",
     ]);
     assert_eq!(
         out.status.code(),

@@ -239,9 +239,11 @@ impl AccelerationController {
                     depth: rcm.depth + now.fixed_rows::<3>(0).dot(&rcm.axis) * lag_s,
                     ..rcm
                 };
-                let limited = shape_insertion(&range, &ahead, self.config.tip_gain, t, &mut input);
+                let along = self.config.tip_infeasible == TipInfeasible::Stop;
+                let limited =
+                    shape_insertion(&range, &ahead, self.config.tip_gain, t, along, &mut input);
                 // The target is K_a (K'_p input − J q̇): linear in the input.
-                for r in 0..st.x_tip.len().min(3) {
+                for r in 0..st.x_tip.len() {
                     st.x_tip[r] += gain * self.config.tip_gain * (input[r] - input_twist[r]);
                 }
                 limited

@@ -163,19 +163,25 @@ pub(crate) fn start_within(limits: &[JointLimits], q: &[f64], out: &mut [f64]) {
 }
 
 /// Limits the insertion part of the input twist (scaled by K'_p into the tip twist) to
-/// the insertion range at the port's depth this period.
+/// the insertion range at the port's depth this period: `along` the command (the whole
+/// twist slowed, [`InsertionRange::shape_along`]) or its insertion part alone.
 pub(crate) fn shape_insertion(
     range: &InsertionRange,
     rcm: &RcmState,
     tip_gain: f64,
     period_s: f64,
+    along: bool,
     input: &mut Vector6<f64>,
 ) -> bool {
     if tip_gain <= 0.0 {
         return false;
     }
     let mut tip = *input * tip_gain;
-    let limited = range.shape(rcm.depth, &rcm.axis, period_s, &mut tip);
+    let limited = if along {
+        range.shape_along(rcm.depth, &rcm.axis, period_s, &mut tip)
+    } else {
+        range.shape(rcm.depth, &rcm.axis, period_s, &mut tip)
+    };
     if limited {
         *input = tip / tip_gain;
     }
@@ -315,6 +321,7 @@ impl VelocityController {
                 &rcm,
                 self.config.tip_gain,
                 self.config.period_s,
+                self.config.tip_infeasible == TipInfeasible::Stop,
                 &mut input,
             )
         });

@@ -72,6 +72,30 @@ impl InsertionRange {
         v += axis * (allowed - along);
         true
     }
+
+    /// As [`shape`](Self::shape), but keeping the twist's direction: while the commanded
+    /// insertion only has to be slowed (same sign, smaller), the whole twist is scaled by
+    /// the same factor, so the tip slows down or stops along its command instead of
+    /// sliding sideways. Past a bound (the correction points back) it is [`shape`]'s.
+    pub fn shape_along(
+        &self,
+        depth_m: f64,
+        axis: &Vector3<f64>,
+        period_s: f64,
+        twist: &mut Vector6<f64>,
+    ) -> bool {
+        let (lo, hi) = self.rate_bounds(depth_m, period_s);
+        let along = twist.fixed_rows::<3>(0).dot(axis);
+        let allowed = along.clamp(lo, hi);
+        if allowed == along {
+            return false;
+        }
+        if allowed * along >= 0.0 && along != 0.0 {
+            *twist *= allowed / along;
+            return true;
+        }
+        self.shape(depth_m, axis, period_s, twist)
+    }
 }
 
 #[cfg(test)]
@@ -83,6 +107,31 @@ mod tests {
         max_m: 0.28,
         deceleration_m_s2: 0.2,
     };
+
+    #[test]
+    fn along_the_command_the_whole_twist_slows_with_its_insertion_part() {
+        let axis = Vector3::new(0.0, 0.6, 0.8);
+        let lateral = Vector3::new(1.0, 0.0, 0.0) * 0.05;
+        let v0 = lateral + axis * 0.05;
+        let mut twist = Vector6::new(v0.x, v0.y, v0.z, 0.1, 0.0, 0.0);
+        let mut shaped = twist;
+        // Near the deep bound, moving in: the insertion part is slowed, and so is the rest.
+        let depth = 0.2799;
+        assert!(RANGE.shape_along(depth, &axis, 1e-3, &mut twist));
+        assert!(RANGE.shape(depth, &axis, 1e-3, &mut shaped));
+        let v = twist.fixed_rows::<3>(0).into_owned();
+        let along = v.dot(&axis);
+        assert!((along - shaped.fixed_rows::<3>(0).dot(&axis)).abs() < 1e-15);
+        let f = along / 0.05;
+        assert!(f > 0.0 && f < 1.0, "{f}");
+        assert!((v - v0 * f).norm() < 1e-15, "the direction is kept");
+        assert!((twist[3] - 0.1 * f).abs() < 1e-15);
+        // Beyond the bound the correction points back out: the lateral part stays.
+        let mut back = Vector6::new(v0.x, v0.y, v0.z, 0.0, 0.0, 0.0);
+        assert!(RANGE.shape_along(0.2805, &axis, 1e-3, &mut back));
+        assert!(back.fixed_rows::<3>(0).dot(&axis) < 0.0);
+        assert!((back[0] - lateral.x).abs() < 1e-15);
+    }
 
     #[test]
     fn lateral_motion_passes_and_the_axial_part_stops_at_a_bound() {
