@@ -76,7 +76,7 @@ impl InsertionRange {
     /// As [`shape`](Self::shape), but keeping the twist's direction: while the commanded
     /// insertion only has to be slowed (same sign, smaller), the whole twist is scaled by
     /// the same factor, so the tip slows down or stops along its command instead of
-    /// sliding sideways. Past a bound (the correction points back) it is [`shape`]'s.
+    /// sliding sideways. Past a bound (the correction points back) it is [`shape`](Self::shape)'s.
     pub fn shape_along(
         &self,
         depth_m: f64,
