@@ -4,6 +4,7 @@ mod kinematics;
 mod numbers;
 mod scene;
 mod solve;
+mod teleop;
 mod video;
 
 use std::fmt;
@@ -32,6 +33,8 @@ enum Command {
     Run(scene::RunArgs),
     /// Run scenes headless and check their assertions (exit 1 if any fails).
     Check(scene::CheckArgs),
+    /// Drive a scene live from a hand controller over UDP, paced to the wall clock.
+    Teleop(teleop::TeleopArgs),
 }
 
 /// A failure that ends the program, with the exit code it maps to.
@@ -105,6 +108,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Command::Solve(a) => solve::run(a),
         Command::Run(a) => scene::run(a),
         Command::Check(a) => scene::check(a),
+        Command::Teleop(a) => teleop::run(a),
     }
 }
 

@@ -92,11 +92,11 @@ pub struct CheckArgs {
 
 /// Set by SIGINT (Ctrl-C), SIGTERM (schedulers, CI runners) or SIGHUP (a closed terminal);
 /// runs stop after the current period and keep what they wrote.
-static STOP: AtomicBool = AtomicBool::new(false);
+pub(super) static STOP: AtomicBool = AtomicBool::new(false);
 /// Which of them arrived first.
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
 
-fn install_interrupt() {
+pub(super) fn install_interrupt() {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -115,7 +115,7 @@ fn install_interrupt() {
 }
 
 /// The error for a run stopped by a signal.
-fn interrupted() -> CliError {
+pub(super) fn interrupted() -> CliError {
     match SIGNAL.load(Ordering::SeqCst) {
         0 => CliError::Interrupted(signal_hook::consts::SIGINT),
         signal => CliError::Interrupted(signal),
@@ -173,6 +173,7 @@ fn run_one(
         progress: Some(&mut tick),
         // Each use gets its own reborrow: the run's options live shorter than the recorder.
         observer: observer.map(|o| -> &mut dyn pivot_twin::observe::Observer { o }),
+        ..RunOptions::default()
     };
     let result = pivot_twin::run(scene, options).map_err(|e| CliError::Run(e.to_string()));
     if let Some(b) = bar {
@@ -186,7 +187,7 @@ fn fmt_at(at: Option<f64>) -> String {
 }
 
 /// The short table printed after a run.
-fn print_table(s: &Summary, out: Option<&Path>) {
+pub(super) fn print_table(s: &Summary, out: Option<&Path>) {
     println!(
         "{}: {:.3} s simulated in {:.3} s ({:.1}x real time), {} periods{}",
         s.scene,
@@ -274,7 +275,7 @@ fn print_table(s: &Summary, out: Option<&Path>) {
 }
 
 /// A run that stopped on a non-finite value ends the command with its own exit code.
-fn non_finite(s: &Summary) -> Result<(), CliError> {
+pub(super) fn non_finite(s: &Summary) -> Result<(), CliError> {
     match (s.stop_kind, &s.stopped) {
         (Some(StopKind::NonFinite), Some(why)) => {
             Err(CliError::NonFinite(format!("{}: {why}", s.scene)))
@@ -284,7 +285,7 @@ fn non_finite(s: &Summary) -> Result<(), CliError> {
 }
 
 /// Lines naming each failed assertion: which, when, by how much.
-fn failures(s: &Summary) -> Vec<String> {
+pub(super) fn failures(s: &Summary) -> Vec<String> {
     let mut v: Vec<String> = s
         .assertions
         .iter()

@@ -76,7 +76,8 @@ impl InsertionRange {
     /// As [`shape`](Self::shape), but keeping the twist's direction: while the commanded
     /// insertion only has to be slowed (same sign, smaller), the whole twist is scaled by
     /// the same factor, so the tip slows down or stops along its command instead of
-    /// sliding sideways. Past a bound (the correction points back) it is [`shape`](Self::shape)'s.
+    /// sliding sideways. Past a bound (the correction points back) the twist is the way back
+    /// alone.
     pub fn shape_along(
         &self,
         depth_m: f64,
@@ -94,7 +95,11 @@ impl InsertionRange {
             *twist *= allowed / along;
             return true;
         }
-        self.shape(depth_m, axis, period_s, twist)
+        // Past a bound: only the way back, so that a scaled-down tip task (a lateral part
+        // held by joint limits) does not scale the return down with it.
+        *twist = Vector6::zeros();
+        twist.fixed_rows_mut::<3>(0).copy_from(&(axis * allowed));
+        true
     }
 }
 
@@ -126,11 +131,12 @@ mod tests {
         assert!(f > 0.0 && f < 1.0, "{f}");
         assert!((v - v0 * f).norm() < 1e-15, "the direction is kept");
         assert!((twist[3] - 0.1 * f).abs() < 1e-15);
-        // Beyond the bound the correction points back out: the lateral part stays.
-        let mut back = Vector6::new(v0.x, v0.y, v0.z, 0.0, 0.0, 0.0);
+        // Beyond the bound the correction points back out, and nothing else moves.
+        let mut back = Vector6::new(v0.x, v0.y, v0.z, 0.1, 0.0, 0.0);
         assert!(RANGE.shape_along(0.2805, &axis, 1e-3, &mut back));
-        assert!(back.fixed_rows::<3>(0).dot(&axis) < 0.0);
-        assert!((back[0] - lateral.x).abs() < 1e-15);
+        let v = back.fixed_rows::<3>(0).into_owned();
+        assert!(v.dot(&axis) < 0.0);
+        assert!((v - axis * v.dot(&axis)).norm() < 1e-15 && back[3] == 0.0);
     }
 
     #[test]

@@ -19,6 +19,7 @@ pub mod run;
 pub mod safety_summary;
 pub mod scene;
 pub mod summary;
+pub mod teleop;
 pub mod text;
 pub mod trace;
 

@@ -35,6 +35,17 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(usize, usize)>,
     /// Watches every period (a video recorder); its error stops the run.
     pub observer: Option<&'a mut dyn Observer>,
+    /// A live input (tele-operation) in place of the scene's `[input]`.
+    pub live: Option<&'a mut dyn LiveInput>,
+    /// Run each period at its wall-clock time (start + k T) instead of as fast as possible.
+    pub paced: bool,
+}
+
+/// A source of the commanded twist read once per period, at time `t_s` (s): a hand
+/// controller. `late` says the period started more than one period after its wall-clock
+/// time (paced runs only).
+pub trait LiveInput {
+    fn twist(&mut self, t_s: f64, late: bool) -> nalgebra::Vector6<f64>;
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -172,7 +183,19 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             break;
         }
         let t = k as f64 * period;
-        let mut input = scene.input.twist(t, &mut cursor);
+        let mut late = false;
+        if options.paced {
+            let due = started + std::time::Duration::from_secs_f64(t);
+            let now = Instant::now();
+            match due.checked_duration_since(now) {
+                Some(wait) => std::thread::sleep(wait),
+                None => late = now - due > std::time::Duration::from_secs_f64(period),
+            }
+        }
+        let mut input = match options.live.as_mut() {
+            Some(live) => live.twist(t, late),
+            None => scene.input.twist(t, &mut cursor),
+        };
         if stopping.is_some() {
             input = nalgebra::Vector6::zeros();
         }

@@ -212,10 +212,17 @@ fn a_scaled_rcm_task_is_a_loss_at_once() {
 /// stops at that period, says so, and records nothing non-finite.
 #[test]
 fn a_non_finite_value_stops_the_run_at_its_period() {
+    // With the default "stop" policy a 1e308 input is scaled down whole and stays finite;
+    // sliding subtracts its insertion part (inf − inf).
     for set in ["input.radius_m=1e308", "controller.tip_gain=1e308"] {
         let (_, r) = run_with(
             "paper-velocity.toml",
-            &["duration_s=1", set, "controller.on_rcm_lost=\"warn\""],
+            &[
+                "duration_s=1",
+                set,
+                "controller.on_rcm_lost=\"warn\"",
+                "controller.tip_infeasible=\"closest\"",
+            ],
         );
         let s = &r.summary;
         assert!(!s.completed, "{set}");

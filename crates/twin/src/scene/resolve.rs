@@ -57,6 +57,8 @@ pub struct Scene {
     pub video: VideoSettings,
     /// When the RCM counts as lost, and what the run does then.
     pub rcm_watch: crate::rcm_watch::RcmWatch,
+    /// The live input's settings (`pivot teleop`).
+    pub teleop: crate::teleop::TeleopConfig,
 }
 
 impl Scene {
@@ -362,6 +364,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
     };
     let insertion = super::safety::insertion_range(&file, shaft.norm(), start_depth, at)?;
     let rcm_watch = super::safety::rcm_watch(&file, at)?;
+    let teleop = super::safety::teleop(&file, at)?;
 
     let input = input(&file, dir, &axis, at)?;
 
@@ -486,6 +489,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         port_axis: axis,
         video,
         rcm_watch,
+        teleop,
         file,
     })
 }

@@ -69,3 +69,40 @@ pub(super) fn rcm_watch(file: &SceneFile, at: &Locator) -> Result<RcmWatch, Scen
         on_lost: c.on_rcm_lost,
     })
 }
+
+/// `[teleop]`: a positive timeout and speed, addresses that parse, a sane datagram size.
+pub(super) fn teleop(
+    file: &SceneFile,
+    at: &Locator,
+) -> Result<crate::teleop::TeleopConfig, SceneError> {
+    let t = &file.teleop;
+    at.positive(&[
+        ("teleop.timeout_ms", t.timeout_ms),
+        ("teleop.max_speed_m_s", t.max_speed_m_s),
+    ])?;
+    let mut allow_from = Vec::with_capacity(t.allow_from.len());
+    for (i, a) in t.allow_from.iter().enumerate() {
+        let ip = a.trim().parse().map_err(|_| {
+            at.error(
+                &format!("teleop.allow_from[{i}]"),
+                format!("{:?} is not an IP address", crate::text::truncated(a, 60)),
+            )
+        })?;
+        allow_from.push(ip);
+    }
+    if !(64..=65_507).contains(&t.max_datagram_bytes) {
+        return Err(at.error(
+            "teleop.max_datagram_bytes",
+            format!(
+                "{} must be between 64 and 65507 bytes",
+                t.max_datagram_bytes
+            ),
+        ));
+    }
+    Ok(crate::teleop::TeleopConfig {
+        timeout_s: t.timeout_ms * 1e-3,
+        max_speed_m_s: t.max_speed_m_s,
+        allow_from,
+        max_datagram_bytes: t.max_datagram_bytes,
+    })
+}

@@ -34,7 +34,35 @@ pub struct SceneFile {
     pub outputs: OutputsSection,
     #[serde(default)]
     pub video: VideoSection,
+    /// Live tele-operation (`pivot teleop`); unused by `pivot run`.
+    #[serde(default)]
+    pub teleop: TeleopSection,
     pub sweep: Option<SweepSection>,
+}
+
+/// `[teleop]`: the live input's watchdog and datagram checks.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeleopSection {
+    /// No valid datagram for this long (ms): the tip command goes to zero.
+    pub timeout_ms: f64,
+    /// Commanded tip speeds above this (m/s) are clamped.
+    pub max_speed_m_s: f64,
+    /// Sender addresses accepted (IPv4 or IPv6).
+    pub allow_from: Vec<String>,
+    /// Larger datagrams are dropped (bytes).
+    pub max_datagram_bytes: usize,
+}
+
+impl Default for TeleopSection {
+    fn default() -> Self {
+        Self {
+            timeout_ms: 20.0,
+            max_speed_m_s: 0.5,
+            allow_from: vec!["127.0.0.1".into(), "::1".into()],
+            max_datagram_bytes: 1024,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]

@@ -1,0 +1,191 @@
+//! Live tele-operation: the tip twist from a hand controller over UDP, one JSON object per
+//! datagram (format in scenes/README.md, "Live tele-operation"), with a watchdog. Every
+//! bad datagram is dropped (or, over speed, clamped) and counted; none stops the loop.
+//! What the controller used, period by period, is recorded for an exact replay through
+//! `input.kind = "csv"`.
+
+use std::io::{self, Write};
+use std::net::{IpAddr, SocketAddr, UdpSocket};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use nalgebra::{Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use crate::run::LiveInput;
+
+/// The datagram sent by a hand controller (or a script).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Datagram {
+    seq: u64,
+    /// The sender's clock (s); recorded in no way that affects control.
+    #[allow(dead_code)]
+    t: f64,
+    /// Tip linear velocity (m/s) and angular velocity (rad/s), in the tip task's frame.
+    v: [f64; 3],
+    #[serde(default)]
+    w: [f64; 3],
+    clutch: bool,
+}
+
+/// Settings of the live input (`[teleop]` in a scene).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TeleopConfig {
+    /// No valid datagram for this long (s): the tip command goes to zero.
+    pub timeout_s: f64,
+    /// Faster commanded tip speeds (m/s) are clamped to this.
+    pub max_speed_m_s: f64,
+    /// Datagrams from other addresses are ignored.
+    pub allow_from: Vec<IpAddr>,
+    /// Larger datagrams are dropped (bytes).
+    pub max_datagram_bytes: usize,
+}
+
+/// What arrived and what became of it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TeleopCounts {
+    pub received: u64,
+    pub accepted: u64,
+    /// Not a datagram of the documented form (JSON, fields, types).
+    pub malformed: u64,
+    pub non_finite: u64,
+    /// `seq` not newer than the last accepted one.
+    pub stale: u64,
+    pub oversized: u64,
+    /// Accepted, with the speed clamped to `max_speed_m_s`.
+    pub over_speed: u64,
+    /// From an address not in `allow_from`.
+    pub foreign: u64,
+    /// Times the watchdog fired (no valid datagram for `timeout_s`), and periods it held.
+    pub watchdog_trips: u64,
+    pub watchdog_periods: u64,
+    /// Periods that started later than their wall-clock time by more than one period.
+    pub late_periods: u64,
+}
+
+/// The live input: a bound socket, the last good command, the watchdog, the recording.
+pub struct Teleop {
+    socket: UdpSocket,
+    config: TeleopConfig,
+    last_seq: Option<u64>,
+    last_valid: Option<Instant>,
+    command: Vector6<f64>,
+    watchdog: bool,
+    pub counts: TeleopCounts,
+    /// (t, twist) of every period, as the controller used it.
+    record: Vec<(f64, Vector6<f64>)>,
+    buf: Vec<u8>,
+}
+
+impl Teleop {
+    /// Binds `listen` (non-blocking); `periods` sizes the recording so that recording
+    /// allocates nothing.
+    pub fn bind(listen: SocketAddr, config: TeleopConfig, periods: usize) -> io::Result<Self> {
+        let socket = UdpSocket::bind(listen)?;
+        socket.set_nonblocking(true)?;
+        Ok(Self {
+            socket,
+            buf: vec![0; config.max_datagram_bytes + 1],
+            config,
+            last_seq: None,
+            last_valid: None,
+            command: Vector6::zeros(),
+            watchdog: false,
+            counts: TeleopCounts::default(),
+            record: Vec::with_capacity(periods),
+        })
+    }
+
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// Reads every datagram waiting, keeping the newest valid command.
+    fn drain(&mut self, now: Instant) {
+        loop {
+            let (len, from) = match self.socket.recv_from(&mut self.buf) {
+                Ok(x) => x,
+                Err(e) if e.kind() == io::ErrorKind::WouldBlock => return,
+                // Other errors (e.g. ICMP port unreachable on some systems) say nothing
+                // about the hand controller: keep reading next period.
+                Err(_) => return,
+            };
+            self.counts.received += 1;
+            if !self.config.allow_from.contains(&from.ip()) {
+                self.counts.foreign += 1;
+                continue;
+            }
+            if len > self.config.max_datagram_bytes {
+                self.counts.oversized += 1;
+                continue;
+            }
+            let Ok(d) = serde_json::from_slice::<Datagram>(&self.buf[..len]) else {
+                self.counts.malformed += 1;
+                continue;
+            };
+            if !(d.v.iter().chain(&d.w).all(|x| x.is_finite()) && d.t.is_finite()) {
+                self.counts.non_finite += 1;
+                continue;
+            }
+            if self.last_seq.is_some_and(|s| d.seq <= s) {
+                self.counts.stale += 1;
+                continue;
+            }
+            self.last_seq = Some(d.seq);
+            self.last_valid = Some(now);
+            self.counts.accepted += 1;
+            let mut v = Vector3::from(d.v);
+            let speed = v.norm();
+            if speed > self.config.max_speed_m_s {
+                v *= self.config.max_speed_m_s / speed;
+                self.counts.over_speed += 1;
+            }
+            self.command = if d.clutch {
+                Vector6::new(v.x, v.y, v.z, d.w[0], d.w[1], d.w[2])
+            } else {
+                Vector6::zeros()
+            };
+        }
+    }
+
+    /// Writes the recording as an `input.kind = "csv"` file: one row per period, the
+    /// values in Rust's shortest round-trip form, so a replay reads the same numbers.
+    pub fn write_recording(&self, path: &Path) -> io::Result<()> {
+        let mut w = io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(w, "t_s,vx,vy,vz,wx,wy,wz")?;
+        for (t, tw) in &self.record {
+            write!(w, "{t:?}")?;
+            for x in tw.iter() {
+                write!(w, ",{x:?}")?;
+            }
+            writeln!(w)?;
+        }
+        w.flush()
+    }
+}
+
+impl LiveInput for Teleop {
+    fn twist(&mut self, t_s: f64, late: bool) -> Vector6<f64> {
+        let now = Instant::now();
+        self.counts.late_periods += u64::from(late);
+        self.drain(now);
+        let timeout = Duration::from_secs_f64(self.config.timeout_s);
+        let fresh = self.last_valid.is_some_and(|at| now - at <= timeout);
+        if !fresh && self.last_valid.is_some() && !self.watchdog {
+            self.counts.watchdog_trips += 1;
+        }
+        self.watchdog = !fresh && self.last_valid.is_some();
+        let twist = if fresh {
+            self.command
+        } else {
+            // Nothing heard yet, or silence: the tip comes to rest on the path.
+            self.counts.watchdog_periods += u64::from(self.last_valid.is_some());
+            Vector6::zeros()
+        };
+        if self.record.len() < self.record.capacity() {
+            self.record.push((t_s, twist));
+        }
+        twist
+    }
+}

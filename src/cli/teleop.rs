@@ -1,0 +1,91 @@
+//! `pivot teleop`: the scene's robot, trocar, limits, controller and plant driven live by a
+//! hand controller over UDP, paced to the wall clock, ended by Ctrl-C or `--duration`.
+//! Writes what `pivot run` writes, plus `input.csv` (the replayable recording) and
+//! `teleop.json` (what arrived and what the watchdog did).
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use pivot_twin::run::write_json;
+use pivot_twin::teleop::Teleop;
+use pivot_twin::{RunOptions, Scene};
+
+use super::scene::{failures, install_interrupt, interrupted, non_finite, print_table, STOP};
+use super::{input_error, CliError};
+
+#[derive(clap::Args, Debug)]
+pub struct TeleopArgs {
+    /// The scene file; its `[input]` is replaced by the live stream.
+    scene: PathBuf,
+    /// Where the hand controller's datagrams arrive, e.g. 127.0.0.1:5005.
+    #[arg(long, value_name = "HOST:PORT")]
+    listen: SocketAddr,
+    /// Output directory (default: the scene's `outputs.dir`, else `out/<scene name>`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Stop after this many seconds (default: the scene's `duration_s`).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Override a scene value (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    set: Vec<String>,
+    /// No status line.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+pub fn run(args: TeleopArgs) -> Result<(), CliError> {
+    install_interrupt();
+    let mut set = args.set.clone();
+    if let Some(d) = args.duration {
+        if !d.is_finite() {
+            return Err(input_error(format!(
+                "--duration {d}: must be a positive number of seconds"
+            )));
+        }
+        set.push(format!("duration_s={d:?}"));
+    }
+    let scene = Scene::load(&args.scene, &set).map_err(|e| input_error(e.to_string()))?;
+    let dir = args.out.clone().unwrap_or_else(|| scene.out_dir.clone());
+    let mut live = Teleop::bind(args.listen, scene.teleop.clone(), scene.steps)
+        .map_err(|e| input_error(format!("--listen {}: {e}", args.listen)))?;
+    if !args.quiet {
+        eprintln!(
+            "pivot teleop: listening on {} for {:.1} s (Ctrl-C ends it)",
+            live.local_addr().map_or(args.listen, |a| a),
+            scene.steps as f64 * scene.controller.period_s
+        );
+    }
+    let options = RunOptions {
+        log: scene.file.outputs.log,
+        plots: scene.file.outputs.plots,
+        timing: scene.file.outputs.timing,
+        out_dir: Some(dir.clone()),
+        stop: Some(&STOP),
+        live: Some(&mut live),
+        paced: true,
+        ..RunOptions::default()
+    };
+    let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()))?;
+    let written = |e: std::io::Error| CliError::Run(format!("{}: {e}", dir.display()));
+    live.write_recording(&dir.join("input.csv"))
+        .map_err(written)?;
+    write_json(&dir.join("teleop.json"), &live.counts).map_err(|e| CliError::Run(e.to_string()))?;
+    print_table(&result.summary, Some(&dir));
+    let c = &live.counts;
+    println!(
+        "  {:<36} {} received, {} accepted; dropped: {} malformed, {} non-finite, {} stale, {} oversized, {} foreign; {} clamped; watchdog {} times, {} periods; {} late periods",
+        "datagrams", c.received, c.accepted, c.malformed, c.non_finite, c.stale, c.oversized,
+        c.foreign, c.over_speed, c.watchdog_trips, c.watchdog_periods, c.late_periods
+    );
+    non_finite(&result.summary)?;
+    if STOP.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(interrupted());
+    }
+    let failed = failures(&result.summary);
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(failed))
+    }
+}

@@ -1,0 +1,217 @@
+//! `pivot teleop` end to end (issue 17): datagrams from this test over loopback drive the
+//! twin in real time; bad ones are dropped and counted; silence trips the watchdog and the
+//! tip comes to rest; and `pivot run` of the recording gives the same log.csv.
+
+mod common;
+
+use std::net::UdpSocket;
+use std::process::{Command, Stdio};
+use std::thread::sleep;
+use std::time::{Duration, Instant};
+
+use common::{csv, pivot, scene, scratch};
+use serde_json::Value;
+
+fn free_port() -> u16 {
+    UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn spawn_teleop(port: u16, dir: &std::path::Path, extra: &[&str]) -> std::process::Child {
+    let listen = format!("127.0.0.1:{port}");
+    let mut args = vec![
+        "teleop".to_string(),
+        scene("paper-velocity.toml"),
+        "--listen".into(),
+        listen,
+        "--duration".into(),
+        "1.2".into(),
+        "--out".into(),
+        dir.display().to_string(),
+        "-q".into(),
+    ];
+    for s in ["plant=\"ideal\"", "outputs.plots=false"]
+        .iter()
+        .chain(extra)
+    {
+        args.push("--set".into());
+        args.push(s.to_string());
+    }
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn pivot teleop")
+}
+
+fn datagram(seq: u64, v: [f64; 3]) -> Vec<u8> {
+    serde_json::json!({"seq": seq, "t": seq as f64 * 2e-3, "v": v, "w": [0.0, 0.0, 0.0], "clutch": true})
+        .to_string()
+        .into_bytes()
+}
+
+/// Sends good datagrams every 2 ms for `seconds`, with one of each bad kind every 50.
+fn send_for(port: u16, seconds: f64) {
+    let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = format!("127.0.0.1:{port}");
+    let start = Instant::now();
+    let mut seq = 0u64;
+    while start.elapsed().as_secs_f64() < seconds {
+        seq += 1;
+        let v = if seq == 3 {
+            [2.0, 0.0, 0.0]
+        } else {
+            [0.0, 0.01, 0.0]
+        };
+        s.send_to(&datagram(seq, v), &to).unwrap();
+        if seq.is_multiple_of(50) {
+            s.send_to(b"not json", &to).unwrap();
+            s.send_to(&datagram(seq - 10, [0.0, 0.0, 0.0]), &to)
+                .unwrap();
+            s.send_to(&[b' '; 2000], &to).unwrap();
+        }
+        sleep(Duration::from_millis(2));
+    }
+}
+
+/// Waits `after_s`, streams for `seconds`, waits for the run to end, and returns its
+/// teleop.json. The scene's own assertions expect its figure-eight: exit 1 is theirs.
+fn drive(
+    child: std::process::Child,
+    port: u16,
+    after_s: f64,
+    seconds: f64,
+    dir: &std::path::Path,
+) -> Value {
+    sleep(Duration::from_secs_f64(after_s));
+    send_for(port, seconds);
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(dir.join("teleop.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_live_run_drops_bad_datagrams_stops_on_silence_and_replays_exactly() {
+    let dir = scratch("teleop");
+    let port = free_port();
+    let child = spawn_teleop(port, &dir, &[]);
+    let counts = drive(child, port, 0.25, 0.45, &dir);
+    let n = |k: &str| counts[k].as_u64().unwrap();
+    assert!(n("accepted") > 50, "{counts}");
+    assert!(
+        n("malformed") >= 2 && n("stale") >= 2 && n("oversized") >= 2,
+        "{counts}"
+    );
+    assert_eq!(n("over_speed"), 1, "{counts}");
+    assert!(
+        n("watchdog_trips") >= 1 && n("watchdog_periods") > 100,
+        "{counts}"
+    );
+    let (header, rows) = csv(&dir.join("log.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let vy = col("tip_cmd.vy");
+    let commanded: Vec<f64> = rows.iter().map(|r| r[vy].parse().unwrap()).collect();
+    assert!(
+        commanded.iter().any(|&v| (v - 0.01).abs() < 1e-12),
+        "the stream never drove the tip"
+    );
+    // Silence at the end: command zero, and the robot at rest.
+    let tail = &rows[rows.len() - 50..];
+    assert!(tail.iter().all(|r| r[vy].parse::<f64>().unwrap() == 0.0));
+    let dq: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.starts_with("dq_cmd."))
+        .map(|(i, _)| i)
+        .collect();
+    let last = &rows[rows.len() - 1];
+    let fastest = dq
+        .iter()
+        .map(|&i| last[i].parse::<f64>().unwrap().abs())
+        .fold(0.0, f64::max);
+    assert!(fastest < 1e-3, "still moving at {fastest} rad/s");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["violations"]["position"], 0);
+    assert_eq!(summary["violations"]["acceleration"], 0);
+    // The recording replays to the same log, period by period.
+    let replay = dir.join("replay");
+    let input = format!(
+        "input={{ kind = \"csv\", file = {:?} }}",
+        dir.join("input.csv").display().to_string()
+    );
+    let scene_path = scene("paper-velocity.toml");
+    let out = pivot(&[
+        "run",
+        &scene_path,
+        "--out",
+        replay.to_str().unwrap(),
+        "-q",
+        "--set",
+        "plant=\"ideal\"",
+        "--set",
+        "outputs.plots=false",
+        "--set",
+        "duration_s=1.2",
+        "--set",
+        &input,
+    ]);
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let live = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let again = std::fs::read_to_string(replay.join("log.csv")).unwrap();
+    assert!(
+        live == again,
+        "the replay's log differs from the live run's"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn datagrams_from_other_addresses_are_ignored_and_counted() {
+    let dir = scratch("teleop-foreign");
+    let port = free_port();
+    let child = spawn_teleop(
+        port,
+        &dir,
+        &["duration_s=0.6", "teleop.allow_from=[\"10.1.2.3\"]"],
+    );
+    let counts = drive(child, port, 0.2, 0.2, &dir);
+    assert_eq!(counts["accepted"], 0, "{counts}");
+    assert!(counts["foreign"].as_u64().unwrap() > 20, "{counts}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_teleop_settings_are_refused_with_their_key() {
+    for (set, key) in [
+        ("teleop.timeout_ms=0", "teleop.timeout_ms"),
+        (
+            "teleop.allow_from=[\"localhost:1\"]",
+            "teleop.allow_from[0]",
+        ),
+        ("teleop.max_datagram_bytes=10", "teleop.max_datagram_bytes"),
+    ] {
+        let out = pivot(&[
+            "teleop",
+            &scene("paper-velocity.toml"),
+            "--listen",
+            "127.0.0.1:0",
+            "--set",
+            set,
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{set}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(key), "{set}");
+    }
+}
