@@ -6,7 +6,7 @@
 mod common;
 
 use common::{acceleration_config, chain, port_at_q0, tight_joint_1, urdf_limits, Q0, T};
-use nalgebra::{Point3, Vector3, Vector6};
+use nalgebra::Vector6;
 use pivot_control::{AccelerationConfig, AccelerationController, EstopKind};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
