@@ -178,6 +178,80 @@ fn a_live_run_drops_bad_datagrams_stops_on_silence_and_replays_exactly() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `--state-to`: every 10th period's state arrives as JSON, with the joints, scales and
+/// statuses, and the watchdog flag turning on when the stream stops.
+#[test]
+fn the_state_goes_out_every_kth_period() {
+    let dir = scratch("teleop-state");
+    let viewer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    viewer
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let to = viewer.local_addr().unwrap().to_string();
+    let port = free_port();
+    let listen = format!("127.0.0.1:{port}");
+    let out = dir.display().to_string();
+    let path = scene("paper-velocity.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args([
+            "teleop",
+            &path,
+            "--listen",
+            &listen,
+            "--duration",
+            "0.8",
+            "--out",
+            &out,
+            "-q",
+            "--state-to",
+            &to,
+            "--state-every",
+            "10",
+            "--set",
+            "plant=\"ideal\"",
+            "--set",
+            "outputs.plots=false",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut got = Vec::new();
+        let mut buf = [0u8; 4096];
+        let start = Instant::now();
+        while start.elapsed() < Duration::from_millis(2500) {
+            if let Ok(n) = viewer.recv(&mut buf) {
+                got.push(serde_json::from_slice::<Value>(&buf[..n]).expect("JSON state"));
+            }
+        }
+        got
+    });
+    drive(child, port, 0.2, 0.3, &dir);
+    let states = reader.join().unwrap();
+    // 800 periods, every 10th: 80 (a datagram lost on loopback is not expected).
+    assert!((70..=80).contains(&states.len()), "{} states", states.len());
+    let first = &states[0];
+    assert_eq!(first["q"].as_array().unwrap().len(), 9);
+    assert!(first["scale"][1].is_number() && first["status"][0].is_string());
+    assert!(first["rcm_error_m"].as_f64().unwrap() < 1e-3);
+    let t: Vec<f64> = states.iter().map(|s| s["t"].as_f64().unwrap()).collect();
+    assert!(
+        t.windows(2).all(|w| (w[1] - w[0] - 0.01).abs() < 1e-9),
+        "every 10 ms"
+    );
+    let watchdog: Vec<bool> = states
+        .iter()
+        .map(|s| s["watchdog"].as_bool().unwrap())
+        .collect();
+    assert!(
+        watchdog.iter().any(|w| !w),
+        "the stream never held the watchdog off"
+    );
+    assert!(*watchdog.last().unwrap(), "the watchdog holds at the end");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn datagrams_from_other_addresses_are_ignored_and_counted() {
     let dir = scratch("teleop-foreign");

@@ -7,7 +7,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use pivot_twin::run::write_json;
-use pivot_twin::teleop::Teleop;
+use pivot_twin::teleop::{StateSender, Teleop};
 use pivot_twin::{RunOptions, Scene};
 
 use super::scene::{failures, install_interrupt, interrupted, non_finite, print_table, STOP};
@@ -26,6 +26,12 @@ pub struct TeleopArgs {
     /// Stop after this many seconds (default: the scene's `duration_s`).
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
+    /// Send the state (JSON, one datagram per period) to a viewer or logger here.
+    #[arg(long, value_name = "HOST:PORT")]
+    state_to: Option<SocketAddr>,
+    /// With --state-to: send every K-th period only.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    state_every: usize,
     /// Override a scene value (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     set: Vec<String>,
@@ -36,7 +42,10 @@ pub struct TeleopArgs {
 
 pub fn run(args: TeleopArgs) -> Result<(), CliError> {
     install_interrupt();
-    let mut set = args.set.clone();
+    // The scene's [input] is replaced by the live stream: a neutral one stands in, so that
+    // its checks (e.g. a ramp longer than a short --duration) do not refuse the session.
+    let mut set = vec!["input={ kind = \"circle\", radius_m = 0.01, period_s = 1.0 }".to_string()];
+    set.extend(args.set.iter().cloned());
     if let Some(d) = args.duration {
         if !d.is_finite() {
             return Err(input_error(format!(
@@ -56,6 +65,13 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
             scene.steps as f64 * scene.controller.period_s
         );
     }
+    let mut state = match args.state_to {
+        Some(to) => Some(
+            StateSender::new(to, args.state_every, live.watchdog_flag())
+                .map_err(|e| input_error(format!("--state-to {to}: {e}")))?,
+        ),
+        None => None,
+    };
     let options = RunOptions {
         log: scene.file.outputs.log,
         plots: scene.file.outputs.plots,
@@ -64,6 +80,9 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         stop: Some(&STOP),
         live: Some(&mut live),
         paced: true,
+        observer: state
+            .as_mut()
+            .map(|s| -> &mut dyn pivot_twin::observe::Observer { s }),
         ..RunOptions::default()
     };
     let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()))?;
@@ -78,6 +97,12 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         "datagrams", c.received, c.accepted, c.malformed, c.non_finite, c.stale, c.oversized,
         c.foreign, c.over_speed, c.watchdog_trips, c.watchdog_periods, c.late_periods
     );
+    if let Some(s) = &state {
+        println!(
+            "  {:<36} {} sent, {} failed",
+            "state datagrams", s.sent, s.failed
+        );
+    }
     non_finite(&result.summary)?;
     if STOP.load(std::sync::atomic::Ordering::Relaxed) {
         return Err(interrupted());

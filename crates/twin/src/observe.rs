@@ -22,6 +22,8 @@ pub struct PeriodState<'a> {
 pub struct Status {
     /// Task scales: RCM, tip (1 = met, 0 = dropped).
     pub scales: [f64; 2],
+    /// Task statuses: RCM, tip.
+    pub statuses: [pivot_sns::TaskStatus; 2],
     /// The controller's model RCM error (m).
     pub rcm_error_m: f64,
     /// Joints commanded at a bound of their box.

@@ -256,6 +256,12 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         if let Some(obs) = options.observer.as_mut() {
             let status = Status {
                 scales: [0, 1].map(|k| report.tasks.get(k).map_or(1.0, |t| t.scale)),
+                statuses: [0, 1].map(|k| {
+                    report
+                        .tasks
+                        .get(k)
+                        .map_or(pivot_sns::TaskStatus::Met, |t| t.status)
+                }),
                 rcm_error_m: report.rcm.error.norm(),
                 saturated: report.saturated.len(),
                 estop: report.estop,

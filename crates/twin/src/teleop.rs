@@ -7,11 +7,14 @@
 use std::io::{self, Write};
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use crate::observe::{Observer, PeriodState};
 use crate::run::LiveInput;
 
 /// The datagram sent by a hand controller (or a script).
@@ -72,6 +75,8 @@ pub struct Teleop {
     last_valid: Option<Instant>,
     command: Vector6<f64>,
     watchdog: bool,
+    /// The watchdog's state, shared with a [`StateSender`].
+    watchdog_flag: Arc<AtomicBool>,
     pub counts: TeleopCounts,
     /// (t, twist) of every period, as the controller used it.
     record: Vec<(f64, Vector6<f64>)>,
@@ -92,6 +97,7 @@ impl Teleop {
             last_valid: None,
             command: Vector6::zeros(),
             watchdog: false,
+            watchdog_flag: Arc::new(AtomicBool::new(false)),
             counts: TeleopCounts::default(),
             record: Vec::with_capacity(periods),
         })
@@ -99,6 +105,11 @@ impl Teleop {
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
         self.socket.local_addr()
+    }
+
+    /// A flag that reads true while the watchdog holds the command at zero.
+    pub fn watchdog_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.watchdog_flag)
     }
 
     /// Reads every datagram waiting, keeping the newest valid command.
@@ -176,6 +187,7 @@ impl LiveInput for Teleop {
             self.counts.watchdog_trips += 1;
         }
         self.watchdog = !fresh && self.last_valid.is_some();
+        self.watchdog_flag.store(self.watchdog, Ordering::Relaxed);
         let twist = if fresh {
             self.command
         } else {
@@ -187,5 +199,80 @@ impl LiveInput for Teleop {
             self.record.push((t_s, twist));
         }
         twist
+    }
+}
+
+/// `--state-to`: one JSON datagram every `every`-th period to a viewer or logger, with the
+/// time, joint positions, RCM error, task scales and statuses, e-stop and watchdog state.
+/// A send that fails (nobody listening) is counted, never fatal.
+pub struct StateSender {
+    socket: UdpSocket,
+    to: SocketAddr,
+    every: usize,
+    period: usize,
+    watchdog: Arc<AtomicBool>,
+    text: String,
+    pub sent: u64,
+    pub failed: u64,
+}
+
+impl StateSender {
+    pub fn new(to: SocketAddr, every: usize, watchdog: Arc<AtomicBool>) -> io::Result<Self> {
+        let local: SocketAddr = if to.is_ipv4() {
+            "0.0.0.0:0".parse().expect("an address")
+        } else {
+            "[::]:0".parse().expect("an address")
+        };
+        let socket = UdpSocket::bind(local)?;
+        socket.set_nonblocking(true)?;
+        Ok(Self {
+            socket,
+            to,
+            every: every.max(1),
+            period: 0,
+            watchdog,
+            text: String::with_capacity(512),
+            sent: 0,
+            failed: 0,
+        })
+    }
+}
+
+impl Observer for StateSender {
+    fn period(&mut self, state: &PeriodState) -> Result<(), String> {
+        use std::fmt::Write as _;
+        let Some(status) = state.status else {
+            return Ok(());
+        };
+        self.period += 1;
+        if !(self.period - 1).is_multiple_of(self.every) {
+            return Ok(());
+        }
+        let t = &mut self.text;
+        t.clear();
+        let _ = write!(t, "{{\"t\": {:?}, \"q\": [", state.t_s);
+        for (i, q) in state.q.iter().enumerate() {
+            let _ = write!(t, "{}{q:?}", if i > 0 { ", " } else { "" });
+        }
+        let _ = write!(
+            t,
+            "], \"rcm_error_m\": {:?}, \"scale\": [{:?}, {:?}], \"status\": [\"{}\", \"{}\"], \"estop\": {}, \"watchdog\": {}}}",
+            status.rcm_error_m,
+            status.scales[0],
+            status.scales[1],
+            status.statuses[0].name(),
+            status.statuses[1].name(),
+            status.estop,
+            self.watchdog.load(Ordering::Relaxed)
+        );
+        match self.socket.send_to(t.as_bytes(), self.to) {
+            Ok(_) => self.sent += 1,
+            Err(_) => self.failed += 1,
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), String> {
+        Ok(())
     }
 }
