@@ -56,10 +56,23 @@ fn datagram(seq: u64, v: [f64; 3]) -> Vec<u8> {
 
 /// Sends good datagrams every 2 ms for `seconds`, with one of each bad kind every 50.
 fn send_for(port: u16, seconds: f64) {
+    send_with(port, seconds, 0.0, 0.0);
+}
+
+/// [`send_for`] losing a share `loss` of the good datagrams and sleeping up to `jitter_s`
+/// more between them (seeded, so every run sends the same pattern).
+fn send_with(port: u16, seconds: f64, loss: f64, jitter_s: f64) {
     let s = UdpSocket::bind("127.0.0.1:0").unwrap();
     let to = format!("127.0.0.1:{port}");
     let start = Instant::now();
     let mut seq = 0u64;
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut unit = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
     while start.elapsed().as_secs_f64() < seconds {
         seq += 1;
         let v = if seq == 3 {
@@ -67,14 +80,16 @@ fn send_for(port: u16, seconds: f64) {
         } else {
             [0.0, 0.01, 0.0]
         };
-        s.send_to(&datagram(seq, v), &to).unwrap();
+        if unit() >= loss {
+            s.send_to(&datagram(seq, v), &to).unwrap();
+        }
         if seq.is_multiple_of(50) {
             s.send_to(b"not json", &to).unwrap();
             s.send_to(&datagram(seq - 10, [0.0, 0.0, 0.0]), &to)
                 .unwrap();
             s.send_to(&[b' '; 2000], &to).unwrap();
         }
-        sleep(Duration::from_millis(2));
+        sleep(Duration::from_secs_f64(2e-3 + jitter_s * unit()));
     }
 }
 
@@ -142,6 +157,14 @@ fn a_live_run_drops_bad_datagrams_stops_on_silence_and_replays_exactly() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["violations"]["position"], 0);
     assert_eq!(summary["violations"]["acceleration"], 0);
+    // The summary carries the same counts and the paced loop's timing.
+    let t = &summary["teleop"];
+    assert_eq!(t["accepted"], counts["accepted"]);
+    assert_eq!(t["watchdog_events"], counts["watchdog_trips"]);
+    assert!(
+        t["period_jitter_us"]["max"].as_f64().unwrap()
+            >= t["period_jitter_us"]["median"].as_f64().unwrap()
+    );
     // The recording replays to the same log, period by period.
     let replay = dir.join("replay");
     let input = format!(
@@ -249,6 +272,36 @@ fn the_state_goes_out_every_kth_period() {
         "the stream never held the watchdog off"
     );
     assert!(*watchdog.last().unwrap(), "the watchdog holds at the end");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// 10 % of the datagrams lost and up to 5 ms of sender jitter: the stream still drives
+/// the tip, and nothing unsafe happens (no commanded crossing, the RCM held).
+#[test]
+fn lossy_jittery_streams_stay_safe() {
+    let dir = scratch("teleop-lossy");
+    let port = free_port();
+    let child = spawn_teleop(port, &dir, &[]);
+    sleep(Duration::from_millis(250));
+    send_with(port, 0.6, 0.1, 5e-3);
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        s["teleop"]["accepted"].as_u64().unwrap() > 50,
+        "{}",
+        s["teleop"]
+    );
+    for k in ["position", "velocity", "acceleration"] {
+        assert_eq!(s["violations"][k], 0, "{k}");
+    }
+    assert!(s["rcm"]["model_max_m"].as_f64().unwrap() < 1e-3);
+    assert_eq!(s["rcm"]["lost"].as_array().unwrap().len(), 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

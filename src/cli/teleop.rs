@@ -91,6 +91,16 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         .map_err(written)?;
     write_json(&dir.join("teleop.json"), &live.counts).map_err(|e| CliError::Run(e.to_string()))?;
     print_table(&result.summary, Some(&dir));
+    if let Some(t) = &result.summary.teleop {
+        println!(
+            "  {:<36} median {:.0} / p99 {:.0} / max {:.0} us, {} overruns",
+            "wall-clock period jitter",
+            t["period_jitter_us"]["median"].as_f64().unwrap_or(0.0),
+            t["period_jitter_us"]["p99"].as_f64().unwrap_or(0.0),
+            t["period_jitter_us"]["max"].as_f64().unwrap_or(0.0),
+            t["overruns"]
+        );
+    }
     let c = &live.counts;
     println!(
         "  {:<36} {} received, {} accepted; dropped: {} malformed, {} non-finite, {} stale, {} oversized, {} foreign; {} clamped; watchdog {} times, {} periods; {} late periods",

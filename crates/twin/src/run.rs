@@ -46,6 +46,23 @@ pub struct RunOptions<'a> {
 /// time (paced runs only).
 pub trait LiveInput {
     fn twist(&mut self, t_s: f64, late: bool) -> nalgebra::Vector6<f64>;
+    /// What the summary's `teleop` field says at the end, given the paced loop's timing.
+    fn report(&self, timing: &PacedTiming) -> serde_json::Value;
+}
+
+/// The wall-clock timing of a paced run: how far each period started from one period
+/// after the previous (µs), and the periods that ended after their deadline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PacedTiming {
+    pub period_jitter_us: Jitter,
+    pub overruns: usize,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Jitter {
+    pub median: f64,
+    pub p99: f64,
+    pub max: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -176,6 +193,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         obs.period(&state).map_err(RunError::Observer)?;
     }
     let started = Instant::now();
+    // Paced runs: each period's start (for the jitter) and the overruns, sized up front.
+    let mut starts: Vec<Instant> = Vec::with_capacity(if options.paced { scene.steps } else { 0 });
+    let mut overruns = 0usize;
     for k in 0..scene.steps {
         if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
             let why = format!("interrupted at t = {:.3} s", k as f64 * period);
@@ -191,6 +211,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 Some(wait) => std::thread::sleep(wait),
                 None => late = now - due > std::time::Duration::from_secs_f64(period),
             }
+            // The previous period ended (this one starts) after its deadline: an overrun.
+            overruns += usize::from(k > 0 && now > due);
+            starts.push(Instant::now());
         }
         let mut input = match options.live.as_mut() {
             Some(live) => live.twist(t, late),
@@ -342,6 +365,10 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         &trace,
         &scene.assertions,
     );
+    let mut summary = summary;
+    if let Some(live) = options.live.as_ref() {
+        summary.teleop = Some(live.report(&paced_timing(&starts, period, overruns)));
+    }
     if let Some(dir) = &options.out_dir {
         // The summary first: figures take a while, and a stop asked for meanwhile (or a
         // failing figure) must not cost the run its summary. A stopped run gets no figures.
@@ -391,6 +418,27 @@ fn watched<'a>(
         q: truth.as_ref().map_or(q, |t| t.q),
         cannula: truth.map(|t| t.cannula),
         status,
+    }
+}
+
+/// Jitter (µs) of the period starts against one period each, and the overruns.
+fn paced_timing(starts: &[Instant], period_s: f64, overruns: usize) -> PacedTiming {
+    let mut d: Vec<f64> = starts
+        .windows(2)
+        .map(|w| ((w[1] - w[0]).as_secs_f64() - period_s).abs() * 1e6)
+        .collect();
+    d.sort_unstable_by(f64::total_cmp);
+    let at = |p: f64| match d.len() {
+        0 => 0.0,
+        n => d[((p * n as f64).ceil() as usize).clamp(1, n) - 1],
+    };
+    PacedTiming {
+        period_jitter_us: Jitter {
+            median: at(0.5),
+            p99: at(0.99),
+            max: d.last().copied().unwrap_or(0.0),
+        },
+        overruns,
     }
 }
 

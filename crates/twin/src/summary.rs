@@ -48,6 +48,9 @@ pub struct Summary {
     pub trocar: Option<TrocarSummary>,
     pub tracking: Option<Tracking>,
     pub measured_violations: Option<MeasuredViolations>,
+    /// Live tele-operation only (null otherwise): what arrived, the watchdog, and the
+    /// wall-clock timing of the paced loop.
+    pub teleop: Option<serde_json::Value>,
     pub assertions: Vec<Verdict>,
 }
 
@@ -419,6 +422,7 @@ impl Summary {
                 }),
                 _ => None,
             },
+            teleop: None,
             assertions: Vec::new(),
         };
         summary.assertions = assertions

@@ -15,7 +15,7 @@ use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::observe::{Observer, PeriodState};
-use crate::run::LiveInput;
+use crate::run::{LiveInput, PacedTiming};
 
 /// The datagram sent by a hand controller (or a script).
 #[derive(Debug, Deserialize)]
@@ -199,6 +199,26 @@ impl LiveInput for Teleop {
             self.record.push((t_s, twist));
         }
         twist
+    }
+
+    fn report(&self, timing: &PacedTiming) -> serde_json::Value {
+        let c = &self.counts;
+        serde_json::json!({
+            "packets": c.received,
+            "accepted": c.accepted,
+            "dropped": c.malformed + c.non_finite + c.stale + c.oversized + c.foreign,
+            "malformed": c.malformed,
+            "non_finite": c.non_finite,
+            "stale": c.stale,
+            "oversized": c.oversized,
+            "clamped": c.over_speed,
+            "foreign": c.foreign,
+            "watchdog_events": c.watchdog_trips,
+            "watchdog_periods": c.watchdog_periods,
+            "late_periods": c.late_periods,
+            "overruns": timing.overruns,
+            "period_jitter_us": timing.period_jitter_us,
+        })
     }
 }
 
