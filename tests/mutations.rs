@@ -255,7 +255,7 @@ fn formats() -> Vec<Format> {
                 let text = scene_text()
                     .replacen("kind = \"figure-eight\"", "kind = \"csv\"", 1)
                     .replacen("radius_m = 0.031\n", "", 1)
-                    .replacen("period_s = 5.72\n", "", 1)
+                    .replacen("lap_s = 5.72\n", "", 1)
                     .replacen("ramp_s = 0.5\n", &format!("file = {c:?}\n"), 1);
                 let f = write(dir, "s.toml", text.as_bytes());
                 (vec!["check".into(), f], c)

@@ -638,3 +638,38 @@ fn refusals_name_what_the_user_wrote() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `input.period_s`, the old name of `input.lap_s`, is still read with the same meaning (the
+/// same log), and writing both is refused naming the old key.
+#[test]
+fn the_old_name_of_the_input_lap_time_still_works() {
+    let mut logs = Vec::new();
+    for set in ["input.lap_s=4.0", "input.period_s=4.0"] {
+        let dir = scratch(&format!("lap-{}", &set[6..9]));
+        let table = format!(
+            "input={{ kind = \"figure-eight\", radius_m = 0.031, ramp_s = 0.2, {} }}",
+            &set[6..]
+        );
+        let out = run_quietly(
+            "paper-velocity.toml",
+            &dir,
+            &["duration_s=1", "plant=\"ideal\"", &table],
+        );
+        assert!(
+            matches!(out.status.code(), Some(0 | 1)),
+            "{set}: {}",
+            stderr(&out)
+        );
+        logs.push(std::fs::read_to_string(dir.join("log.csv")).unwrap());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    assert!(logs[0] == logs[1], "the two names give different runs");
+    let both = "input={ kind = \"circle\", radius_m = 0.02, lap_s = 2.0, period_s = 2.0 }";
+    let out = pivot(&["check", &scene("paper-velocity.toml"), "--set", both]);
+    assert_eq!(out.status.code(), Some(2));
+    let text = stderr(&out);
+    assert!(
+        text.contains("input.period_s") && text.contains("lap_s"),
+        "{text}"
+    );
+}

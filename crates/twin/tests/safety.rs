@@ -69,6 +69,7 @@ fn helix_along_the_shaft(pitch_m: f64) -> Vec<String> {
         "plant=\"ideal\"",
         "input={ kind = \"helix\" }",
         "input.radius_m=0.02",
+        // The old name of input.lap_s, still accepted (scenes/README.md, "Renamed keys").
         "input.period_s=2.0",
         "input.ramp_s=0.2",
         &format!("input.pitch_m={pitch_m}"),

@@ -31,6 +31,7 @@ pub(super) fn input(
     if s.kind == InputKind::Csv {
         for (key, present) in [
             ("radius_m", s.radius_m.is_some()),
+            ("lap_s", s.lap_s.is_some()),
             ("period_s", s.period_s.is_some()),
             ("pitch_m", s.pitch_m.is_some()),
             ("normal", s.normal.is_some()),
@@ -62,7 +63,18 @@ pub(super) fn input(
         at.positive(&[(&key, v)]).map(|()| v)
     };
     let radius_m = need("radius_m", s.radius_m)?;
-    let lap_s = need("period_s", s.period_s)?;
+    // `period_s` is the old name of `lap_s`: either may be written, not both.
+    let (lap_key, lap) = match (s.lap_s, s.period_s) {
+        (Some(_), Some(_)) => {
+            return Err(at.error(
+                "input.period_s",
+                "is the old name of input.lap_s; write one of them",
+            ))
+        }
+        (None, Some(v)) => ("period_s", Some(v)),
+        (lap, None) => ("lap_s", lap),
+    };
+    let lap_s = need(lap_key, lap)?;
     let start_s = s.start_s.unwrap_or(0.0);
     at.non_negative(&[("input.start_s", start_s)])?;
     let duration_s = match s.duration_s {

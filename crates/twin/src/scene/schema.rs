@@ -372,6 +372,9 @@ pub struct InputSection {
     /// Path size (m): circle and helix radius, figure-eight half-width.
     pub radius_m: Option<f64>,
     /// Time of one lap at full speed (s).
+    pub lap_s: Option<f64>,
+    /// The old name of `lap_s` (same meaning), still accepted: see scenes/README.md,
+    /// "Renamed keys".
     pub period_s: Option<f64>,
     /// Helix: advance along the normal per lap (m).
     pub pitch_m: Option<f64>,

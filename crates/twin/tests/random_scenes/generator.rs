@@ -213,7 +213,7 @@ fn input(rng: &mut Rng, base: &Base, duration_s: f64, o: &mut Vec<String>) {
         "input.radius_m={:?}",
         log_uniform(rng, 0.003, 0.05)
     ));
-    o.push(format!("input.period_s={:?}", rng.uniform(1.0, 8.0)));
+    o.push(format!("input.lap_s={:?}", rng.uniform(1.0, 8.0)));
     o.push(format!(
         "input.ramp_s={:?}",
         rng.uniform(0.0, 0.3).min(duration_s / 2.0)
