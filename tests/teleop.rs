@@ -242,10 +242,15 @@ fn the_state_goes_out_every_kth_period() {
     let reader = std::thread::spawn(move || {
         let mut got = Vec::new();
         let mut buf = [0u8; 4096];
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_millis(2500) {
+        // Until half a second of quiet after the last state (or 20 s in all, on a
+        // machine too loaded to start the run).
+        let (start, mut last) = (Instant::now(), Instant::now());
+        while start.elapsed() < Duration::from_secs(20)
+            && (got.is_empty() || last.elapsed() < Duration::from_millis(500))
+        {
             if let Ok(n) = viewer.recv(&mut buf) {
                 got.push(serde_json::from_slice::<Value>(&buf[..n]).expect("JSON state"));
+                last = Instant::now();
             }
         }
         got
