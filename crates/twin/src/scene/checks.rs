@@ -114,3 +114,26 @@ pub(super) fn periods(duration_s: f64, period_s: f64, at: &Locator) -> Result<us
     }
     Ok(n as usize)
 }
+
+/// The RCM (2 rows) and the tip task (3 or 6) need that many joints; fewer is refused
+/// unless `controller.allow_task_conflict`: the tip task would be in conflict every period.
+pub(super) fn task_rows(
+    c: &super::schema::ControllerSection,
+    n: usize,
+    at: &Locator,
+) -> Result<(), SceneError> {
+    let rows = 2 + if c.translation_only { 3 } else { 6 };
+    if rows > n && !c.allow_task_conflict {
+        return Err(at.error(
+            "controller.translation_only",
+            format!(
+                "the RCM (2 rows) and the tip task ({} rows) need {rows} degrees of freedom; \
+                 the chain has {n} joints, so the tip task would be in conflict the whole run. \
+                 Track translation only (`controller.translation_only = true`), or accept the \
+                 conflict with `controller.allow_task_conflict = true`",
+                rows - 2
+            ),
+        ));
+    }
+    Ok(())
+}

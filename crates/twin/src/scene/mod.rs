@@ -7,6 +7,7 @@ mod error;
 mod limits;
 mod motion;
 mod physics;
+mod policy_keys;
 mod resolve;
 mod safety;
 pub mod schema;

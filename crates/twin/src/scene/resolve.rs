@@ -288,19 +288,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             ),
         ));
     }
-    let rows = 2 + if c.translation_only { 3 } else { 6 };
-    if rows > n && !c.allow_task_conflict {
-        return Err(at.error(
-            "controller.translation_only",
-            format!(
-                "the RCM (2 rows) and the tip task ({} rows) need {rows} degrees of freedom; \
-                 the chain has {n} joints, so the tip task would be in conflict the whole run. \
-                 Track translation only (`controller.translation_only = true`), or accept the \
-                 conflict with `controller.allow_task_conflict = true`",
-                rows - 2
-            ),
-        ));
-    }
+    super::checks::task_rows(c, n, at)?;
     if r.initial_q.len() != n {
         return Err(at.error(
             "robot.initial_q",

@@ -5,6 +5,8 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
+pub use super::policy_keys::{EstopKey, TipInfeasibleKey};
+
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
@@ -278,42 +280,6 @@ pub struct ControllerSection {
     pub estop: EstopKey,
     /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
     pub allow_task_conflict: bool,
-}
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum TipInfeasibleKey {
-    #[default]
-    Stop,
-    Closest,
-    Release,
-}
-
-impl From<TipInfeasibleKey> for pivot_control::TipInfeasible {
-    fn from(k: TipInfeasibleKey) -> Self {
-        match k {
-            TipInfeasibleKey::Stop => Self::Stop,
-            TipInfeasibleKey::Closest => Self::Closest,
-            TipInfeasibleKey::Release => Self::Release,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum EstopKey {
-    #[default]
-    OnPath,
-    PerJoint,
-}
-
-impl From<EstopKey> for pivot_control::EstopKind {
-    fn from(k: EstopKey) -> Self {
-        match k {
-            EstopKey::OnPath => Self::OnPath,
-            EstopKey::PerJoint => Self::PerJoint,
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]

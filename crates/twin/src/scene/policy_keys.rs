@@ -1,0 +1,40 @@
+//! Scene keys that name the controller's policies (`controller.tip_infeasible`,
+//! `controller.estop`), as the scene file spells them, and the library values they mean.
+
+use serde::Deserialize;
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum TipInfeasibleKey {
+    #[default]
+    Stop,
+    Closest,
+    Release,
+}
+
+impl From<TipInfeasibleKey> for pivot_control::TipInfeasible {
+    fn from(k: TipInfeasibleKey) -> Self {
+        match k {
+            TipInfeasibleKey::Stop => Self::Stop,
+            TipInfeasibleKey::Closest => Self::Closest,
+            TipInfeasibleKey::Release => Self::Release,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EstopKey {
+    #[default]
+    OnPath,
+    PerJoint,
+}
+
+impl From<EstopKey> for pivot_control::EstopKind {
+    fn from(k: EstopKey) -> Self {
+        match k {
+            EstopKey::OnPath => Self::OnPath,
+            EstopKey::PerJoint => Self::PerJoint,
+        }
+    }
+}
