@@ -52,6 +52,21 @@ impl InsertionRange {
         (lo, hi.max(lo))
     }
 
+    /// The insertion speed of `twist` (m/s, along `axis`) and the speed the range allows
+    /// at `depth_m`; `None` when they agree (nothing to limit).
+    fn insertion_speeds(
+        &self,
+        depth_m: f64,
+        axis: &Vector3<f64>,
+        period_s: f64,
+        twist: &Vector6<f64>,
+    ) -> Option<(f64, f64)> {
+        let (lo, hi) = self.rate_bounds(depth_m, period_s);
+        let along = twist.fixed_rows::<3>(0).dot(axis);
+        let allowed = along.clamp(lo, hi);
+        (allowed != along).then_some((along, allowed))
+    }
+
     /// Limits the insertion component of the tip twist `twist` (base frame; the linear
     /// part in m/s) at depth `depth_m` along the unit shaft axis `axis` (start → end, the
     /// direction of deeper insertion). Returns whether it was limited.
@@ -62,13 +77,10 @@ impl InsertionRange {
         period_s: f64,
         twist: &mut Vector6<f64>,
     ) -> bool {
-        let (lo, hi) = self.rate_bounds(depth_m, period_s);
-        let mut v = twist.fixed_rows_mut::<3>(0);
-        let along = v.dot(axis);
-        let allowed = along.clamp(lo, hi);
-        if allowed == along {
+        let Some((along, allowed)) = self.insertion_speeds(depth_m, axis, period_s, twist) else {
             return false;
-        }
+        };
+        let mut v = twist.fixed_rows_mut::<3>(0);
         v += axis * (allowed - along);
         true
     }
@@ -85,12 +97,9 @@ impl InsertionRange {
         period_s: f64,
         twist: &mut Vector6<f64>,
     ) -> bool {
-        let (lo, hi) = self.rate_bounds(depth_m, period_s);
-        let along = twist.fixed_rows::<3>(0).dot(axis);
-        let allowed = along.clamp(lo, hi);
-        if allowed == along {
+        let Some((along, allowed)) = self.insertion_speeds(depth_m, axis, period_s, twist) else {
             return false;
-        }
+        };
         if allowed * along >= 0.0 && along != 0.0 {
             *twist *= allowed / along;
             return true;
