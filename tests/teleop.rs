@@ -161,10 +161,10 @@ fn a_live_run_drops_bad_datagrams_stops_on_silence_and_replays_exactly() {
     let t = &summary["teleop"];
     assert_eq!(t["accepted"], counts["accepted"]);
     assert_eq!(t["watchdog_events"], counts["watchdog_trips"]);
-    assert!(
-        t["period_jitter_us"]["max"].as_f64().unwrap()
-            >= t["period_jitter_us"]["median"].as_f64().unwrap()
-    );
+    for k in ["median", "p99", "max"] {
+        assert!(t["period_jitter_us"][k].is_number(), "period_jitter_us.{k}");
+    }
+    assert!(t["overruns"].as_u64().unwrap() < 1200);
     // The recording replays to the same log, period by period.
     let replay = dir.join("replay");
     let input = format!(

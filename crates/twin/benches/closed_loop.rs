@@ -75,38 +75,11 @@ fn stages(c: &mut Criterion) {
         |b| b.iter(|| plant.command(black_box(&q_cmd), black_box(&dq_cmd))),
     );
     // The acceleration-level controller on its own scene, closed on its own command.
-    let a = {
-        let path =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-acceleration.toml");
-        Scene::load(&path, &["plant=\"ideal\"".to_string()]).unwrap()
-    };
-    let mut actl = AccelerationController::new(
-        a.chain.clone(),
-        a.limits.clone(),
-        a.acceleration.clone().unwrap(),
-    )
-    .unwrap();
-    let (mut qa, mut dqa) = (a.initial_q.clone(), vec![0.0; n]);
-    let mut ka = 0usize;
-    let mut cursor_a = InputCursor::default();
-    g.bench_function(
+    closed_step(
+        &mut g,
         "controller step, acceleration level (box, biased tasks, SNS)",
-        |b| {
-            b.iter(|| {
-                if ka.is_multiple_of(a.steps) {
-                    cursor_a = InputCursor::default();
-                    actl.reset(&a.initial_q);
-                    qa.copy_from_slice(&a.initial_q);
-                    dqa.fill(0.0);
-                }
-                let t = (ka % a.steps) as f64 * a.controller.period_s;
-                ka += 1;
-                let twist = a.input.twist(t, &mut cursor_a);
-                let r = actl.step(&qa, &dqa, &a.trocar, &twist).unwrap();
-                qa.copy_from_slice(r.q_command);
-                dqa.copy_from_slice(r.dq);
-            })
-        },
+        "paper-acceleration.toml",
+        &[],
     );
     g.finish();
 }

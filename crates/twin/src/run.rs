@@ -337,7 +337,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         None => Ok(()),
     };
 
-    let summary = Summary::new(
+    let mut summary = Summary::new(
         RunFacts {
             scene: &scene.name,
             scene_file: &scene.path.display().to_string(),
@@ -365,7 +365,6 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         &trace,
         &scene.assertions,
     );
-    let mut summary = summary;
     if let Some(live) = options.live.as_ref() {
         summary.teleop = Some(live.report(&paced_timing(&starts, period, overruns)));
     }
