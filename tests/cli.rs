@@ -368,6 +368,18 @@ fn solve_never_prints_null_or_met_for_an_overflowing_problem() {
 #[test]
 fn a_run_that_meets_a_non_finite_value_exits_4() {
     let dir = std::env::temp_dir().join(format!("pivot-cli-nonfinite-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A path radius of 1e308 m is refused at load now; a recorded twist is not bounded.
+    let twists = dir.join("huge.csv");
+    std::fs::write(
+        &twists,
+        "t_s,vx,vy,vz,wx,wy,wz\n0,0,0,0,0,0,0\n0.5,1e308,1e308,0,0,0,0\n1.5,1e308,1e308,0,0,0,0\n",
+    )
+    .unwrap();
+    let input = format!(
+        "input={{ kind = \"csv\", file = {:?} }}",
+        twists.display().to_string()
+    );
     let scene = root().join("scenes/paper-velocity.toml");
     let out = pivot(&[
         "run",
@@ -380,7 +392,7 @@ fn a_run_that_meets_a_non_finite_value_exits_4() {
         "--set",
         "plant=\"ideal\"",
         "--set",
-        "input.radius_m=1e308",
+        &input,
         "--set",
         "controller.on_rcm_lost=\"warn\"",
         // Sliding removes the insertion part of the 1e308 twist (inf − inf); with the

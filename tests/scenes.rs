@@ -673,3 +673,115 @@ fn the_old_name_of_the_input_lap_time_still_works() {
         "{text}"
     );
 }
+
+/// Issue 14's "accepted at load, then fail the controller at t = 0": values that overflow
+/// the first period (an encoder noise of 1e308 rad, a quantum of 5e-324 rad, a lap of
+/// 5e-324 s, a tip gain of 1e308 at acceleration level, a path radius of 1e308 m) and a
+/// body wall whose springs cannot be integrated at the period used to pass the scene
+/// checks and end the run in NaN. Each is refused at its key, with the bound.
+#[test]
+fn values_that_overflowed_the_first_period_are_refused_at_their_key() {
+    for (set, needle) in [
+        ("encoder.noise_rad=1e308", "at most 0.1 rad"),
+        ("encoder.quantum_rad=5e-324", "below 1e-12 rad"),
+        ("input.lap_s=5e-324", "fewer than 10 control periods"),
+        ("controller.tip_gain=1e308", "at most 1000"),
+        ("controller.tip_accel_gain=1e308", "K·T = 1e305"),
+        ("controller.rcm_accel_kp=1e7", "K·T² = 10"),
+        ("input.radius_m=1e308", "at most 10 m"),
+        ("input.angular_rad_s=[0, 0, 1e3]", "at most 100 rad/s"),
+        ("trocar.body.capsule_radius_m=1e20", "at most 1 m"),
+        ("trocar.body.stiffness_n_m=1e8", "h²k/m + 2hc/m = 2000.2"),
+    ] {
+        let key = set.split('=').next().unwrap();
+        let out = pivot(&["check", &scene("paper-acceleration.toml"), "--set", set]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(key) && err.contains(needle), "{set}: {err}");
+    }
+    // The damping term dominates: the damping key is blamed, not the stiffness.
+    let out = pivot(&[
+        "check",
+        &scene("paper-acceleration.toml"),
+        "--set",
+        "trocar.body.tilt_damping_n_m_s_rad=0.1",
+    ]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("trocar.body.tilt_damping_n_m_s_rad"), "{err}");
+}
+
+/// Issue 14's panics: a deceleration so small that T²A underflows (5e-324) made the
+/// braking envelope NaN and `clamp` panicked, for the insertion range and, through the
+/// tip's lag 1/K_a, at acceleration level. Both are valid (if useless) scenes now.
+#[test]
+fn subnormal_decelerations_and_gains_run_without_a_panic() {
+    for (scene_file, set) in [
+        (
+            "paper-velocity.toml",
+            "trocar.insertion_deceleration_m_s2=5e-324",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.tip_accel_gain=5e-324",
+        ),
+    ] {
+        let out = pivot(&[
+            "check",
+            &scene(scene_file),
+            "--set",
+            "duration_s=1.01",
+            "--set",
+            set,
+        ]);
+        let err = stderr(&out);
+        assert!(matches!(out.status.code(), Some(0 | 1)), "{set}: {err}");
+        assert!(!err.contains("panicked"), "{set}: {err}");
+    }
+}
+
+/// Issue 14: a URDF effort of 0 was blamed on the scene key
+/// `physics.joints.joint_2.max_force`, which the user never wrote, and a speed limit of 0
+/// named the URDF without a line. Both are reported at the URDF's line now; the scene key
+/// is named only when the scene sets it.
+#[test]
+fn urdf_limit_faults_are_reported_at_the_urdf_line() {
+    let dir = scratch("urdf-limits");
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf =
+        std::fs::read_to_string(root().join("assets/robots/gen3_7dof_instrument.urdf")).unwrap();
+    let limit_line = urdf
+        .lines()
+        .position(|l| l.contains("<limit lower=\"-2.24\""))
+        .unwrap();
+    let scene_text = std::fs::read_to_string(root().join("scenes/paper-velocity.toml")).unwrap();
+    for (attr, bad, needle) in [
+        ("effort=\"39.0\"", "effort=\"0\"", "positive effort limit"),
+        (
+            "velocity=\"1.3963\"",
+            "velocity=\"0\"",
+            "positive speed limit",
+        ),
+    ] {
+        let mut lines: Vec<String> = urdf.lines().map(String::from).collect();
+        lines[limit_line] = lines[limit_line].replace(attr, bad);
+        let robot = dir.join("robot.urdf");
+        std::fs::write(&robot, lines.join("\n")).unwrap();
+        let scene_file = dir.join("scene.toml");
+        std::fs::write(
+            &scene_file,
+            scene_text.replace(
+                "../assets/robots/gen3_7dof_instrument.urdf",
+                &robot.display().to_string(),
+            ),
+        )
+        .unwrap();
+        let out = pivot(&["check", scene_file.to_str().unwrap()]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        let at = format!("robot.urdf:{}:", limit_line + 1);
+        assert!(err.contains(&at) && err.contains(needle), "{bad}: {err}");
+        assert!(!err.contains("from --set"), "{bad}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,7 +7,7 @@ mod common;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{root, scratch};
+use common::{root, scratch, top_level_boxes};
 use serde_json::Value;
 
 /// `pivot <command> paper-velocity <extra>` for 600 simulated seconds on the ideal plant.
@@ -96,4 +96,90 @@ fn sigterm_stops_check_with_143() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// A sweep stopped by SIGTERM: the value under way keeps its log and summary
+/// (`completed: false`), the later values do not start, and `sweep.json` lists every
+/// value, the ones that did not run marked `"not-run"`.
+#[test]
+fn sigterm_during_a_sweep_keeps_the_runs_so_far_and_indexes_every_value() {
+    let dir = scratch("signal-sweep");
+    let scene = root().join("scenes/fig13-rcm-gain.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(["run", scene.to_str().unwrap(), "-q", "--out"])
+        .arg(&dir)
+        .args(["--set", "duration_s=600", "--set", "plant=\"ideal\""])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = dir.join("controller.rcm_kp=0.5");
+    let start = Instant::now();
+    while std::fs::metadata(first.join("log.csv")).map_or(0, |m| m.len()) < 200_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the sweep never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    send("TERM", &child);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{err}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["completed"], false);
+    let index: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    let entries = index.as_array().unwrap();
+    let kinds: Vec<&str> = entries
+        .iter()
+        .map(|e| e["stop_kind"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(kinds, ["interrupted", "not-run", "not-run"], "{index}");
+    assert!(!dir.join("controller.rcm_kp=1").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A run rendering a video, stopped by SIGTERM while it renders: the MP4 is closed with
+/// the frames so far (its index box `moov` written), the log is whole, exit 143.
+#[cfg(feature = "render")]
+#[test]
+fn sigterm_while_rendering_closes_the_video() {
+    let dir = scratch("signal-video");
+    let video = dir.join("run.mp4");
+    let child = spawn_long(
+        "run",
+        &[
+            "--out",
+            dir.join("out").to_str().unwrap(),
+            "-q",
+            "--video",
+            video.to_str().unwrap(),
+            "--fps",
+            "10",
+            "--size",
+            "160x90",
+        ],
+    );
+    // Wait until frames are being encoded (the MP4's data box grows).
+    let start = Instant::now();
+    while std::fs::metadata(&video).map_or(0, |m| m.len()) < 20_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no video frames"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    send("TERM", &child);
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{err}");
+    let bytes = std::fs::read(&video).unwrap();
+    let kinds: Vec<String> = top_level_boxes(&bytes).into_iter().map(|b| b.0).collect();
+    assert!(kinds.iter().any(|k| k == "moov"), "{kinds:?}");
+    let log = std::fs::read_to_string(dir.join("out/log.csv")).unwrap();
+    assert!(log.ends_with('\n'));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -7,7 +7,7 @@ mod common;
 
 use std::process::{Command, Output};
 
-use common::{pivot, root, scratch};
+use common::{pivot, root, scratch, top_level_boxes};
 
 fn scene() -> String {
     root()
@@ -18,21 +18,6 @@ fn scene() -> String {
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// MP4 boxes at the top level of a file: (type, size).
-fn top_level_boxes(bytes: &[u8]) -> Vec<(String, u64)> {
-    let mut boxes = Vec::new();
-    let mut at = 0usize;
-    while at + 8 <= bytes.len() {
-        let size = u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap()) as u64;
-        let kind = String::from_utf8_lossy(&bytes[at + 4..at + 8]).into_owned();
-        assert!(size >= 8, "box {kind} at {at} has size {size}");
-        boxes.push((kind, size));
-        at += size as usize;
-    }
-    assert_eq!(at, bytes.len(), "boxes tile the file");
-    boxes
 }
 
 #[test]

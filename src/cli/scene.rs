@@ -340,16 +340,23 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         if let Some(r) = recorder {
             r.report(scene);
         }
-        non_finite(&result.summary)?;
+        // A run cut short (a signal, a non-finite value) ends the sweep; its index still
+        // lists every value, with the ones that did not run marked so.
+        let cut_short = match non_finite(&result.summary) {
+            Err(e) => Some(e),
+            Ok(()) => STOP.load(Ordering::Relaxed).then(interrupted),
+        };
         failed.extend(failures(&result.summary));
-        let stopped_by_signal = STOP.load(Ordering::Relaxed);
         results.push((label.clone().unwrap_or_default(), result));
-        if stopped_by_signal {
-            return Err(interrupted());
+        if let Some(e) = cut_short {
+            if sweep {
+                write_sweep(&base_dir, &runs[0].1, &results, &runs[results.len()..])?;
+            }
+            return Err(e);
         }
     }
     if sweep {
-        write_sweep(&base_dir, &runs[0].1, &results)?;
+        write_sweep(&base_dir, &runs[0].1, &results, &[])?;
     }
     if failed.is_empty() {
         Ok(())
@@ -358,8 +365,14 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     }
 }
 
-/// The sweep's overlay figure (RCM error per value, as the paper's Fig. 13) and index.
-fn write_sweep(dir: &Path, scene: &Scene, results: &[(String, RunResult)]) -> Result<(), CliError> {
+/// The sweep's overlay figure (RCM error per value, as the paper's Fig. 13) and index;
+/// `not_run` are the values a cut-short sweep did not reach.
+fn write_sweep(
+    dir: &Path,
+    scene: &Scene,
+    results: &[(String, RunResult)],
+    not_run: &[(Option<String>, Scene)],
+) -> Result<(), CliError> {
     // As in the paper's Fig. 13: the measured error where the plant measures it.
     let measured = results.iter().all(|(_, r)| r.trace.measured());
     let lines = results
@@ -415,8 +428,13 @@ fn write_sweep(dir: &Path, scene: &Scene, results: &[(String, RunResult)]) -> Re
                 "rcm_measured_max_m": r.summary.rcm.measured_max_m,
                 "rcm_measured_rms_m": r.summary.rcm.measured_rms_m,
                 "passed": r.summary.passed(),
+                "completed": r.summary.completed,
+                "stop_kind": r.summary.stop_kind,
             })
         })
+        .chain(not_run.iter().map(|(label, _)| {
+            serde_json::json!({ "run": label, "completed": false, "stop_kind": "not-run" })
+        }))
         .collect();
     write_json(&dir.join("sweep.json"), &index).map_err(|e| CliError::Run(e.to_string()))
 }

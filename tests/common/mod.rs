@@ -65,3 +65,19 @@ pub fn run_quietly(scene_name: &str, out_dir: &Path, sets: &[&str]) -> Output {
 pub fn read_summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
+
+/// MP4 boxes at the top level of a file: (type, size).
+#[allow(dead_code)]
+pub fn top_level_boxes(bytes: &[u8]) -> Vec<(String, u64)> {
+    let mut boxes = Vec::new();
+    let mut at = 0usize;
+    while at + 8 <= bytes.len() {
+        let size = u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap()) as u64;
+        let kind = String::from_utf8_lossy(&bytes[at + 4..at + 8]).into_owned();
+        assert!(size >= 8, "box {kind} at {at} has size {size}");
+        boxes.push((kind, size));
+        at += size as usize;
+    }
+    assert_eq!(at, bytes.len(), "boxes tile the file");
+    boxes
+}

@@ -13,6 +13,9 @@ use pivot_sns::{
 };
 use pivot_tasks::{RcmAccelerationGains, RcmState};
 
+/// The longest tip lag 1/K_a counted ahead along the shaft (s).
+const MAX_LAG_S: f64 = 1e3;
+
 use crate::controller::{
     check_config, check_finite, check_inputs, shape_insertion, start_within, TipInfeasible,
 };
@@ -231,9 +234,14 @@ impl AccelerationController {
             Some(range) => {
                 // The tip follows its command with the lag 1/K_a: what it will still travel
                 // along the shaft is counted as travelled, so it stops at the bound, not
-                // beyond it.
+                // beyond it. (A lag beyond any run, from a near-zero K_a, is capped so the
+                // depth stays finite.)
                 let gain = self.config.tip_accel_gain;
-                let lag_s = if gain > 0.0 { 1.0 / gain } else { 0.0 };
+                let lag_s = if gain > 0.0 {
+                    (1.0 / gain).min(MAX_LAG_S)
+                } else {
+                    0.0
+                };
                 let now = st.tip.achieved(dq_measured);
                 let ahead = RcmState {
                     depth: rcm.depth + now.fixed_rows::<3>(0).dot(&rcm.axis) * lag_s,

@@ -79,7 +79,7 @@ pub enum ControllerError {
     Limit {
         joint: usize,
         name: String,
-        detail: String,
+        detail: pivot_sns::LimitError,
     },
     #[error("kinematics: {0}")]
     Kinematics(#[from] pivot_kinematics::KinematicsError),

@@ -13,6 +13,7 @@
 mod chain;
 mod error;
 mod lint;
+pub use lint::joint_limit_line;
 mod load;
 pub mod text;
 mod trig;

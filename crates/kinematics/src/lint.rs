@@ -39,6 +39,8 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<(), KinematicsError> {
     let mut depth = 0usize;
     // Names of links and joints (children of <robot>), with the line of the first.
     let mut seen: HashMap<(String, String), u64> = HashMap::new();
+    // The movable joint being read (its name), whose <limit> must allow motion.
+    let mut movable: Option<String> = None;
     loop {
         let event = match reader.next() {
             Ok(e) => e,
@@ -64,6 +66,25 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<(), KinematicsError> {
                         .find(|a| a.name.local_name == key)
                         .map(|a| a.value.as_str())
                 };
+                if depth == 2 {
+                    movable = (element == "joint"
+                        && matches!(attr("type"), Some("revolute" | "prismatic" | "continuous")))
+                    .then(|| attr("name").unwrap_or("").to_string());
+                }
+                if let (3, "limit", Some(joint)) = (depth, element, &movable) {
+                    let speed = attr("velocity").and_then(|v| v.trim().parse::<f64>().ok());
+                    if speed.is_some_and(|v| v == 0.0)
+                        || (speed.is_none() && attr("velocity").is_none())
+                    {
+                        return Err(fault(
+                            line,
+                            format!(
+                                "joint \"{joint}\": <limit velocity=\"{}\">: a movable joint needs a positive speed limit",
+                                attr("velocity").unwrap_or("")
+                            ),
+                        ));
+                    }
+                }
                 if depth == 2 && (element == "link" || element == "joint") {
                     if let Some(n) = attr("name") {
                         let key = (element.to_string(), n.to_string());
@@ -127,6 +148,44 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<(), KinematicsError> {
     }
 }
 
+/// The line (1-based) of joint `joint`'s `<limit>` element in URDF `text`, or of the
+/// joint itself when it has none: where a fault of that joint's limits is reported.
+pub fn joint_limit_line(text: &str, joint: &str) -> Option<usize> {
+    let mut reader = EventReader::new(text.as_bytes());
+    let mut depth = 0usize;
+    let mut found: Option<u64> = None;
+    loop {
+        let event = reader.next().ok()?;
+        let line = reader.position().row;
+        match event {
+            XmlEvent::StartElement {
+                name, attributes, ..
+            } => {
+                depth += 1;
+                let element = name.local_name.as_str();
+                if depth == 2 && element == "joint" {
+                    let named = attributes
+                        .iter()
+                        .any(|a| a.name.local_name == "name" && a.value == joint);
+                    if named {
+                        found = Some(line);
+                    }
+                } else if depth == 3 && element == "limit" && found.is_some() {
+                    return Some(line as usize + 1);
+                }
+            }
+            XmlEvent::EndElement { .. } => {
+                if depth == 2 && found.is_some() {
+                    return found.map(|l| l as usize + 1);
+                }
+                depth = depth.saturating_sub(1);
+            }
+            XmlEvent::EndDocument => return found.map(|l| l as usize + 1),
+            _ => {}
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,6 +209,11 @@ mod tests {
         assert!(verdict(nan).unwrap_err().contains("radius"));
         let effort = "<robot name=\"r\">\n<joint name=\"j\" type=\"revolute\">\n<limit effort=\"-3\" velocity=\"1\" lower=\"0\" upper=\"1\"/>\n</joint>\n</robot>";
         assert!(verdict(effort).unwrap_err().starts_with("r.urdf:3:"));
+        let still = "<robot name=\"r\">\n<joint name=\"j\" type=\"prismatic\">\n<limit effort=\"3\" velocity=\"0\" lower=\"0\" upper=\"1\"/>\n</joint>\n</robot>";
+        let e = verdict(still).unwrap_err();
+        assert!(e.starts_with("r.urdf:3:") && e.contains("\"j\""), "{e}");
+        assert_eq!(joint_limit_line(still, "j"), Some(3));
+        assert_eq!(joint_limit_line(still, "k"), None);
         // A joint and a link may share a name; nothing else here is wrong.
         let fine =
             "<robot name=\"r\">\n<link name=\"a\"/>\n<joint name=\"a\" type=\"fixed\"/>\n</robot>";

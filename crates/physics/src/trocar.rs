@@ -33,6 +33,29 @@ pub struct TrocarConfig {
     pub tilt_damping_n_m_s_rad: f64,
 }
 
+impl TrocarConfig {
+    /// Tilt inertia of the body (kg m², about a diameter): a rod of its mass and length.
+    pub fn tilt_inertia_kg_m2(&self) -> f64 {
+        (self.mass_kg * self.length_m.powi(2) / 12.0).max(1e-7)
+    }
+
+    /// How far the body wall's spring-dampers are inside the stable region of the
+    /// physics step `dt_s` (their forces are explicit): for stiffness k and damping c on
+    /// inertia m, symplectic Euler is stable iff h²k/m + 2hc/m ≤ 4. Returns the larger of
+    /// the lateral and tilt figures, with whether the tilt one is larger; above 4 the body
+    /// gains energy every step.
+    pub fn integration_figure(&self, dt_s: f64) -> (f64, bool) {
+        let figure = |k: f64, c: f64, m: f64| (dt_s * dt_s * k + 2.0 * dt_s * c) / m;
+        let lateral = figure(self.stiffness_n_m, self.damping_n_s_m, self.mass_kg);
+        let tilt = figure(
+            self.tilt_stiffness_n_m_rad,
+            self.tilt_damping_n_m_s_rad,
+            self.tilt_inertia_kg_m2(),
+        );
+        (lateral.max(tilt), tilt > lateral)
+    }
+}
+
 /// The cannula body in a physics world.
 #[derive(Clone, Debug)]
 pub struct Trocar {
@@ -50,7 +73,7 @@ impl Trocar {
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
             });
         let rest = Isometry3::from_parts(Translation3::from(config.centre.coords), rotation);
-        let inertia = config.mass_kg * config.length_m.powi(2) / 12.0;
+        let inertia = config.tilt_inertia_kg_m2();
         let body = world.insert_body(
             RigidBodyBuilder::dynamic()
                 .pose(convert::pose(&rest))
@@ -59,7 +82,7 @@ impl Trocar {
                 .additional_mass_properties(MassProperties::new(
                     rapier3d_f64::glamx::DVec3::ZERO,
                     config.mass_kg,
-                    rapier3d_f64::glamx::DVec3::splat(inertia.max(1e-7)),
+                    rapier3d_f64::glamx::DVec3::splat(inertia),
                 )),
         );
         let groups =

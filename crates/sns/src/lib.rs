@@ -17,6 +17,7 @@ mod error;
 mod limits;
 mod lp;
 mod lsq;
+mod readable;
 mod solution;
 mod solver;
 mod synchronized;
@@ -27,9 +28,10 @@ pub use acceleration_box::{
 };
 pub use error::SnsError;
 pub use limits::{
-    braking_speed, joint_velocity_bounds, velocity_box, JointLimits, VelocityBounds,
+    braking_speed, joint_velocity_bounds, velocity_box, JointLimits, LimitError, VelocityBounds,
     VelocityBoxConfig,
 };
+pub use readable::readable;
 pub use solution::{Solution, TaskReport, TaskStatus};
 pub use solver::{Solver, SolverConfig, Task};
 pub use synchronized::{

@@ -1,5 +1,7 @@
 //! Joint limits and the velocity-level box constraints of SNS (design SNS.md §1).
 
+use crate::readable::readable;
+
 /// The limits of one joint. Positions in rad (or m), speeds per second, accelerations per
 /// second squared. A continuous joint has infinite position limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -11,28 +13,59 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
-    /// Checks that the limits describe a usable joint; the message names the fault.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks that the limits describe a usable joint. One rule set for every layer: a
+    /// position interval (infinite ends for a continuous joint), a finite positive speed
+    /// and a positive acceleration (infinite: no acceleration limit).
+    pub fn validate(&self) -> Result<(), LimitError> {
         let JointLimits {
-            position_min: lo,
-            position_max: hi,
+            position_min: min,
+            position_max: max,
             velocity_max: v,
             acceleration_max: a,
         } = *self;
-        if lo.is_nan() || hi.is_nan() || lo > hi {
-            return Err(format!("position limits [{lo}, {hi}] are not an interval"));
+        if min.is_nan() || max.is_nan() || min > max {
+            return Err(LimitError::NotAnInterval { min, max });
         }
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(format!(
-                "velocity limit {v} must be finite and non-negative"
-            ));
+        if !(v.is_finite() && v > 0.0) {
+            return Err(LimitError::Speed(v));
         }
         if a.is_nan() || a <= 0.0 {
-            return Err(format!("acceleration limit {a} must be positive"));
+            return Err(LimitError::Acceleration(a));
         }
         Ok(())
     }
 }
+
+/// Why a joint's limits are unusable; prints the values readably.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LimitError {
+    NotAnInterval { min: f64, max: f64 },
+    Speed(f64),
+    Acceleration(f64),
+}
+
+impl std::fmt::Display for LimitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            LimitError::NotAnInterval { min, max } => write!(
+                f,
+                "position limits [{}, {}] are not an interval (min ≤ max)",
+                readable(min),
+                readable(max)
+            ),
+            LimitError::Speed(v) => write!(
+                f,
+                "velocity limit {} must be finite and positive",
+                readable(v)
+            ),
+            LimitError::Acceleration(a) => {
+                write!(f, "acceleration limit {} must be positive", readable(a))
+            }
+        }
+    }
+}
+
+impl std::error::Error for LimitError {}
 
 /// How the velocity box is formed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,6 +117,11 @@ pub fn braking_speed(distance: f64, accel: f64, period: f64) -> f64 {
     }
     let u = accel * period;
     let tu = period * u;
+    if !(d / tu).is_finite() {
+        // A deceleration so small that T²A underflows: the continuous envelope √(2dA),
+        // which it approaches (0 for a subnormal A), capped by one period's travel.
+        return (2.0 * d * accel).sqrt().min(d / period);
+    }
     let mut k = ((-1.0 + (1.0 + 8.0 * d / tu).sqrt()) / 2.0)
         .floor()
         .max(0.0);

@@ -171,3 +171,25 @@ fn the_box_of_a_whole_arm() {
     assert_eq!((lo[1], hi[1]), (-2.0, 2.0));
     assert_eq!((lo[2], hi[2]), (-1.0, -1.0));
 }
+
+/// Issue 14: with A = 5e-324 (T²A underflows to 0) the envelope was NaN and the insertion
+/// range's `clamp` panicked. It is the continuous envelope √(2dA) now, which the discrete
+/// one approaches as A shrinks: checked against it at small but representable A.
+#[test]
+fn braking_speed_with_a_vanishing_deceleration_is_finite_and_continuous() {
+    use pivot_sns::braking_speed;
+    const T: f64 = 1e-3;
+    for d in [0.0, 1e-6, 0.01, 0.3] {
+        let v = braking_speed(d, 5e-324, T);
+        assert!(v.is_finite() && (0.0..=1e-150).contains(&v), "d {d}: {v}");
+        for a in [1e-200, 1e-100, 1e-40] {
+            let discrete = braking_speed(d, a, T);
+            let continuous = (2.0 * d * a).sqrt();
+            assert!(discrete.is_finite(), "d {d} a {a}: {discrete}");
+            assert!(
+                (discrete - continuous).abs() <= 1e-6 * continuous + 1e-300,
+                "d {d} a {a}: {discrete} vs {continuous}"
+            );
+        }
+    }
+}

@@ -210,19 +210,36 @@ fn a_scaled_rcm_task_is_a_loss_at_once() {
 }
 
 /// Issue 12, case 4: huge gains or input sizes overflow to NaN inside the solve; the run
-/// stops at that period, says so, and records nothing non-finite.
+/// stops at that period, says so, and records nothing non-finite. (A path radius or tip
+/// gain of 1e308 is refused at load since issue 14; a recorded twist is not bounded.)
 #[test]
 fn a_non_finite_value_stops_the_run_at_its_period() {
+    for set in ["input.radius_m=1e308", "controller.tip_gain=1e308"] {
+        let err = Scene::load(&scene_path("paper-velocity.toml"), &[set.to_string()]);
+        assert!(err.is_err(), "{set} is accepted");
+    }
+    let twists = std::env::temp_dir().join(format!("pivot-huge-twist-{}.csv", std::process::id()));
+    std::fs::write(
+        &twists,
+        "t_s,vx,vy,vz,wx,wy,wz\n0,0,0,0,0,0,0\n0.5,1e308,1e308,0,0,0,0\n1,1e308,0,1e308,0,0,0\n",
+    )
+    .unwrap();
+    let input = format!(
+        "input={{ kind = \"csv\", file = {:?} }}",
+        twists.display().to_string()
+    );
     // With the default "stop" policy a 1e308 input is scaled down whole and stays finite;
     // sliding subtracts its insertion part (inf − inf).
-    for set in ["input.radius_m=1e308", "controller.tip_gain=1e308"] {
+    for tip_infeasible in ["\"closest\"", "\"release\""] {
+        let policy = format!("controller.tip_infeasible={tip_infeasible}");
+        let set = &input;
         let (_, r) = run_with(
             "paper-velocity.toml",
             &[
                 "duration_s=1",
                 set,
                 "controller.on_rcm_lost=\"warn\"",
-                "controller.tip_infeasible=\"closest\"",
+                &policy,
             ],
         );
         let s = &r.summary;
@@ -242,4 +259,5 @@ fn a_non_finite_value_stops_the_run_at_its_period() {
         assert!(r.trace.dq_cmd.iter().all(|v| v.is_finite()));
         assert!(s.violations.position + s.violations.velocity == 0);
     }
+    let _ = std::fs::remove_file(&twists);
 }

@@ -1,8 +1,9 @@
 //! Sizes and shapes a scene may have: how many periods a run, how long a look-ahead, how
-//! many capsules and joints, how long a name; where an array of the wrong length is; and
-//! numbers printed as a person writes them.
+//! many capsules and joints, how long a name; gains and physical magnitudes a run can
+//! take; where an array of the wrong length is; and numbers printed as a person writes them.
 
 use super::resolve::Locator;
+use super::schema::{ControllerSection, Level};
 use super::SceneError;
 
 /// Keys whose values are fixed-size arrays, and their sizes.
@@ -66,20 +67,22 @@ pub const MAX_SOLVER_ITERATIONS: usize = 100;
 pub const MAX_CAPSULES: usize = 256;
 /// A scene's name becomes a directory name.
 pub const MAX_NAME_BYTES: usize = 100;
+/// Encoder noise (standard deviation) and quantum (rad): beyond this a reading says nothing.
+pub const MAX_ENCODER_ERROR_RAD: f64 = 0.1;
+/// The finest encoder quantum (rad): finer than any encoder, and q / quantum stays finite.
+pub const MIN_QUANTUM_RAD: f64 = 1e-12;
+/// The trocar body's sizes (m): larger than any body wall.
+pub const MAX_TROCAR_SIZE_M: f64 = 1.0;
+/// A path input's radius, pitch per lap (m): larger than any robot's workspace.
+pub const MAX_PATH_SIZE_M: f64 = 10.0;
+/// A path input's angular velocity (rad/s): no instrument wrist turns faster.
+pub const MAX_ANGULAR_RAD_S: f64 = 100.0;
+/// A lap spans at least this many control periods (a shorter one is sampled as noise).
+pub const MIN_PERIODS_PER_LAP: f64 = 10.0;
 /// Joints of a chain: saturation is recorded as a 64-bit mask per period.
 pub const MAX_JOINTS: usize = 64;
 
-/// A number as a person writes it: at most 6 significant digits (0.4, not
-/// 0.39999999999999997), in scientific form when very large or small.
-pub fn readable(v: f64) -> String {
-    let rounded: f64 = format!("{v:.5e}").parse().unwrap_or(v);
-    let a = rounded.abs();
-    if a != 0.0 && a.is_finite() && !(1e-4..1e6).contains(&a) {
-        format!("{rounded:e}")
-    } else {
-        format!("{rounded}")
-    }
-}
+pub use pivot_sns::readable;
 
 /// The number of control periods in `duration_s`: at least one, at most [`MAX_PERIODS`].
 pub(super) fn periods(duration_s: f64, period_s: f64, at: &Locator) -> Result<usize, SceneError> {
@@ -136,4 +139,80 @@ pub(super) fn task_rows(
         ));
     }
     Ok(())
+}
+
+/// Gains a controller can run with: a feedback gain K (1/s) with K·T ≤ 1 (a correction
+/// larger than the whole error in one period overshoots, and 1e308 overflows the first
+/// period), K·T² ≤ 1 for the RCM's acceleration-level stiffness, and at most
+/// [`MAX_SCALE_GAIN`] for the dimensionless ones.
+pub(super) fn check_gains(
+    c: &ControllerSection,
+    period: f64,
+    at: &Locator,
+) -> Result<(), SceneError> {
+    // The gains of the level that runs (the other level's defaults do not matter).
+    let per_period = match c.level {
+        Level::Velocity => vec![("controller.rcm_kp", c.rcm_kp * period, "K·T")],
+        Level::Acceleration => vec![
+            ("controller.rcm_accel_kd", c.rcm_accel_kd * period, "K·T"),
+            (
+                "controller.tip_accel_gain",
+                c.tip_accel_gain * period,
+                "K·T",
+            ),
+            (
+                "controller.rcm_accel_kp",
+                c.rcm_accel_kp * period * period,
+                "K·T²",
+            ),
+        ],
+    };
+    for (key, product, name) in per_period {
+        if product > 1.0 {
+            return Err(at.error(
+                key,
+                format!(
+                    "with a period of {} s, {name} = {} must be ≤ 1: a correction larger than the error in one period overshoots",
+                    readable(period),
+                    readable(product)
+                ),
+            ));
+        }
+    }
+    for (key, k) in [
+        ("controller.rcm_kv", c.rcm_kv),
+        ("controller.tip_gain", c.tip_gain),
+    ] {
+        if k > MAX_SCALE_GAIN {
+            return Err(at.error(
+                key,
+                format!("{} must be at most {MAX_SCALE_GAIN}", readable(k)),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The largest dimensionless gain (motion scaling, velocity feedback) a scene may ask for.
+const MAX_SCALE_GAIN: f64 = 1e3;
+
+/// Each value must be at most `max` (in the key's unit); `what` says what the bound
+/// keeps out (a value that would overflow the first period, or no robot's).
+pub(super) fn at_most(
+    values: &[(&str, f64)],
+    max: f64,
+    what: &str,
+    at: &Locator,
+) -> Result<(), SceneError> {
+    match values.iter().find(|(_, v)| v.abs() > max) {
+        Some((key, v)) => Err(at.error(
+            key,
+            format!(
+                "{} is too large: at most {} {what}",
+                readable(*v),
+                readable(max)
+            ),
+        )),
+        None => Ok(()),
+    }
 }

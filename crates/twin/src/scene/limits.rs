@@ -58,7 +58,8 @@ pub(super) fn joint_limits(
                 &format!("{key}.velocity"),
                 format!(
                     "{}: velocity limit {} must be positive (the URDF gives none?)",
-                    j.name, l.velocity_max
+                    j.name,
+                    super::checks::readable(l.velocity_max)
                 ),
             ));
         }

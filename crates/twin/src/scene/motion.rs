@@ -4,7 +4,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use super::checks::readable;
+use super::checks::{at_most, readable, MAX_ANGULAR_RAD_S, MAX_PATH_SIZE_M, MIN_PERIODS_PER_LAP};
 use super::resolve::{finite3, Locator};
 use super::schema::{InputKind, SceneFile};
 use super::SceneError;
@@ -75,6 +75,23 @@ pub(super) fn input(
         (lap, None) => ("lap_s", lap),
     };
     let lap_s = need(lap_key, lap)?;
+    at_most(
+        &[("input.radius_m", radius_m)],
+        MAX_PATH_SIZE_M,
+        "m (larger than any robot's workspace)",
+        at,
+    )?;
+    let period_s = file.controller.period_s;
+    if lap_s < MIN_PERIODS_PER_LAP * period_s {
+        return Err(at.error(
+            &format!("input.{lap_key}"),
+            format!(
+                "a lap of {} s spans fewer than {MIN_PERIODS_PER_LAP} control periods of {} s",
+                readable(lap_s),
+                readable(period_s)
+            ),
+        ));
+    }
     let start_s = s.start_s.unwrap_or(0.0);
     at.non_negative(&[("input.start_s", start_s)])?;
     let duration_s = match s.duration_s {
@@ -119,9 +136,24 @@ pub(super) fn input(
         if !pitch_m.is_finite() {
             return Err(at.error("input.pitch_m", "must be finite"));
         }
+        at_most(
+            &[("input.pitch_m", pitch_m)],
+            MAX_PATH_SIZE_M,
+            "m per lap (larger than any robot's workspace)",
+            at,
+        )?;
     }
     let angular_rad_s = match s.angular_rad_s {
-        Some(v) => finite3("input.angular_rad_s", v, at)?,
+        Some(v) => {
+            let w = finite3("input.angular_rad_s", v, at)?;
+            at_most(
+                &[("input.angular_rad_s", w.amax())],
+                MAX_ANGULAR_RAD_S,
+                "rad/s (no instrument turns that fast)",
+                at,
+            )?;
+            w
+        }
         None => Vector3::zeros(),
     };
     Ok(Input::Path(PathMotion {

@@ -13,7 +13,10 @@ use super::SceneError;
 use pivot_physics::model::Primitive;
 use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, RobotModel, TrocarConfig};
 
-use super::checks::{MAX_CAPSULES, MAX_SOLVER_ITERATIONS};
+use super::checks::{
+    at_most, readable, MAX_CAPSULES, MAX_ENCODER_ERROR_RAD, MAX_SOLVER_ITERATIONS,
+    MAX_TROCAR_SIZE_M, MIN_QUANTUM_RAD,
+};
 
 /// Everything the physics plant needs, checked.
 #[derive(Clone, Debug)]
@@ -81,11 +84,10 @@ pub(super) fn physics_setup(
             (&format!("{key}.stiffness"), g.stiffness),
             (&format!("{key}.damping"), g.damping),
         ])?;
-        at.positive(&[(&format!("{key}.max_force"), g.max_force)])
-            .map_err(|mut e| {
-                e.message.push_str(" (the URDF gives no effort limit?)");
-                e
-            })?;
+        if o.max_force.is_none() && !(g.max_force.is_finite() && g.max_force > 0.0) {
+            return Err(urdf_effort_fault(urdf, &j.name, g.max_force));
+        }
+        at.positive(&[(&format!("{key}.max_force"), g.max_force)])?;
         debug_assert_eq!(names[k], j.name);
         gains.push(g);
     }
@@ -96,6 +98,24 @@ pub(super) fn physics_setup(
         ("encoder.noise_rad", e.noise_rad),
         ("encoder.quantum_rad", e.quantum_rad),
     ])?;
+    at_most(
+        &[
+            ("encoder.noise_rad", e.noise_rad),
+            ("encoder.quantum_rad", e.quantum_rad),
+        ],
+        MAX_ENCODER_ERROR_RAD,
+        "rad (an encoder that coarse reads nothing)",
+        at,
+    )?;
+    if e.quantum_rad != 0.0 && e.quantum_rad < MIN_QUANTUM_RAD {
+        return Err(at.error(
+            "encoder.quantum_rad",
+            format!(
+                "{} rad is below {MIN_QUANTUM_RAD:e} rad (no encoder resolves that; 0 means none)",
+                readable(e.quantum_rad)
+            ),
+        ));
+    }
     let shaft = match (
         model.link_index(&r.shaft_start),
         model.link_index(&r.shaft_end),
@@ -146,12 +166,22 @@ pub(super) fn physics_setup(
             ),
         ));
     }
+    at_most(
+        &[
+            ("trocar.body.clearance_m", b.clearance_m),
+            ("trocar.body.length_m", b.length_m),
+            ("trocar.body.capsule_radius_m", b.capsule_radius_m),
+        ],
+        MAX_TROCAR_SIZE_M,
+        "m (larger than any body wall)",
+        at,
+    )?;
     let push_n = finite3("trocar.body.push_n", b.push_n, at)?;
     at.non_negative(&[
         ("trocar.body.push_start_s", b.push_start_s),
         ("trocar.body.push_duration_s", b.push_duration_s),
     ])?;
-    Ok(PhysicsSetup {
+    let setup = PhysicsSetup {
         plant: PlantConfig {
             dt_s: period,
             gravity,
@@ -185,5 +215,61 @@ pub(super) fn physics_setup(
         position_tolerance_rad: p.position_tolerance_rad,
         velocity_tolerance: p.velocity_tolerance,
         model,
-    })
+    };
+    body_wall_integrable(&setup.trocar, period, at)?;
+    Ok(setup)
+}
+
+/// A joint whose URDF effort cannot be the motor's maximum force, reported at the URDF's
+/// line (the URDF is at fault unless the scene overrides it).
+fn urdf_effort_fault(urdf: &Path, joint: &str, effort: f64) -> SceneError {
+    let file = urdf.display().to_string();
+    let line = std::fs::read(urdf)
+        .ok()
+        .and_then(|bytes| pivot_kinematics::text::decode(&file, bytes).ok())
+        .and_then(|text| pivot_kinematics::joint_limit_line(&text, joint));
+    SceneError::new(
+        file,
+        format!(
+            "joint \"{joint}\": effort {}: the physics plant needs a positive effort limit \
+             (the motor's maximum force); give one here or set physics.joints.{joint}.max_force \
+             in the scene",
+            readable(effort)
+        ),
+    )
+    .at_line(line)
+}
+
+/// The body wall's springs must be integrable at the control period (the physics step):
+/// beyond the stable region the body gains energy every step and the run ends in NaN.
+fn body_wall_integrable(t: &TrocarConfig, period: f64, at: &Locator) -> Result<(), SceneError> {
+    let (figure, tilt) = t.integration_figure(period);
+    if figure <= 4.0 {
+        return Ok(());
+    }
+    let (side, k, c) = if tilt {
+        ("tilt_", t.tilt_stiffness_n_m_rad, t.tilt_damping_n_m_s_rad)
+    } else {
+        ("", t.stiffness_n_m, t.damping_n_s_m)
+    };
+    // Blame the term that dominates: h²k or 2hc.
+    let unit = match (tilt, period * k > 2.0 * c) {
+        (false, true) => "stiffness_n_m",
+        (false, false) => "damping_n_s_m",
+        (true, true) => "stiffness_n_m_rad",
+        (true, false) => "damping_n_m_s_rad",
+    };
+    let key = format!("trocar.body.{side}{unit}");
+    Err(at.error(
+        &key,
+        format!(
+            "stiffness {} with damping {} on the body's {} cannot be integrated at a step of {} s \
+             (h²k/m + 2hc/m = {} must be ≤ 4): lower them, raise trocar.body.mass_kg or shorten controller.period_s",
+            readable(k),
+            readable(c),
+            if tilt { "tilt inertia" } else { "mass" },
+            readable(period),
+            readable(figure)
+        ),
+    ))
 }

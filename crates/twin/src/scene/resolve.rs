@@ -13,7 +13,7 @@ use pivot_tasks::RcmAccelerationGains;
 use serde::Deserialize;
 
 use super::checks::{
-    periods, readable, wrong_length_array, MAX_JOINTS, MAX_LOOK_AHEAD, MAX_NAME_BYTES,
+    check_gains, periods, readable, wrong_length_array, MAX_JOINTS, MAX_LOOK_AHEAD, MAX_NAME_BYTES,
 };
 use super::limits::joint_limits;
 use super::motion::input;
@@ -173,7 +173,9 @@ impl Locator<'_> {
     /// Each value must be finite and > 0.
     pub(super) fn positive(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
         match values.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            Some((key, v)) => Err(self.error(key, format!("{v} must be a positive number"))),
+            Some((key, v)) => {
+                Err(self.error(key, format!("{} must be a positive number", readable(*v))))
+            }
             None => Ok(()),
         }
     }
@@ -181,7 +183,9 @@ impl Locator<'_> {
     /// Each value must be finite and ≥ 0.
     pub(super) fn non_negative(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
         match values.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
-            Some((key, v)) => Err(self.error(key, format!("{v} must be a finite number ≥ 0"))),
+            Some((key, v)) => {
+                Err(self.error(key, format!("{} must be a finite number ≥ 0", readable(*v))))
+            }
             None => Ok(()),
         }
     }
@@ -245,6 +249,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         ("controller.rcm_accel_kd", c.rcm_accel_kd),
         ("controller.tip_accel_gain", c.tip_accel_gain),
     ])?;
+    check_gains(c, period, at)?;
 
     if c.look_ahead > MAX_LOOK_AHEAD {
         return Err(at.error(
