@@ -19,7 +19,7 @@ const MAX_LAG_S: f64 = 1e3;
 use crate::controller::{
     check_config, check_finite, check_inputs, shape_insertion, start_within, TipInfeasible,
 };
-use crate::stack::{solve_narrowed, Frames, TaskStack};
+use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
 use crate::{ControllerError, InsertionRange};
 
 /// Acceleration-level settings (SI units).
@@ -288,6 +288,9 @@ impl AccelerationController {
             &mut st.boxes.lo,
             &mut st.boxes.hi,
         );
+        if insertion_limited {
+            st.weigh_insertion(&rcm.axis, INSERTION_WEIGHT);
+        }
         let tasks = [
             Task::with_bias(&st.j_rcm, &st.x_rcm, &st.b_rcm),
             Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip).sliding(self.slide),
@@ -331,6 +334,9 @@ impl AccelerationController {
             let stop = st.solver.solve(&tasks, &st.boxes.lo, &st.boxes.hi)?;
             self.ddq.copy_from_slice(stop.dq.as_slice());
             self.reports[0] = stop.tasks[0];
+        }
+        if insertion_limited {
+            st.weigh_insertion(&rcm.axis, 1.0 / INSERTION_WEIGHT);
         }
         if braking {
             // The tip is not tracked while braking: report what the command does to it.
@@ -436,6 +442,7 @@ fn on_path_stop_box(
     let no_trigger = TriggerPoints {
         lower: f64::NEG_INFINITY,
         upper: f64::INFINITY,
+        speed: f64::INFINITY,
     };
     for i in 0..dq.len() {
         let l = &limits[i];
@@ -463,6 +470,12 @@ fn on_path_stop_box(
         if a <= hi[i] && b >= lo[i] {
             lo[i] = lo[i].max(a);
             hi[i] = hi[i].min(b);
+        } else if b < lo[i] {
+            // The window misses the box (by rounding, for the joint that sets the stop
+            // time): the box's nearest point, never a free joint that may speed up.
+            hi[i] = lo[i];
+        } else {
+            lo[i] = hi[i];
         }
     }
 }

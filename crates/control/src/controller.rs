@@ -7,7 +7,7 @@ use pivot_sns::{
 use pivot_tasks::RcmState;
 
 use crate::insertion::InsertionRange;
-use crate::stack::{solve_narrowed, Frames, TaskStack};
+use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
 
 /// What the tip does when its full command cannot be realized.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -217,7 +217,9 @@ pub struct StepReport<'a> {
     pub hi: &'a [f64],
     /// Joints whose limits could not all be met this period (box crossed).
     pub crossed: usize,
-    /// Per task (RCM, tip): status, scale, residual.
+    /// Per task (RCM, tip): status, scale, residual. While `insertion_limited`, the tip's
+    /// residual is measured with its insertion component weighted by 100 (see
+    /// `TaskStack::weigh_insertion`).
     pub tasks: &'a [TaskReport],
     pub saturated: &'a [usize],
     /// Where the shaft met the port, from the controller's model.
@@ -342,6 +344,9 @@ impl VelocityController {
             &mut st.boxes.lo,
             &mut st.boxes.hi,
         );
+        if insertion_limited {
+            st.weigh_insertion(&rcm.axis, INSERTION_WEIGHT);
+        }
         let tasks = [
             Task::new(&st.j_rcm, &st.x_rcm),
             Task::new(&st.j_tip, &st.x_tip).sliding(self.slide),

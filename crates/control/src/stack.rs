@@ -2,7 +2,7 @@
 //! tasks with their buffers (Jacobian, target, and the acceleration level's bias), the box
 //! of the period, and the SNS solver sized for them.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dim, Dyn, Matrix, StorageMut, Vector3};
 use pivot_kinematics::{Chain, ChainData};
 use pivot_sns::{Solver, SolverConfig};
 use pivot_tasks::{RcmTask, TipTask};
@@ -75,6 +75,38 @@ impl TaskStack {
     }
 }
 
+/// How much more the tip task's insertion component weighs while the insertion range
+/// binds (see [`TaskStack::weigh_insertion`]).
+pub(crate) const INSERTION_WEIGHT: f64 = 100.0;
+
+impl TaskStack {
+    /// Weighs the insertion component (along the unit shaft axis `axis`, base frame) of
+    /// the tip task's linear rows by `w`: Jacobian, target and bias become W·(J, ẋ, b)
+    /// with W = I + (w − 1) a aᵀ. W is invertible, so a tip task that is met or scaled is
+    /// solved as before; a command closest to one that fits at no scale (or sliding) keeps
+    /// the insertion w times nearer its command, so the insertion range holds when the
+    /// tip cannot (issue 12, case 703). `1 / w` undoes it.
+    pub fn weigh_insertion(&mut self, axis: &Vector3<f64>, w: f64) {
+        weigh_rows(&mut self.j_tip, axis, w);
+        weigh_rows(&mut self.x_tip, axis, w);
+        weigh_rows(&mut self.b_tip, axis, w);
+    }
+}
+
+/// Rows 0..3 of `m`, column by column, multiplied by I + (w − 1) a aᵀ.
+fn weigh_rows<C: Dim, S: StorageMut<f64, Dyn, C>>(
+    m: &mut Matrix<f64, Dyn, C, S>,
+    axis: &Vector3<f64>,
+    w: f64,
+) {
+    for c in 0..m.ncols() {
+        let d: f64 = (0..3).map(|k| axis[k] * m[(k, c)]).sum();
+        for k in 0..3 {
+            m[(k, c)] += (w - 1.0) * d * axis[k];
+        }
+    }
+}
+
 /// The box of a period (joint velocities or accelerations), and room to keep the hard
 /// one while the synchronized stop narrows it.
 #[derive(Debug)]
@@ -107,4 +139,32 @@ pub(crate) fn solve_narrowed<'s>(
     b.lo.copy_from_slice(&b.lo_hard);
     b.hi.copy_from_slice(&b.hi_hard);
     solver.solve(tasks, &b.lo, &b.hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// W = I + (w − 1) a aᵀ scales the component along a by w and leaves the rest (and
+    /// rows 3..) alone; 1/w undoes it.
+    #[test]
+    fn weighing_the_insertion_rows_scales_the_axis_component_only() {
+        let axis = Vector3::new(0.0, 0.6, 0.8);
+        let m0 = DMatrix::from_fn(6, 4, |r, c| (r as f64 + 1.0) * 0.3 - c as f64 * 0.7);
+        let mut m = m0.clone();
+        weigh_rows(&mut m, &axis, 100.0);
+        for c in 0..4 {
+            let before = m0.fixed_view::<3, 1>(0, c).into_owned();
+            let after = m.fixed_view::<3, 1>(0, c).into_owned();
+            let along = |v: &Vector3<f64>| v.dot(&axis);
+            assert!((along(&after) - 100.0 * along(&before)).abs() < 1e-12);
+            let across = |v: &Vector3<f64>| v - axis * v.dot(&axis);
+            assert!((across(&after) - across(&before)).norm() < 1e-12);
+            for r in 3..6 {
+                assert_eq!(m[(r, c)], m0[(r, c)]);
+            }
+        }
+        weigh_rows(&mut m, &axis, 1.0 / 100.0);
+        assert!((m - m0).abs().max() < 1e-12);
+    }
 }

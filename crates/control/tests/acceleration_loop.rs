@@ -67,7 +67,9 @@ fn run_with(
                 assert!(rep.ddq[i] >= rep.lo[i] - 1e-12 && rep.ddq[i] <= rep.hi[i] + 1e-12);
                 assert!(
                     rep.dq[i].abs() <= dq[i].abs() + 1e-12,
-                    "an e-stop never speeds a joint up"
+                    "an e-stop never speeds a joint up: joint {i} at t = {t} s, {} -> {} rad/s",
+                    dq[i],
+                    rep.dq[i]
                 );
             }
         }

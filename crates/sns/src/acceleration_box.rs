@@ -39,6 +39,9 @@ pub struct AccelerationBounds {
 pub struct TriggerPoints {
     pub lower: f64,
     pub upper: f64,
+    /// The speed (rad/s) the points are placed for, and the joint's speed limit in the
+    /// box: V_max, or less for a range too short to reach V_max (see [`TriggerPoints::new`]).
+    pub speed: f64,
 }
 
 /// The distance before a limit at which a joint at full speed must start braking: the
@@ -63,11 +66,36 @@ pub fn trigger_distance(v_max: f64, a_max: f64, period_s: f64) -> f64 {
 
 impl TriggerPoints {
     /// Set-up time: a loop of V/(A T) periods per joint, not for the control cycle.
+    ///
+    /// In a range shorter than two braking runs from V_max the paper's points overlap and
+    /// a joint between them is held at rest for good (both sides say "brake"); points that
+    /// nearly meet trap it near the middle. A joint whose braking run from V_max takes more
+    /// than a quarter of its range gets the points of the highest speed v* whose run takes
+    /// a quarter (bisection on the monotone trigger distance), and v* as its speed limit:
+    /// the free middle half is long enough to reach v* from rest at either point
+    /// (v*² ≈ 2A · range/4). Ranges of four runs or more keep the paper's points.
     pub fn new(limits: &JointLimits, period_s: f64) -> Self {
-        let d = trigger_distance(limits.velocity_max, limits.acceleration_max, period_s);
+        let a = limits.acceleration_max;
+        let range = limits.position_max - limits.position_min;
+        let fits = |v: f64| 4.0 * trigger_distance(v, a, period_s) <= range;
+        let mut speed = limits.velocity_max;
+        if range.is_finite() && !fits(speed) {
+            let (mut lo, mut hi) = (0.0, speed);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if fits(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            speed = lo;
+        }
+        let d = trigger_distance(speed, a, period_s);
         Self {
             lower: limits.position_min + d,
             upper: limits.position_max - d,
+            speed,
         }
     }
 }
@@ -81,7 +109,12 @@ pub fn joint_acceleration_bounds(
     cfg: &AccelerationBoxConfig,
 ) -> AccelerationBounds {
     let (t, kind) = (cfg.period_s, cfg.kind);
-    let (v, a) = (limits.velocity_max, limits.acceleration_max);
+    // The extended box holds a joint to the speed its trigger points are placed for.
+    let v = match kind {
+        AccelerationBoxKind::Original => limits.velocity_max,
+        AccelerationBoxKind::Extended => limits.velocity_max.min(trigger.speed),
+    };
+    let a = limits.acceleration_max;
     let mut lo = (-(v + dq) / t).max(-a);
     let mut hi = ((v - dq) / t).min(a);
     if limits.position_min.is_finite() {

@@ -207,3 +207,52 @@ fn trigger_distance_checked(v: f64, a: f64, t: f64) -> f64 {
     assert!((tp.upper - (1.0 - d)).abs() < 1e-15 && (tp.lower - (-1.0 + d)).abs() < 1e-15);
     d
 }
+
+/// Issue 12, case 375 of the large family: joint 1 of a Gen3 with 0.069 rad/s² in a
+/// 0.71 rad range needs 2 × 14 rad to brake from V_max on both sides, so the paper's
+/// trigger points overlapped and held it at rest for good ([0, 0] every period); the RCM
+/// was lost at once. Such a range now gets the points of the highest speed v* it can stop
+/// from on either side: they do not overlap, a joint at rest between them can start, and
+/// from either point at v* it stops inside its limit.
+#[test]
+fn a_range_shorter_than_two_braking_runs_is_not_locked_at_rest() {
+    let mut rng = Rng::seeded(375);
+    for case in 0..500 {
+        let t = [5e-4, 1e-3, 1.5e-3, 4e-3][rng.below(4)];
+        let lo_q = rng.uniform(-1.0, 0.0);
+        let l = JointLimits {
+            position_min: lo_q,
+            position_max: lo_q + rng.uniform(0.01, 1.0),
+            velocity_max: rng.uniform(0.5, 3.0),
+            acceleration_max: rng.uniform(0.05, 3.0),
+        };
+        let tp = TriggerPoints::new(&l, t);
+        assert!(tp.lower <= tp.upper, "case {case}: {tp:?} for {l:?}");
+        assert!(
+            tp.speed > 0.0 && tp.speed <= l.velocity_max,
+            "case {case}: {tp:?}"
+        );
+        let extended = cfg(AccelerationBoxKind::Extended, t);
+        // At rest in the middle: the box lets it move both ways.
+        let mid = 0.5 * (tp.lower + tp.upper);
+        let b = joint_acceleration_bounds(&l, &tp, mid, 0.0, &extended);
+        assert!(b.min < 0.0 && b.max > 0.0, "case {case}: locked {b:?}");
+        // From the upper point at v*, braking as the box says, it stops inside.
+        let (mut q, mut dq) = (tp.upper, tp.speed);
+        for _ in 0..10_000_000 {
+            if dq <= 0.0 {
+                break;
+            }
+            let b = joint_acceleration_bounds(&l, &tp, q, dq, &extended);
+            assert!(
+                b.max.abs() <= l.acceleration_max + 1e-9,
+                "case {case}: {b:?}"
+            );
+            advance(&mut q, &mut dq, b.max, t);
+            assert!(q <= l.position_max + 1e-12, "case {case}: {q} past {l:?}");
+        }
+        // The speed limit in the box is v*.
+        let b = joint_acceleration_bounds(&l, &tp, mid, tp.speed, &extended);
+        assert!(b.max <= 1e-9, "case {case}: may speed past v*: {b:?}");
+    }
+}

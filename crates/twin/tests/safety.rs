@@ -209,6 +209,49 @@ fn a_scaled_rcm_task_is_a_loss_at_once() {
     assert_eq!(s.rcm.lost[0].start_s, 0.0);
 }
 
+/// Issue 12, case 703 of the large family: at acceleration level a helix withdrawing at
+/// 0.15 m/s with angular input, joint 5 in a narrow range. The insertion range held the
+/// commanded twist, but the tip task fit at no scale for 20 periods, and the command
+/// closest to it weighed the insertion row like any other: the depth ran 4.5 mm past the
+/// range's 20 mm bound (RCM held). The insertion component now weighs 100× in the tip
+/// task's rows while the range binds.
+#[test]
+fn an_infeasible_tip_task_at_the_insertion_bound_keeps_the_range() {
+    let (scene, r) = run_with(
+        "paper-velocity.toml",
+        &[
+            "duration_s=2",
+            "plant=\"ideal\"",
+            "controller.level=\"acceleration\"",
+            "controller.on_rcm_lost=\"warn\"",
+            "controller.period_s=0.0007563871905818002",
+            "limits.joints.joint_5.position=[-0.2799946180567967, 0.1392339571758225]",
+            "trocar.insertion_depth_m=0.09988960360296162",
+            "input={ kind = \"helix\" }",
+            "input.radius_m=0.016109656182706506",
+            "input.lap_s=1.6373819250902009",
+            "input.ramp_s=0.03198927746759587",
+            "input.pitch_m=-0.24498218600556063",
+            "input.angular_rad_s=[0.18488339889686617, 0.029098241437730765, -0.08364482599176579]",
+        ],
+    );
+    let range = scene.controller.insertion.unwrap();
+    let s = &r.summary;
+    let infeasible = r
+        .trace
+        .status
+        .iter()
+        .filter(|t| t[1] == pivot_sns::TaskStatus::Infeasible)
+        .count();
+    assert!(infeasible > 0, "the tip task never became infeasible");
+    assert!(
+        s.insertion.min_m >= range.min_m - 1e-4,
+        "depth {} m, {} m past the bound",
+        s.insertion.min_m,
+        range.min_m - s.insertion.min_m
+    );
+}
+
 /// Issue 12, case 4: huge gains or input sizes overflow to NaN inside the solve; the run
 /// stops at that period, says so, and records nothing non-finite. (A path radius or tip
 /// gain of 1e308 is refused at load since issue 14; a recorded twist is not bounded.)
