@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch to the subcommands.
 
+mod campaign;
 mod kinematics;
 mod numbers;
 mod scene;
@@ -35,6 +36,9 @@ enum Command {
     Check(scene::CheckArgs),
     /// Drive a scene live from a hand controller over UDP, paced to the wall clock.
     Teleop(teleop::TeleopArgs),
+    /// Run seeded random variations of a scene in parallel, with statistics and
+    /// assertions over them; shards for clusters and their merge.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// A failure that ends the program, with the exit code it maps to.
@@ -109,6 +113,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Command::Run(a) => scene::run(a),
         Command::Check(a) => scene::check(a),
         Command::Teleop(a) => teleop::run(a),
+        Command::Campaign(a) => campaign::run(a),
     }
 }
 

@@ -12,6 +12,19 @@ pub fn pivot(args: &[&str]) -> Output {
         .expect("run pivot")
 }
 
+/// `pivot` with extra environment variables (and none of the shard-index ones
+/// inherited).
+#[allow(dead_code)]
+pub fn pivot_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .envs(env.iter().copied())
+        .output()
+        .expect("run pivot")
+}
+
 /// The repository root.
 pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

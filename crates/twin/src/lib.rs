@@ -6,6 +6,7 @@
 //! or writes files is here.
 
 pub mod assertions;
+pub mod campaign;
 pub mod input;
 pub mod log;
 mod metrics;

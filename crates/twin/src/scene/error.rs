@@ -1,4 +1,8 @@
+//! Scene errors, located.
+
 use std::fmt;
+
+use super::source::SourceMap;
 
 /// A scene that cannot run, located as precisely as the fault allows: the file, the line
 /// and the key (or the `--set` argument that caused it).
@@ -13,6 +17,41 @@ pub struct SceneError {
 }
 
 impl SceneError {
+    /// A TOML or schema error of `file` located at its line, column and key; a missing
+    /// key is named with its table, not at the span where the table starts.
+    pub fn from_toml(file_name: &str, map: &SourceMap, e: &toml::de::Error) -> SceneError {
+        let message = e.message().trim_end();
+        let mut err = SceneError::new(file_name, message);
+        // "missing field `x`": name the key and its table, not what the span starts at.
+        let missing = message
+            .strip_prefix("missing field `")
+            .and_then(|m| m.split('`').next());
+        match (e.span(), missing) {
+            (Some(span), Some(field)) => {
+                let table = map.key_at(span.start).filter(|_| span.start > 0);
+                err = match &table {
+                    Some(t) => err
+                        .at_line(Some(map.line_col(span.start).0))
+                        .key(format!("{t}.{field}")),
+                    None => err.key(field.to_string()),
+                };
+                err.message = match table {
+                    Some(t) => format!("missing key `{field}` in [{t}]"),
+                    None => format!("missing key `{field}` (or its table [{field}])"),
+                };
+            }
+            (Some(span), None) => {
+                let (line, col) = map.line_col(span.start);
+                err = err.at_line(Some(line)).at_column(Some(col));
+                if let Some(key) = map.key_at(span.start) {
+                    err = err.key(key.to_string());
+                }
+            }
+            _ => {}
+        }
+        err
+    }
+
     /// Messages longer than a few lines are cut: they may echo what the user wrote.
     pub fn new(file: impl Into<String>, message: impl Into<String>) -> Self {
         Self {

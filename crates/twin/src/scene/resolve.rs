@@ -69,39 +69,8 @@ impl Scene {
         let text = crate::text::read_text(path)
             .map_err(|e| SceneError::new(&file_name, e.message).at_line(e.line))?;
         let map = SourceMap::new(&text);
-        let at_offset = |e: &toml::de::Error| {
-            let message = e.message().trim_end();
-            let mut err = SceneError::new(&file_name, message);
-            // "missing field `x`": name the key and its table, not what the span starts at.
-            let missing = message
-                .strip_prefix("missing field `")
-                .and_then(|m| m.split('`').next());
-            match (e.span(), missing) {
-                (Some(span), Some(field)) => {
-                    let table = map.key_at(span.start).filter(|_| span.start > 0);
-                    err = match &table {
-                        Some(t) => err
-                            .at_line(Some(map.line_col(span.start).0))
-                            .key(format!("{t}.{field}")),
-                        None => err.key(field.to_string()),
-                    };
-                    err.message = match table {
-                        Some(t) => format!("missing key `{field}` in [{t}]"),
-                        None => format!("missing key `{field}` (or its table [{field}])"),
-                    };
-                }
-                (Some(span), None) => {
-                    let (line, col) = map.line_col(span.start);
-                    err = err.at_line(Some(line)).at_column(Some(col));
-                    if let Some(key) = map.key_at(span.start) {
-                        err = err.key(key.to_string());
-                    }
-                }
-                _ => {}
-            }
-            err
-        };
-        let mut table: toml::Table = toml::from_str(&text).map_err(|e| at_offset(&e))?;
+        let mut table: toml::Table =
+            toml::from_str(&text).map_err(|e| SceneError::from_toml(&file_name, &map, &e))?;
         let mut overridden = Vec::new();
         for arg in overrides {
             let key = apply_override(&mut table, arg)
@@ -113,7 +82,7 @@ impl Scene {
             Err(e) => {
                 // Report with the file's own spans when the file alone is at fault.
                 if let Err(e) = toml::from_str::<SceneFile>(&text) {
-                    return Err(at_offset(&e));
+                    return Err(SceneError::from_toml(&file_name, &map, &e));
                 }
                 let mut err = SceneError::new(&file_name, e.message().trim_end());
                 // A fixed-size array of the wrong length carries no span: find it.
