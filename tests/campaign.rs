@@ -62,6 +62,21 @@ fn aggregate(dir: &Path) -> Value {
     v
 }
 
+/// The worst case of each metric that varies, as the aggregate lists them.
+fn agg_kept(agg: &Value) -> Vec<u64> {
+    let stats = &agg["metrics"];
+    let mut kept: Vec<u64> = agg["worst"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(m, _)| stats[m.as_str()]["min"] != stats[m.as_str()]["max"])
+        .filter_map(|(_, w)| w[0]["case"].as_u64())
+        .collect();
+    kept.sort_unstable();
+    kept.dedup();
+    kept
+}
+
 #[test]
 fn shards_merged_and_any_worker_count_give_what_one_process_gives() {
     let dir = scratch("campaign-shards");
@@ -103,7 +118,15 @@ fn shards_merged_and_any_worker_count_give_what_one_process_gives() {
         })
         .collect();
     assert_eq!(indices, (1..30).step_by(3).collect::<Vec<u64>>());
-    assert!(dir.join("merged/report.html").exists());
+    // The report too, with the kept cases rerun with their outputs.
+    let report = |d: &str| std::fs::read_to_string(dir.join(d).join("report.html")).unwrap();
+    assert_eq!(report("merged"), report("one"));
+    assert!(report("one").contains("<h2>Kept cases</h2>"));
+    let kept = agg_kept(&reference);
+    assert!(!kept.is_empty());
+    for case in kept {
+        assert!(dir.join(format!("one/cases/case-{case}/log.csv")).exists());
+    }
     // `auto` takes the index from the scheduler's variable.
     let auto = common::pivot_env(
         &[

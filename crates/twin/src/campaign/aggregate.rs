@@ -8,8 +8,10 @@ use serde::{Deserialize, Serialize};
 use super::spec::{CampaignSpec, Stat};
 use super::CaseRecord;
 
-/// How many worst cases are kept per metric.
+/// How many worst cases are listed per metric.
 pub const WORST_KEPT: usize = 5;
+/// How many failed cases keep their full outputs.
+pub const FAILED_KEPT: usize = 3;
 
 /// Count and order statistics of one metric over the cases that measured it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -209,6 +211,23 @@ impl Aggregate {
 
     pub fn passed(&self) -> bool {
         self.assertions.iter().all(|a| a.passed)
+    }
+
+    /// The cases whose full outputs a campaign keeps: the worst case of each metric that
+    /// varies (one all cases share says nothing) and the first [`FAILED_KEPT`] failed
+    /// ones, in case order.
+    pub fn kept_cases(&self) -> Vec<u64> {
+        let varies = |m: &String| self.metrics.get(m).is_some_and(|s| s.min != s.max);
+        let mut kept: Vec<u64> = self
+            .worst
+            .iter()
+            .filter(|(m, _)| varies(m))
+            .filter_map(|(_, w)| w.first().map(|w| w.case))
+            .chain(self.failed_cases.iter().take(FAILED_KEPT).map(|f| f.case))
+            .collect();
+        kept.sort_unstable();
+        kept.dedup();
+        kept
     }
 }
 

@@ -5,16 +5,45 @@
 use std::io::{BufRead, Write};
 use std::path::Path;
 
-use super::aggregate::Aggregate;
-use super::{report, CaseRecord, Selection};
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Writes the three files into `dir` (created).
+use super::aggregate::Aggregate;
+use super::{report, run_case_into, CampaignSpec, CaseRecord, Selection};
+
+/// Reruns the cases the aggregate keeps ([`Aggregate::kept_cases`]) with their full
+/// outputs into `dir/cases/case-<i>/`, and returns each one's RCM figure (SVG text) for
+/// the report. The reruns give the records' numbers again (runs are deterministic).
+pub fn keep_cases(
+    spec: &CampaignSpec,
+    aggregate: &Aggregate,
+    dir: &Path,
+    stop: Option<&AtomicBool>,
+) -> Vec<(u64, String)> {
+    let mut figures = Vec::new();
+    for case in aggregate.kept_cases() {
+        if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            break;
+        }
+        let case_dir = dir.join("cases").join(format!("case-{case}"));
+        run_case_into(spec, case, stop, Some(case_dir.clone()));
+        if let Ok(svg) = std::fs::read_to_string(case_dir.join(REPORT_FIGURE)) {
+            figures.push((case, svg));
+        }
+    }
+    figures
+}
+
+/// The figure of a kept case shown in the report: RCM error and tip deviation over time.
+pub const REPORT_FIGURE: &str = "fig3_rcm_deviation.svg";
+
+/// Writes the three files into `dir` (created); `figures` are the kept cases' figures.
 pub fn write(
     dir: &Path,
     aggregate: &Aggregate,
     records: &[CaseRecord],
     selection: Selection,
     wall_s: f64,
+    figures: &[(u64, String)],
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut cases = std::io::BufWriter::new(std::fs::File::create(dir.join("cases.jsonl"))?);
@@ -37,7 +66,10 @@ pub fn write(
         dir.join("campaign.json"),
         serde_json::to_string_pretty(&json)? + "\n",
     )?;
-    std::fs::write(dir.join("report.html"), report::html(aggregate, records))
+    std::fs::write(
+        dir.join("report.html"),
+        report::html(aggregate, records, figures),
+    )
 }
 
 /// The records of every `cases.jsonl` in `dirs`, in case order; a case found twice (two

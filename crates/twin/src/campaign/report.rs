@@ -9,7 +9,7 @@ use crate::scene::readable;
 
 const BINS: usize = 24;
 
-pub fn html(a: &Aggregate, records: &[CaseRecord]) -> String {
+pub fn html(a: &Aggregate, records: &[CaseRecord], figures: &[(u64, String)]) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
@@ -97,6 +97,17 @@ pub fn html(a: &Aggregate, records: &[CaseRecord]) -> String {
             );
         }
         h.push_str("</table>");
+    }
+    if !figures.is_empty() {
+        h.push_str("<h2>Kept cases</h2><p>Each metric's worst case and the first failed ones, rerun with their full outputs in <code>cases/case-&lt;i&gt;/</code>: the RCM error and tip deviation over time.</p>");
+        for (case, svg) in figures {
+            // The figure without its XML prolog, inline.
+            let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+            let _ = write!(
+                h,
+                "<h3>case {case}</h3><div style=\"max-width:60em\">{body}</div>"
+            );
+        }
     }
     h.push_str("</body></html>\n");
     h
