@@ -107,6 +107,8 @@ pub struct AccelerationController {
     /// The previous period's input, for the feed-forward of its rate of change.
     input_prev: Vector6<f64>,
     started: bool,
+    /// Asked from outside (an RCM loss): brake to rest every period from now on.
+    stopping: bool,
     /// The look-ahead's copy (allocated at set-up; it never looks ahead itself), and the
     /// readings it is fed.
     shadow: Option<Box<AccelerationController>>,
@@ -169,6 +171,7 @@ impl AccelerationController {
             ddq: vec![0.0; n],
             input_prev: Vector6::zeros(),
             started: false,
+            stopping: false,
             slide,
             j_stop: DMatrix::identity(n, n),
             x_stop: DVector::zeros(n),
@@ -193,6 +196,15 @@ impl AccelerationController {
         self.started = true;
     }
 
+    /// Brakes to rest from the next period on, as the e-stop does (`config.estop`: with
+    /// "on-path" every joint together along its direction, the RCM first, no joint sped
+    /// up). Scaling the tip command to zero is not enough at this level: a task the box
+    /// cannot meet saturates joints at their acceleration bounds, which can drive the arm
+    /// on (issue 12, case 606: into the port at 0.5 m/s after an RCM loss).
+    pub fn brake_to_rest(&mut self) {
+        self.stopping = true;
+    }
+
     /// One control period: joint readings in, command out.
     pub fn step(
         &mut self,
@@ -205,7 +217,7 @@ impl AccelerationController {
         if !self.started {
             self.reset(q_measured);
         }
-        let held = self.foresees_oscillation(trocar, input_twist)?;
+        let held = !self.stopping && self.foresees_oscillation(trocar, input_twist)?;
         let st = &mut self.stack;
         st.chain.forward_kinematics(q_measured, &mut st.data)?;
         let rcm = st.rcm.evaluate_acceleration(
@@ -309,7 +321,7 @@ impl AccelerationController {
         let estop = solution.tasks[0].status == TaskStatus::Infeasible;
         self.reports.clear();
         self.reports.extend_from_slice(&solution.tasks);
-        let braking = estop || held;
+        let braking = estop || held || self.stopping;
         if !braking {
             self.ddq.copy_from_slice(solution.dq.as_slice());
         } else if self.config.estop == EstopKind::PerJoint {

@@ -126,6 +126,15 @@ impl Controller {
         }
     }
 
+    /// The RCM watch asked for a stop: the tip command is zero from now on, and at
+    /// acceleration level the controller brakes to rest (see
+    /// [`AccelerationController::brake_to_rest`]).
+    fn stop(&mut self) {
+        if let Controller::Acceleration(c) = self {
+            c.brake_to_rest();
+        }
+    }
+
     fn step(
         &mut self,
         q: &[f64],
@@ -221,6 +230,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         };
         if stopping.is_some() {
             input = nalgebra::Vector6::zeros();
+            ctl.stop();
         }
         plant.read(&mut q, &mut dq);
         let clock = Instant::now();

@@ -252,6 +252,56 @@ fn an_infeasible_tip_task_at_the_insertion_bound_keeps_the_range() {
     );
 }
 
+/// Issue 12, case 606 of the large family (with the default `on_rcm_lost = "stop"`): at
+/// acceleration level, five joints with speed limits of 0.012–0.06 rad/s; the RCM task is
+/// short from the first periods, and zeroing the tip command did not stop the arm: joints
+/// saturated at their acceleration bounds drove the shaft into the port at 0.5 m/s
+/// (model RCM error 100 mm, depth at the shaft's end). The stop now brakes as the on-path
+/// e-stop does.
+#[test]
+fn the_rcm_loss_stop_at_acceleration_level_brakes_instead_of_driving_on() {
+    let (scene, r) = run_with(
+        "paper-velocity.toml",
+        &[
+            "duration_s=2",
+            "plant=\"physics\"",
+            "controller.level=\"acceleration\"",
+            "controller.period_s=0.0007221699919930063",
+            "limits.acceleration_rad_s2=23.332441107417374",
+            "limits.joints.joint_1.position=[-0.28721706108560396,0.0]",
+            "limits.joints.joint_1.velocity=0.03589038794369802",
+            "limits.joints.joint_1.acceleration=0.06988901303946875",
+            "limits.joints.joint_3.position=[-0.3201785486481098,9.582893797986615e-5]",
+            "limits.joints.joint_3.velocity=0.012158735623023543",
+            "limits.joints.joint_5.position=[-0.487308292041009,0.0]",
+            "limits.joints.joint_5.velocity=0.060971151811601274",
+            "limits.joints.joint_6.position=[0.9,1.3535572292036404]",
+            "limits.joints.joint_6.velocity=0.024093057374377128",
+            "limits.joints.wrist_pitch_joint.position=[-0.24732322344511357,0.3892140109318527]",
+            "limits.joints.wrist_pitch_joint.velocity=0.03806437308003122",
+            "trocar.insertion_depth_m=0.09429718157123472",
+            "encoder.quantum_rad=1e-5",
+            "encoder.delay=true",
+            "encoder.seed=413",
+            "input={kind=\"figure-eight\"}",
+            "input.radius_m=0.01691818543618679",
+            "input.lap_s=4.510636171986944",
+            "input.ramp_s=0.046418832909487215",
+            "controller.translation_only=true",
+        ],
+    );
+    let range = scene.controller.insertion.unwrap();
+    let s = &r.summary;
+    assert_eq!(s.stop_kind, Some(StopKind::RcmLost), "{:?}", s.stopped);
+    assert!(
+        s.insertion.max_m <= range.max_m && s.insertion.min_m >= range.min_m,
+        "depth {}–{} m",
+        s.insertion.min_m,
+        s.insertion.max_m
+    );
+    assert!(s.rcm.model_max_m < 1e-3, "RCM {} m", s.rcm.model_max_m);
+}
+
 /// Issue 12, case 4: huge gains or input sizes overflow to NaN inside the solve; the run
 /// stops at that period, says so, and records nothing non-finite. (A path radius or tip
 /// gain of 1e308 is refused at load since issue 14; a recorded twist is not bounded.)
