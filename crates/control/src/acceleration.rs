@@ -15,6 +15,9 @@ use pivot_tasks::{RcmAccelerationGains, RcmState};
 
 /// The longest tip lag 1/K_a counted ahead along the shaft (s).
 const MAX_LAG_S: f64 = 1e3;
+/// How far (m/s) the insertion speed may pass the range's envelope, while the tasks fall
+/// short, before it counts as a runaway: the tip's lag behind its command, not a drive.
+const RUNAWAY_SLACK_M_S: f64 = 0.01;
 
 use crate::controller::{
     check_config, check_finite, check_inputs, shape_insertion, start_within, TipInfeasible,
@@ -242,6 +245,17 @@ impl AccelerationController {
             &mut st.b_tip,
         )?;
         let mut input = *input_twist;
+        // The last period's tasks fell short (RCM not met, or the tip fitting at no scale):
+        // the shaping of the tip command below may not hold the insertion then.
+        let short = self
+            .reports
+            .first()
+            .is_some_and(|r| r.status != TaskStatus::Met)
+            || self
+                .reports
+                .get(1)
+                .is_some_and(|r| r.status == TaskStatus::Infeasible);
+        let mut runaway = false;
         let insertion_limited = match self.config.insertion {
             Some(range) => {
                 // The tip follows its command with the lag 1/K_a: what it will still travel
@@ -255,6 +269,13 @@ impl AccelerationController {
                     0.0
                 };
                 let now = st.tip.achieved(dq_measured);
+                // Moving along the shaft faster than the range's braking envelope allows
+                // while the tasks fall short: an insertion runaway, braked as an e-stop
+                // (issue 12, case 606: saturated joints drove the shaft in at 0.5 m/s).
+                let speed = now.fixed_rows::<3>(0).dot(&rcm.axis);
+                let (lo, hi) = range.rate_bounds(rcm.depth, t);
+                let slack = RUNAWAY_SLACK_M_S;
+                runaway = short && (speed > hi + slack || speed < lo - slack);
                 let ahead = RcmState {
                     depth: rcm.depth + now.fixed_rows::<3>(0).dot(&rcm.axis) * lag_s,
                     ..rcm
@@ -318,7 +339,7 @@ impl AccelerationController {
                     synchronized_acceleration_bounds(limits, q, dq, t, lo, hi)
                 }),
         )?;
-        let estop = solution.tasks[0].status == TaskStatus::Infeasible;
+        let estop = solution.tasks[0].status == TaskStatus::Infeasible || runaway;
         self.reports.clear();
         self.reports.extend_from_slice(&solution.tasks);
         let braking = estop || held || self.stopping;

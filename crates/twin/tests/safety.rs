@@ -260,9 +260,43 @@ fn an_infeasible_tip_task_at_the_insertion_bound_keeps_the_range() {
 /// e-stop does.
 #[test]
 fn the_rcm_loss_stop_at_acceleration_level_brakes_instead_of_driving_on() {
-    let (scene, r) = run_with(
+    let (scene, r) = run_606("stop");
+    let range = scene.controller.insertion.unwrap();
+    let s = &r.summary;
+    assert_eq!(s.stop_kind, Some(StopKind::RcmLost), "{:?}", s.stopped);
+    assert!(
+        s.insertion.max_m <= range.max_m && s.insertion.min_m >= range.min_m,
+        "depth {}–{} m",
+        s.insertion.min_m,
+        s.insertion.max_m
+    );
+    assert!(s.rcm.model_max_m < 1e-3, "RCM {} m", s.rcm.model_max_m);
+}
+
+/// Case 606 as the family ran it, with `on_rcm_lost = "warn"`: the arm goes on after the
+/// loss, and the same drive along the shaft is now an insertion runaway, braked as an
+/// e-stop (the tip fitting at no scale, faster along the shaft than the range's envelope).
+#[test]
+fn an_insertion_runaway_at_acceleration_level_is_braked_as_an_estop() {
+    let (scene, r) = run_606("warn");
+    let range = scene.controller.insertion.unwrap();
+    let s = &r.summary;
+    assert!(s.completed, "{:?}", s.stopped);
+    assert!(!s.estop.events.is_empty());
+    assert!(
+        s.insertion.max_m <= range.max_m && s.insertion.min_m >= range.min_m,
+        "depth {}–{} m",
+        s.insertion.min_m,
+        s.insertion.max_m
+    );
+}
+
+fn run_606(on_rcm_lost: &str) -> (Scene, RunResult) {
+    let policy = format!("controller.on_rcm_lost=\"{on_rcm_lost}\"");
+    run_with(
         "paper-velocity.toml",
         &[
+            &policy,
             "duration_s=2",
             "plant=\"physics\"",
             "controller.level=\"acceleration\"",
@@ -289,17 +323,7 @@ fn the_rcm_loss_stop_at_acceleration_level_brakes_instead_of_driving_on() {
             "input.ramp_s=0.046418832909487215",
             "controller.translation_only=true",
         ],
-    );
-    let range = scene.controller.insertion.unwrap();
-    let s = &r.summary;
-    assert_eq!(s.stop_kind, Some(StopKind::RcmLost), "{:?}", s.stopped);
-    assert!(
-        s.insertion.max_m <= range.max_m && s.insertion.min_m >= range.min_m,
-        "depth {}–{} m",
-        s.insertion.min_m,
-        s.insertion.max_m
-    );
-    assert!(s.rcm.model_max_m < 1e-3, "RCM {} m", s.rcm.model_max_m);
+    )
 }
 
 /// Issue 12, case 4: huge gains or input sizes overflow to NaN inside the solve; the run

@@ -221,7 +221,8 @@ fn limits_and_port_hold_on_random_scenes_second_half() {
     family(12, 150..300, 0.8, true);
 }
 
-/// The large family for the note (about 1,500 cases of 2 s).
+/// The large family for the note (about 1,500 cases of 2 s); strict about the insertion
+/// range since issue 12's last cases (375, 606, 703) were fixed.
 #[test]
 #[ignore]
 fn limits_and_port_hold_on_many_random_scenes() {
@@ -229,5 +230,5 @@ fn limits_and_port_hold_on_many_random_scenes() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(1500);
-    family(1200, 0..count, 2.0, false);
+    family(1200, 0..count, 2.0, true);
 }
