@@ -19,7 +19,7 @@ pub struct CampaignArgs {
     /// The campaign spec (TOML): base scene, variations, metrics, assertions.
     #[arg(required = true)]
     spec: Option<PathBuf>,
-    /// Output directory (default out/<name>, a shard's out/<name>/shard-<I>-of-<N>).
+    /// Output directory (default out/NAME; a shard: out/NAME/shard-I-of-N).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Cases run at once (default: every core).
