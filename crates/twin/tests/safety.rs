@@ -326,6 +326,41 @@ fn run_606(on_rcm_lost: &str) -> (Scene, RunResult) {
     )
 }
 
+/// Campaign `paper-velocity-trocar`, case 69: joints 7 and wrist pitch start on bounds;
+/// the tip task needed the exact LP, whose answer met the rows keeping the RCM task only
+/// to the simplex's pivot tolerance (1.4e-9 against a residual tolerance of 1e-9). The RCM
+/// task at full scale, its error 1e-16 m, was reported `conflict`, counted as lost, and
+/// the run stopped. The LP's answer is now polished onto its equality rows.
+#[test]
+fn an_lp_answer_within_pivot_tolerance_does_not_lose_the_rcm() {
+    let (_, r) = run_with(
+        "paper-velocity.toml",
+        &[
+            "assert=[]",
+            "duration_s=2",
+            "plant=\"ideal\"",
+            "input.ramp_s=0.3",
+            "trocar.insertion_depth_m=0.12000000340396295",
+            "limits.joints.wrist_pitch_joint.position=[0.0, 0.20176398994803277]",
+            "limits.joints.wrist_pitch_joint.velocity=0.16883359032206702",
+            "limits.joints.wrist_pitch_joint.acceleration=1.2471756907169365",
+            "limits.joints.joint_3.position=[-0.24998264218655514, 0.38723659347862777]",
+            "limits.joints.joint_3.velocity=0.1295248083367032",
+            "limits.joints.joint_3.acceleration=4.340554180565603",
+            "limits.joints.joint_7.position=[-0.41918327315292053, 0.0]",
+            "limits.joints.joint_7.velocity=0.26726604116823116",
+            "limits.joints.joint_7.acceleration=3.0983309725902957",
+            "input.kind=\"circle\"",
+            "input.radius_m=0.012412827552547023",
+            "input.lap_s=6.674143068574335",
+        ],
+    );
+    let s = &r.summary;
+    assert!(s.completed, "{:?}", s.stopped);
+    assert!(s.rcm.lost.is_empty(), "{:?}", s.rcm.lost);
+    assert_eq!(s.scaling.conflict_periods[0], 0);
+}
+
 /// Issue 12, case 4: huge gains or input sizes overflow to NaN inside the solve; the run
 /// stops at that period, says so, and records nothing non-finite. (A path radius or tip
 /// gain of 1e308 is refused at load since issue 14; a recorded twist is not bounded.)

@@ -230,6 +230,7 @@ impl Solver {
                     for i in 0..n {
                         self.trial[i] = self.lp.x[i];
                     }
+                    self.polish_lp(s_lp, lo, hi);
                     scale = Some(s_lp.min(1.0));
                     fallback = true;
                 }

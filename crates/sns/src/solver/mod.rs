@@ -161,6 +161,11 @@ pub struct Solver {
     active: Vec<(usize, f64)>,
     free: Vec<usize>,
     lp: BoundedSimplex,
+    /// The LP answer's polish: normal equations on its equality rows, and room for the
+    /// residual, the right-hand side, the multipliers and the candidate.
+    polish_qr: PivotedQr,
+    polish: Vec<f64>,
+    polish_held: Vec<bool>,
     closest: BoxLeastSquares,
     solution: Solution,
 }
@@ -227,6 +232,9 @@ impl Solver {
             active: Vec::new(),
             free: Vec::new(),
             lp: BoundedSimplex::default(),
+            polish_qr: PivotedQr::pivoted(),
+            polish: Vec::new(),
+            polish_held: Vec::new(),
             closest: BoxLeastSquares::default(),
             solution: Solution {
                 dq: DVector::zeros(0),
@@ -291,6 +299,11 @@ impl Solver {
         reserve_total(&mut self.active, n);
         reserve_total(&mut self.free, n);
         self.lp.reserve(n + rows, n + 1);
+        self.polish_qr.reserve(n + rows, n + rows);
+        ensure_len(&mut self.polish, 3 * (n + rows) + n);
+        if self.polish_held.len() < n {
+            self.polish_held.resize(n, false);
+        }
         self.closest.reserve(n + 1, n + 1, rows);
         if self.col_of.len() < n {
             self.col_of.resize(n, 0);
