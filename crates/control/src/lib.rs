@@ -7,6 +7,7 @@
 //! it. After construction a step allocates nothing.
 
 mod acceleration;
+mod braking;
 mod controller;
 mod insertion;
 mod stack;
