@@ -189,18 +189,18 @@ fn one_case(spec: &CampaignSpec, case: u64, out: Option<PathBuf>) -> Result<(), 
 }
 
 fn merge(m: MergeArgs) -> Result<(), CliError> {
-    let named = m.dirs.iter().map(|d| {
-        let path = d.join("campaign.json");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| input_error(format!("{}: {e}", path.display())))?;
-        let json: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| input_error(format!("{}: {e}", path.display())))?;
-        Ok::<_, CliError>(json["spec"].as_str().unwrap_or_default().to_string())
-    });
-    let mut specs = Vec::new();
-    for n in named {
-        specs.push(n?);
-    }
+    let specs = m
+        .dirs
+        .iter()
+        .map(|d| {
+            let path = d.join("campaign.json");
+            let read = std::fs::read_to_string(&path).map_err(|e| e.to_string());
+            let json: serde_json::Value = read
+                .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+                .map_err(|e| input_error(format!("{}: {e}", path.display())))?;
+            Ok(json["spec"].as_str().unwrap_or_default().to_string())
+        })
+        .collect::<Result<Vec<String>, CliError>>()?;
     let spec_path = match m.spec {
         Some(p) => p,
         None => {

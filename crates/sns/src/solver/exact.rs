@@ -236,13 +236,7 @@ impl Solver {
                 }
             }
             if inside {
-                let mut after_res = 0.0f64;
-                for k in 0..rows {
-                    let row = e.row(k);
-                    let r = dot(&row[..n], &cand[..n]) + row[n] * s - f[k];
-                    after_res = after_res.max(r.abs());
-                }
-                if after_res < before {
+                if residual(cand, res) < before {
                     trial[..n].copy_from_slice(cand);
                 }
                 return true;

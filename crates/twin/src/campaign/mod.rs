@@ -41,12 +41,11 @@ pub struct CaseRecord {
     pub periods: u64,
 }
 
-/// Which cases a process runs: all, a shard (index ≡ `index` mod `count`), or one.
+/// Which cases a process runs: all, or a shard (index ≡ `index` mod `count`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Selection {
     All,
     Shard { index: u64, count: u64 },
-    One(u64),
 }
 
 impl Selection {
@@ -54,7 +53,6 @@ impl Selection {
         match self {
             Selection::All => (0..total).collect(),
             Selection::Shard { index, count } => (index..total).step_by(count as usize).collect(),
-            Selection::One(i) => vec![i],
         }
     }
 }
