@@ -241,3 +241,25 @@ fn the_bundled_harsh_limits_campaign_passes() {
     assert_eq!(agg["metrics"]["violations.position"]["max"], 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every bundled campaign loads and its first case runs (the large ones are run by hand;
+/// their numbers are in BENCHMARKS.md and scenes/README.md).
+#[test]
+fn every_bundled_campaign_loads_and_its_first_case_runs() {
+    let dir = scratch("campaign-bundled");
+    let mut specs: Vec<PathBuf> = std::fs::read_dir(root().join("scenes/campaigns"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    specs.sort();
+    assert!(specs.len() >= 3, "{specs:?}");
+    for spec in &specs {
+        let out = dir.join(spec.file_stem().unwrap()).display().to_string();
+        let r = campaign(&[spec.to_str().unwrap(), "--case", "0", "--out", &out]);
+        assert!(r.status.success(), "{}: {}", spec.display(), stderr(&r));
+        let record: Value = serde_json::from_slice(&r.stdout).unwrap();
+        assert_eq!(record["case"], 0, "{}", spec.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

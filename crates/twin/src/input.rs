@@ -5,7 +5,7 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Rotation3, Vector3, Vector6};
 
 use crate::scene::SceneError;
 
@@ -106,11 +106,58 @@ impl PathMotion {
 }
 
 /// Timestamped twists, interpolated linearly between samples; zero before the first
-/// sample and after the last (no console input).
+/// sample and after the last (no console input), played back through [`Playback`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordedTwists {
     pub times_s: Vec<f64>,
     pub twists: Vec<Vector6<f64>>,
+    pub playback: Playback,
+}
+
+/// How a recording is replayed, so that one recorded hand motion yields many: from
+/// `offset_s` into the recording, `speed` times as fast (the same path in less time, so
+/// every velocity is `speed` times larger), with the path `scale` times as large (linear
+/// velocity only: a turn of the wrist does not grow with the hand's sweep) and turned by
+/// `turn` (both velocities, base frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Playback {
+    /// Recording time at run time 0 (s).
+    pub offset_s: f64,
+    /// Recording seconds per run second.
+    pub speed: f64,
+    /// Path size factor.
+    pub scale: f64,
+    /// Recorded frame → base frame.
+    pub turn: Rotation3<f64>,
+}
+
+impl Default for Playback {
+    fn default() -> Self {
+        Self {
+            offset_s: 0.0,
+            speed: 1.0,
+            scale: 1.0,
+            turn: Rotation3::identity(),
+        }
+    }
+}
+
+impl Playback {
+    /// The recording time at run time t (s).
+    fn recording_time(&self, t: f64) -> f64 {
+        self.offset_s + self.speed * t
+    }
+
+    /// The run's twist from the recorded one (the recorded one itself, bit for bit, when
+    /// the playback is plain).
+    fn apply(&self, recorded: &Vector6<f64>) -> Vector6<f64> {
+        if *self == Self::default() {
+            return *recorded;
+        }
+        let v = self.turn * recorded.fixed_rows::<3>(0) * (self.speed * self.scale);
+        let w = self.turn * recorded.fixed_rows::<3>(3) * self.speed;
+        Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+    }
 }
 
 pub const CSV_COLUMNS: [&str; 7] = ["t_s", "vx", "vy", "vz", "wx", "wy", "wz"];
@@ -196,7 +243,11 @@ impl RecordedTwists {
         if times_s.is_empty() {
             return Err(err(header.0, None, "no samples after the header".into()));
         }
-        Ok(Self { times_s, twists })
+        Ok(Self {
+            times_s,
+            twists,
+            playback: Playback::default(),
+        })
     }
 }
 
@@ -220,10 +271,11 @@ impl Input {
             Input::Path(p) => p.twist(t),
             Input::Recorded(r) => {
                 let times = &r.times_s;
+                let t = r.playback.recording_time(t);
                 while cursor.next < times.len() && times[cursor.next] <= t {
                     cursor.next += 1;
                 }
-                match cursor.next {
+                let recorded = match cursor.next {
                     0 => Vector6::zeros(),
                     k if k == times.len() => {
                         if t == times[k - 1] {
@@ -236,7 +288,8 @@ impl Input {
                         let a = (t - times[k - 1]) / (times[k] - times[k - 1]);
                         r.twists[k - 1] * (1.0 - a) + r.twists[k] * a
                     }
-                }
+                };
+                r.playback.apply(&recorded)
             }
         }
     }
@@ -304,6 +357,49 @@ mod tests {
         assert!(m.position(0.0).norm() < 1e-15);
         assert!(m.position(3.0).norm() < 1e-15);
         assert!((m.position(1.5).norm() - 0.04).abs() < 1e-15);
+    }
+
+    /// A played-back recording moves the tip along the recorded path from the offset,
+    /// scaled and turned, in 1/speed of the time: the displacement over a run time T equals
+    /// scale · turn · (the recorded displacement over [offset, offset + speed T]).
+    #[test]
+    fn playback_replays_the_recorded_path_scaled_turned_and_faster() {
+        let mut text = String::from("t_s,vx,vy,vz,wx,wy,wz\n");
+        for k in 0..=400 {
+            let t = k as f64 * 0.01;
+            let (vx, vy, vz) = ((3.0 * t).sin(), (1.7 * t).cos(), 0.2 * t);
+            text += &format!("{t},{vx},{vy},{vz},0,0,{}\n", (2.0 * t).cos());
+        }
+        let plain = Input::Recorded(RecordedTwists::parse("x.csv", &text).unwrap());
+        let mut played = RecordedTwists::parse("x.csv", &text).unwrap();
+        let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7);
+        played.playback = Playback {
+            offset_s: 0.55,
+            speed: 1.6,
+            scale: 0.8,
+            turn,
+        };
+        let played = Input::Recorded(played);
+        // Midpoint sums on a fine grid, each over its own time span.
+        let displacement = |input: &Input, from: f64, to: f64| {
+            let (mut c, steps) = (InputCursor::default(), 200_000);
+            let h = (to - from) / steps as f64;
+            (0..steps).fold(Vector6::zeros(), |acc, k| {
+                acc + input.twist(from + (k as f64 + 0.5) * h, &mut c) * h
+            })
+        };
+        let run_s = 1.5;
+        let got = displacement(&played, 0.0, run_s);
+        let rec = displacement(&plain, 0.55, 0.55 + 1.6 * run_s);
+        let v = turn * rec.fixed_rows::<3>(0) * 0.8;
+        let w = turn * rec.fixed_rows::<3>(3);
+        assert!((got.fixed_rows::<3>(0) - v).amax() < 1e-6, "{got} vs {v}");
+        assert!((got.fixed_rows::<3>(3) - w).amax() < 1e-6, "{got} vs {w}");
+        // Past the recording's end the console is still.
+        assert_eq!(
+            played.twist(3.0, &mut InputCursor::default()),
+            Vector6::zeros()
+        );
     }
 
     #[test]

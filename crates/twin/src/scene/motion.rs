@@ -2,14 +2,61 @@
 
 use std::path::Path;
 
-use nalgebra::Vector3;
+use nalgebra::{Rotation3, Vector3};
 
 use super::checks::{at_most, readable, MAX_ANGULAR_RAD_S, MAX_PATH_SIZE_M, MIN_PERIODS_PER_LAP};
 use super::resolve::{finite3, Locator};
-use super::schema::{InputKind, SceneFile};
+use super::schema::{InputKind, InputSection, SceneFile};
 use super::SceneError;
 
-use crate::input::{Input, PathMotion, RecordedTwists, Shape, Timing};
+use crate::input::{Input, PathMotion, Playback, RecordedTwists, Shape, Timing};
+
+/// The fastest and largest a recording may be replayed: a factor beyond which no hand
+/// motion stays one (and speeds would leave every robot's reach).
+const MAX_PLAYBACK_FACTOR: f64 = 10.0;
+
+/// The `[input]` playback keys of a recording, checked against it.
+fn playback(
+    s: &InputSection,
+    recorded: &RecordedTwists,
+    port_axis: &Vector3<f64>,
+    at: &Locator,
+) -> Result<Playback, SceneError> {
+    let offset_s = s.offset_s.unwrap_or(0.0);
+    let speed = s.speed.unwrap_or(1.0);
+    let scale = s.scale.unwrap_or(1.0);
+    let turn_deg = s.turn_deg.unwrap_or(0.0);
+    at.non_negative(&[("input.offset_s", offset_s), ("input.scale", scale)])?;
+    at.positive(&[("input.speed", speed)])?;
+    at_most(
+        &[("input.speed", speed), ("input.scale", scale)],
+        MAX_PLAYBACK_FACTOR,
+        "(times the recording)",
+        at,
+    )?;
+    if !turn_deg.is_finite() {
+        return Err(at.error("input.turn_deg", "must be a finite number"));
+    }
+    at_most(&[("input.turn_deg", turn_deg)], 360.0, "degrees", at)?;
+    let end_s = recorded.times_s[recorded.times_s.len() - 1];
+    if offset_s >= end_s {
+        return Err(at.error(
+            "input.offset_s",
+            format!(
+                "{} s is not before the recording's last sample ({} s)",
+                readable(offset_s),
+                readable(end_s)
+            ),
+        ));
+    }
+    let axis = nalgebra::Unit::new_normalize(*port_axis);
+    Ok(Playback {
+        offset_s,
+        speed,
+        scale,
+        turn: Rotation3::from_axis_angle(&axis, turn_deg.to_radians()),
+    })
+}
 
 pub(super) fn input(
     file: &SceneFile,
@@ -49,11 +96,20 @@ pub(super) fn input(
         let csv = dir.join(name);
         let text =
             crate::text::read_text(&csv).map_err(|e| at.error("input.file", e.to_string()))?;
-        return RecordedTwists::parse(&csv.display().to_string(), &text)
-            .map(Input::Recorded)
-            .map_err(|e| at.error("input.file", e.to_string()));
+        let mut recorded = RecordedTwists::parse(&csv.display().to_string(), &text)
+            .map_err(|e| at.error("input.file", e.to_string()))?;
+        recorded.playback = playback(s, &recorded, shaft_axis, at)?;
+        return Ok(Input::Recorded(recorded));
     }
-    only_for("file", s.file.is_some(), "csv")?;
+    for (key, present) in [
+        ("file", s.file.is_some()),
+        ("offset_s", s.offset_s.is_some()),
+        ("speed", s.speed.is_some()),
+        ("scale", s.scale.is_some()),
+        ("turn_deg", s.turn_deg.is_some()),
+    ] {
+        only_for(key, present, "csv")?;
+    }
     if s.kind != InputKind::Helix {
         only_for("pitch_m", s.pitch_m.is_some(), "helix")?;
     }

@@ -356,6 +356,12 @@ pub struct InputSection {
     pub angular_rad_s: Option<[f64; 3]>,
     /// CSV of twists: header `t_s,vx,vy,vz,wx,wy,wz`; path relative to the scene file.
     pub file: Option<String>,
+    /// CSV playback: start this far into the recording (s), play it `speed` times as
+    /// fast, its path `scale` times as large, turned by `turn_deg` about the port axis.
+    pub offset_s: Option<f64>,
+    pub speed: Option<f64>,
+    pub scale: Option<f64>,
+    pub turn_deg: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
