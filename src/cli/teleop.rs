@@ -7,7 +7,8 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use pivot_twin::run::write_json;
-use pivot_twin::teleop::{StateSender, Teleop};
+use pivot_twin::teleop::{StateSender, Teleop, LIVE_TRACE_ROWS};
+use pivot_twin::trace::Retention;
 use pivot_twin::{RunOptions, Scene};
 
 use super::scene::{failures, install_interrupt, interrupted, non_finite, print_table, STOP};
@@ -56,8 +57,11 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
     }
     let scene = Scene::load(&args.scene, &set).map_err(|e| input_error(e.to_string()))?;
     let dir = args.out.clone().unwrap_or_else(|| scene.out_dir.clone());
-    let mut live = Teleop::bind(args.listen, scene.teleop.clone(), scene.steps)
+    let mut live = Teleop::bind(args.listen, scene.teleop.clone())
         .map_err(|e| input_error(format!("--listen {}: {e}", args.listen)))?;
+    let written = |e: std::io::Error| CliError::Run(format!("{}: {e}", dir.display()));
+    std::fs::create_dir_all(&dir).map_err(written)?;
+    live.record_to(&dir.join("input.csv")).map_err(written)?;
     if !args.quiet {
         eprintln!(
             "pivot teleop: listening on {} for {:.1} s (Ctrl-C ends it)",
@@ -80,15 +84,18 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         stop: Some(&STOP),
         live: Some(&mut live),
         paced: true,
+        // Hours of periods: the figures keep a bounded number of rows.
+        retention: Retention::Bounded {
+            rows: LIVE_TRACE_ROWS,
+        },
         observer: state
             .as_mut()
             .map(|s| -> &mut dyn pivot_twin::observe::Observer { s }),
         ..RunOptions::default()
     };
     let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()))?;
-    let written = |e: std::io::Error| CliError::Run(format!("{}: {e}", dir.display()));
-    live.write_recording(&dir.join("input.csv"))
-        .map_err(written)?;
+    live.finish_recording()
+        .map_err(|e| CliError::Run(e.to_string()))?;
     write_json(&dir.join("teleop.json"), &live.counts).map_err(|e| CliError::Run(e.to_string()))?;
     print_table(&result.summary, Some(&dir));
     if let Some(t) = &result.summary.teleop {

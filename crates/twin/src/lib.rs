@@ -20,6 +20,7 @@ pub mod run;
 pub mod safety_summary;
 pub mod scene;
 pub mod summary;
+pub mod tally;
 pub mod teleop;
 pub mod text;
 pub mod trace;

@@ -113,12 +113,6 @@ pub fn write_row(w: &mut impl Write, trace: &Trace, k: usize) -> io::Result<()> 
     writeln!(w)
 }
 
-/// timing.csv: the wall time of each period's controller step (µs), which differs from run
-/// to run and so is kept out of log.csv.
-pub fn write_timing(w: &mut impl Write, trace: &Trace) -> io::Result<()> {
-    writeln!(w, "t_s,solve_us")?;
-    for (t, us) in trace.t_s.iter().zip(&trace.solve_us) {
-        writeln!(w, "{t},{us}")?;
-    }
-    Ok(())
-}
+/// timing.csv's header: the wall time of each period's controller step (µs), which differs
+/// from run to run and so is kept out of log.csv; one row per period, written as it goes.
+pub const TIMING_HEADER: &str = "t_s,solve_us";

@@ -32,6 +32,11 @@ pub struct PathKeeping {
     pub max_off_path_at_s: Option<f64>,
     /// Periods with more than 1 mm/s commanded and less than 10 % of it achieved.
     pub frozen_periods: usize,
+    /// The open episode: its drift so far (m) and when it began (s).
+    #[serde(skip)]
+    drift_m: f64,
+    #[serde(skip)]
+    began_s: Option<f64>,
 }
 
 /// The linear part of a twist.
@@ -61,6 +66,14 @@ pub fn judge_period(
 }
 
 impl PathKeeping {
+    /// Nothing judged yet, with the threshold angle (deg).
+    pub fn start(off_direction_deg: f64) -> Self {
+        Self {
+            off_direction_deg,
+            ..Default::default()
+        }
+    }
+
     /// Judges every period of a run with period `period_s` (s).
     pub fn new(
         commanded: &[Vector6<f64>],
@@ -70,29 +83,37 @@ impl PathKeeping {
         off_direction_deg: f64,
     ) -> Self {
         let cos_threshold = off_direction_deg.to_radians().cos();
-        let mut out = PathKeeping {
-            off_direction_deg,
-            ..Default::default()
-        };
-        let (mut drift, mut began) = (0.0f64, None::<f64>);
+        let mut out = Self::start(off_direction_deg);
         for ((c, a), &t) in commanded.iter().zip(achieved).zip(t_s) {
-            let (moving, off, sideways, frozen) = judge_period(c, a, cos_threshold);
-            out.moving_periods += usize::from(moving);
-            out.frozen_periods += usize::from(frozen);
-            if off {
-                out.off_direction_periods += 1;
-                let start = *began.get_or_insert(t);
-                drift += sideways * period_s;
-                if drift > out.max_off_path_m {
-                    out.max_off_path_m = drift;
-                    out.max_off_path_at_s = Some(start);
-                }
-            } else {
-                drift = 0.0;
-                began = None;
-            }
+            out.add(c, a, t, period_s, cos_threshold);
         }
         out
+    }
+
+    /// Judges the period starting at `t_s` (s), after those before it.
+    pub fn add(
+        &mut self,
+        commanded: &Vector6<f64>,
+        achieved: &Vector6<f64>,
+        t_s: f64,
+        period_s: f64,
+        cos_threshold: f64,
+    ) {
+        let (moving, off, sideways, frozen) = judge_period(commanded, achieved, cos_threshold);
+        self.moving_periods += usize::from(moving);
+        self.frozen_periods += usize::from(frozen);
+        if off {
+            self.off_direction_periods += 1;
+            let start = *self.began_s.get_or_insert(t_s);
+            self.drift_m += sideways * period_s;
+            if self.drift_m > self.max_off_path_m {
+                self.max_off_path_m = self.drift_m;
+                self.max_off_path_at_s = Some(start);
+            }
+        } else {
+            self.drift_m = 0.0;
+            self.began_s = None;
+        }
     }
 }
 

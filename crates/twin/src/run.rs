@@ -16,8 +16,7 @@ use crate::plant::{IdealPlant, Plant, Truth};
 use crate::rcm_watch::{OnRcmLost, StopKind, REST_SPEED};
 use crate::scene::Scene;
 use crate::summary::{RunFacts, Summary};
-use crate::trace::Trace;
-use crate::trace::{Period, Tolerances};
+use crate::trace::{Period, Retention, Tolerances, Trace, TraceConfig};
 use crate::{log, plot};
 
 /// What to write and how to report progress.
@@ -39,6 +38,9 @@ pub struct RunOptions<'a> {
     pub live: Option<&'a mut dyn LiveInput>,
     /// Run each period at its wall-clock time (start + k T) instead of as fast as possible.
     pub paced: bool,
+    /// Which periods keep their row in memory for the figures (a live run of hours keeps
+    /// a bounded number); the log and the summary see every period either way.
+    pub retention: Retention,
 }
 
 /// A source of the commanded twist read once per period, at time `t_s` (s): a hand
@@ -58,12 +60,8 @@ pub struct PacedTiming {
     pub overruns: usize,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
-pub struct Jitter {
-    pub median: f64,
-    pub p99: f64,
-    pub max: f64,
-}
+/// Median, p99 (each to 1 %, from a fixed histogram) and largest period jitter (µs).
+pub use crate::tally::Spread as Jitter;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -164,7 +162,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         velocity: p.velocity_tolerance,
     });
 
-    let mut log_out = None;
+    let (mut log_out, mut timing_out) = (None, None);
     if let Some(dir) = &options.out_dir {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         // A directory with an old summary would look like a finished run of this one.
@@ -185,9 +183,23 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             writeln!(w, "{header}").map_err(io_error(&path))?;
             log_out = Some((w, path));
         }
+        if options.timing {
+            let path = dir.join("timing.csv");
+            let mut w = BufWriter::new(File::create(&path).map_err(io_error(&path))?);
+            writeln!(w, "{}", log::TIMING_HEADER).map_err(io_error(&path))?;
+            timing_out = Some((w, path));
+        }
     }
 
-    let mut trace = Trace::with_capacity(n, scene.steps, tolerances.is_some());
+    let mut trace = Trace::new(TraceConfig {
+        joints: n,
+        steps: scene.steps,
+        measured: tolerances.is_some(),
+        period_s: period,
+        settling_s: scene.rcm_watch.settling_s,
+        off_direction_deg: scene.file.outputs.off_direction_deg,
+        retention: options.retention,
+    });
     let (mut q, mut dq, mut dq_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut cursor = InputCursor::default();
     let mut stopped: Option<(StopKind, String)> = None;
@@ -202,8 +214,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         obs.period(&state).map_err(RunError::Observer)?;
     }
     let started = Instant::now();
-    // Paced runs: each period's start (for the jitter) and the overruns, sized up front.
-    let mut starts: Vec<Instant> = Vec::with_capacity(if options.paced { scene.steps } else { 0 });
+    // Paced runs: how far each period started from one period after the previous (µs),
+    // in fixed memory, and the overruns.
+    let (mut jitter, mut last_start) = (crate::tally::Histogram::new(), None::<Instant>);
     let mut overruns = 0usize;
     for k in 0..scene.steps {
         if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
@@ -222,7 +235,11 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             }
             // The previous period ended (this one starts) after its deadline: an overrun.
             overruns += usize::from(k > 0 && now > due);
-            starts.push(Instant::now());
+            let start = Instant::now();
+            if let Some(last) = last_start {
+                jitter.add(((start - last).as_secs_f64() - period).abs() * 1e6);
+            }
+            last_start = Some(start);
         }
         let mut input = match options.live.as_mut() {
             Some(live) => live.twist(t, late),
@@ -284,8 +301,12 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             trace.push_truth(&truth, &scene.limits, tol);
         }
         if let Some((w, path)) = &mut log_out {
-            log::write_row(w, &trace, k).map_err(io_error(path))?;
+            log::write_row(w, &trace, trace.len() - 1).map_err(io_error(path))?;
         }
+        if let Some((w, path)) = &mut timing_out {
+            writeln!(w, "{t},{solve_us}").map_err(io_error(path))?;
+        }
+        trace.settle();
         if let Some(obs) = options.observer.as_mut() {
             let status = Status {
                 scales: [0, 1].map(|k| report.tasks.get(k).map_or(1.0, |t| t.scale)),
@@ -335,12 +356,8 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     if let Some((mut w, path)) = log_out {
         w.flush().map_err(io_error(&path))?;
     }
-    if let (Some(dir), true) = (&options.out_dir, options.timing) {
-        let path = dir.join("timing.csv");
-        let mut w = BufWriter::new(File::create(&path).map_err(io_error(&path))?);
-        log::write_timing(&mut w, &trace)
-            .and_then(|()| w.flush())
-            .map_err(io_error(&path))?;
+    if let Some((mut w, path)) = timing_out {
+        w.flush().map_err(io_error(&path))?;
     }
     let observer_result = match options.observer.as_mut() {
         Some(obs) => obs.finish(),
@@ -376,7 +393,11 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         &scene.assertions,
     );
     if let Some(live) = options.live.as_ref() {
-        summary.teleop = Some(live.report(&paced_timing(&starts, period, overruns)));
+        let timing = PacedTiming {
+            period_jitter_us: jitter.spread(),
+            overruns,
+        };
+        summary.teleop = Some(live.report(&timing));
     }
     if let Some(dir) = &options.out_dir {
         // The summary first: figures take a while, and a stop asked for meanwhile (or a
@@ -427,27 +448,6 @@ fn watched<'a>(
         q: truth.as_ref().map_or(q, |t| t.q),
         cannula: truth.map(|t| t.cannula),
         status,
-    }
-}
-
-/// Jitter (µs) of the period starts against one period each, and the overruns.
-fn paced_timing(starts: &[Instant], period_s: f64, overruns: usize) -> PacedTiming {
-    let mut d: Vec<f64> = starts
-        .windows(2)
-        .map(|w| ((w[1] - w[0]).as_secs_f64() - period_s).abs() * 1e6)
-        .collect();
-    d.sort_unstable_by(f64::total_cmp);
-    let at = |p: f64| match d.len() {
-        0 => 0.0,
-        n => d[((p * n as f64).ceil() as usize).clamp(1, n) - 1],
-    };
-    PacedTiming {
-        period_jitter_us: Jitter {
-            median: at(0.5),
-            p99: at(0.99),
-            max: d.last().copied().unwrap_or(0.0),
-        },
-        overruns,
     }
 }
 

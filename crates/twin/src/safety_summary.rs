@@ -4,22 +4,7 @@
 use pivot_control::InsertionRange;
 use serde::Serialize;
 
-use crate::trace::Trace;
-
-/// Runs of consecutive set flags: (first period, last period), the last `None` while the
-/// run ends inside one.
-pub fn episodes(flags: &[bool]) -> Vec<(usize, Option<usize>)> {
-    let mut out: Vec<(usize, Option<usize>)> = Vec::new();
-    for (k, &on) in flags.iter().enumerate() {
-        let open = out.last().is_some_and(|e| e.1.is_none());
-        if on && !open {
-            out.push((k, None));
-        } else if !on && open {
-            out.last_mut().unwrap().1 = Some(k - 1);
-        }
-    }
-    out
-}
+use crate::trace::RunTally;
 
 /// One episode of RCM loss.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
@@ -31,16 +16,16 @@ pub struct RcmLostEvent {
     pub max_m: f64,
 }
 
-/// The RCM-loss episodes of a trace.
-pub fn rcm_lost_events(trace: &Trace) -> Vec<RcmLostEvent> {
-    episodes(&trace.rcm_lost)
-        .into_iter()
-        .map(|(a, b)| RcmLostEvent {
-            start_s: trace.t_s[a],
-            end_s: b.map(|b| trace.t_s[b]),
-            max_m: trace.rcm_error_m[a..=b.unwrap_or(trace.len() - 1)]
-                .iter()
-                .fold(0.0, |m, &e| m.max(e)),
+/// The RCM-loss episodes of a run.
+pub fn rcm_lost_events(tally: &RunTally) -> Vec<RcmLostEvent> {
+    tally
+        .rcm_lost
+        .list
+        .iter()
+        .map(|e| RcmLostEvent {
+            start_s: e.start_s,
+            end_s: e.end_s,
+            max_m: e.max,
         })
         .collect()
 }
@@ -57,28 +42,12 @@ pub struct Insertion {
 }
 
 impl Insertion {
-    pub fn new(trace: &Trace, range: Option<InsertionRange>) -> Self {
-        let d = &trace.insertion_depth_m;
+    pub fn new(tally: &RunTally, range: Option<InsertionRange>) -> Self {
         Self {
             range_m: range.map(|r| [r.min_m, r.max_m]),
-            min_m: match d.is_empty() {
-                true => 0.0,
-                false => d.iter().copied().fold(f64::INFINITY, f64::min),
-            },
-            max_m: d.iter().copied().fold(0.0, f64::max),
-            periods_at_bound: trace.insertion_limited.iter().filter(|&&l| l).count(),
+            min_m: tally.insertion_min(),
+            max_m: tally.insertion_max_m,
+            periods_at_bound: tally.insertion_limited_periods,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn episodes_open_and_close() {
-        let flags = [false, true, true, false, true];
-        assert_eq!(episodes(&flags), vec![(1, Some(2)), (4, None)]);
-        assert!(episodes(&[]).is_empty());
     }
 }

@@ -1,12 +1,13 @@
 //! summary.json: the run in numbers. Every field is documented in scenes/README.md.
 
-use pivot_sns::{JointLimits, TaskStatus};
+use pivot_sns::JointLimits;
 use serde::Serialize;
 
 use crate::assertions::{Assertion, Verdict, TASK_NAMES};
 use crate::path_summary::PathKeeping;
 use crate::rcm_watch::{OnRcmLost, RcmWatch, StopKind};
-use crate::safety_summary::{episodes, rcm_lost_events, Insertion, RcmLostEvent};
+use crate::safety_summary::{rcm_lost_events, Insertion, RcmLostEvent};
+use crate::tally::Spread;
 use crate::trace::Trace;
 
 #[derive(Clone, Debug, Serialize)]
@@ -34,7 +35,9 @@ pub struct Summary {
     pub tip: Tip,
     pub scaling: Scaling,
     pub saturation: Saturation,
-    pub solver_us: Timing,
+    /// Controller step wall times (µs): median, p99 (each to 1 %, see `tally::Histogram`),
+    /// max.
+    pub solver_us: Spread,
     /// Periods with a commanded joint acceleration beyond its limit (by more than 1e-9).
     pub acceleration_beyond_amax: usize,
     /// Software e-stops (acceleration level): each braking episode, start and end (s).
@@ -71,44 +74,6 @@ pub struct EstopEvent {
     pub duration_s: f64,
     /// The largest model RCM error (m) while it braked.
     pub rcm_max_m: f64,
-}
-
-/// E-stop episodes from the per-period flags, with the model RCM error of each period.
-fn estop_events(flags: &[bool], t: &[f64], rcm_m: &[f64], period_s: f64) -> Vec<EstopEvent> {
-    episodes(flags)
-        .into_iter()
-        .map(|(a, b)| {
-            let last = b.unwrap_or(flags.len() - 1);
-            EstopEvent {
-                start_s: t[a],
-                end_s: b.map(|b| t[b]),
-                duration_s: (last + 1 - a) as f64 * period_s,
-                rcm_max_m: rcm_m[a..=last].iter().fold(0.0, |m, &e| m.max(e)),
-            }
-        })
-        .collect()
-}
-
-/// Drop-and-recover cycles of one scale series (see [`Summary::scale_oscillations`]).
-fn oscillations(scale: impl Iterator<Item = f64>, t: &[f64], window_s: f64) -> usize {
-    let (mut high_at, mut dropped_at, mut count) = (None::<f64>, None::<f64>, 0);
-    for (s, &tk) in scale.zip(t) {
-        if s >= 0.9 {
-            if let Some(d) = dropped_at.take() {
-                if tk - d <= window_s {
-                    count += 1;
-                }
-            }
-            high_at = Some(tk);
-        } else if s <= 0.1 && dropped_at.is_none() {
-            if let Some(h) = high_at {
-                if tk - h <= window_s {
-                    dropped_at = Some(tk);
-                }
-            }
-        }
-    }
-    count
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -202,37 +167,6 @@ pub struct Saturation {
     pub periods_per_joint: Vec<usize>,
 }
 
-#[derive(Clone, Debug, Serialize)]
-pub struct Timing {
-    pub median: f64,
-    pub p99: f64,
-    pub max: f64,
-}
-
-/// Where in the run something peaked: the value and its time.
-fn peak(values: &[f64], times: &[f64]) -> (f64, f64) {
-    values.iter().zip(times).fold(
-        (0.0, 0.0),
-        |(v, at), (&x, &t)| if x > v { (x, t) } else { (v, at) },
-    )
-}
-
-fn rms(values: &[f64]) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    (values.iter().map(|x| x * x).sum::<f64>() / values.len() as f64).sqrt()
-}
-
-/// The nearest-rank percentile of unsorted samples.
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
-    sorted[rank.clamp(1, sorted.len()) - 1]
-}
-
 /// The facts of a run before assertions are judged.
 pub struct RunFacts<'a> {
     pub scene: &'a str,
@@ -253,67 +187,37 @@ pub struct RunFacts<'a> {
 }
 
 impl Summary {
+    /// The summary of a run from its trace's tally (every period, whether or not the
+    /// trace kept its row).
     pub fn new(facts: RunFacts, trace: &Trace, assertions: &[Assertion]) -> Summary {
+        let tally = &trace.tally;
         let n = trace.joints;
-        let steps = trace.len();
+        let steps = tally.periods;
         let duration_s = steps as f64 * facts.period_s;
-        let (rcm_max, rcm_at) = peak(&trace.rcm_error_m, &trace.t_s);
-        let (dev_max, dev_at) = peak(&trace.deviation_rad, &trace.t_s);
-        let path = |tw: &[nalgebra::Vector6<f64>]| {
-            tw.iter()
-                .map(|v| v.fixed_rows::<3>(0).norm() * facts.period_s)
-                .sum::<f64>()
-        };
-        let mut scaling = Scaling {
+        let (min_scale, min_scale_at_s): (Vec<f64>, Vec<f64>) =
+            (0..2).map(|task| tally.min_scale(task)).unzip();
+        let scaling = Scaling {
             tasks: TASK_NAMES.to_vec(),
-            min_scale: vec![1.0; 2],
-            min_scale_at_s: vec![0.0; 2],
-            scaled_periods: vec![0; 2],
-            infeasible_periods: vec![0; 2],
-            conflict_periods: vec![0; 2],
+            min_scale,
+            min_scale_at_s,
+            scaled_periods: tally.scaled_periods.to_vec(),
+            infeasible_periods: tally.infeasible_periods.to_vec(),
+            conflict_periods: tally.conflict_periods.to_vec(),
         };
-        for k in 0..steps {
-            for task in 0..2 {
-                let s = trace.scale[k][task];
-                if s < scaling.min_scale[task] {
-                    scaling.min_scale[task] = s;
-                    scaling.min_scale_at_s[task] = trace.t_s[k];
-                }
-                match trace.status[k][task] {
-                    TaskStatus::Scaled(_) => scaling.scaled_periods[task] += 1,
-                    TaskStatus::Infeasible => {
-                        scaling.scaled_periods[task] += 1;
-                        scaling.infeasible_periods[task] += 1;
-                    }
-                    TaskStatus::Conflict => scaling.conflict_periods[task] += 1,
-                    TaskStatus::Met => {}
-                }
-            }
-        }
-        let mut per_joint = vec![0; n];
-        for mask in &trace.saturated {
-            for (j, c) in per_joint.iter_mut().enumerate() {
-                *c += ((mask >> j) & 1) as usize;
-            }
-        }
-        let measured = trace.measured().then(|| {
-            let series = |f: fn(&pivot_physics::PortMeasurement) -> f64| -> Vec<f64> {
-                trace.port.iter().map(f).collect()
-            };
-            let offset = series(|p| p.lateral_offset_m);
-            let force = series(|p| p.contact_force_n);
-            let shift = series(|p| p.trocar_displacement_m);
-            (
-                peak(&offset, &trace.t_s),
-                rms(&offset),
-                peak(&force, &trace.t_s),
-                peak(&shift, &trace.t_s),
-            )
-        });
-        let estop = estop_events(&trace.estop, &trace.t_s, &trace.rcm_error_m, facts.period_s);
+        let per_joint = tally.saturated_per_joint.clone();
+        let measured = trace.measured();
+        let estop: Vec<EstopEvent> = tally
+            .estop
+            .list
+            .iter()
+            .map(|e| EstopEvent {
+                start_s: e.start_s,
+                end_s: e.end_s,
+                duration_s: e.periods as f64 * facts.period_s,
+                rcm_max_m: e.max,
+            })
+            .collect();
         let estop_rcm_max = estop.iter().fold(0.0f64, |m, e| m.max(e.rcm_max_m));
-        let mut times = trace.solve_us.clone();
-        times.sort_unstable_by(f64::total_cmp);
         let v = &trace.violations;
         let mut summary = Summary {
             scene: facts.scene.to_string(),
@@ -345,72 +249,55 @@ impl Summary {
                 first_s: [v[0].first_s, v[1].first_s, v[2].first_s],
             },
             rcm: Rcm {
-                model_max_m: rcm_max,
-                model_max_at_s: rcm_at,
-                model_rms_m: rms(&trace.rcm_error_m),
-                measured_max_m: measured.map(|m| m.0 .0),
-                measured_max_at_s: measured.map(|m| m.0 .1),
-                measured_rms_m: measured.map(|m| m.1),
+                model_max_m: tally.rcm.value,
+                model_max_at_s: tally.rcm.at_s,
+                model_rms_m: tally.rcm_square.rms(),
+                measured_max_m: measured.then_some(tally.offset.value),
+                measured_max_at_s: measured.then_some(tally.offset.at_s),
+                measured_rms_m: measured.then(|| tally.offset_square.rms()),
                 alarm_m: facts.rcm_watch.alarm_m,
                 settling_s: facts.rcm_watch.settling_s,
                 on_lost: facts.rcm_watch.on_lost,
-                lost: rcm_lost_events(trace),
-                lost_periods: trace.rcm_lost.iter().filter(|&&l| l).count(),
-                after_settling_max_m: trace
-                    .t_s
-                    .iter()
-                    .zip(&trace.rcm_error_m)
-                    .filter(|(&t, _)| t >= facts.rcm_watch.settling_s)
-                    .fold(0.0, |m, (_, &e)| m.max(e)),
+                lost: rcm_lost_events(tally),
+                lost_periods: tally.rcm_lost.periods(),
+                after_settling_max_m: tally.rcm_after_settling_max_m,
             },
-            insertion: Insertion::new(trace, facts.insertion),
+            insertion: Insertion::new(tally, facts.insertion),
             tip: Tip {
-                deviation_max_rad: dev_max,
-                deviation_max_at_s: dev_at,
-                deviation_rms_rad: rms(&trace.deviation_rad),
-                commanded_path_m: path(&trace.twist_cmd),
-                achieved_path_m: path(&trace.twist_ach),
-                path: PathKeeping::new(
-                    &trace.twist_cmd,
-                    &trace.twist_ach,
-                    &trace.t_s,
-                    facts.period_s,
-                    facts.off_direction_deg,
-                ),
+                deviation_max_rad: tally.deviation.value,
+                deviation_max_at_s: tally.deviation.at_s,
+                deviation_rms_rad: tally.deviation_square.rms(),
+                commanded_path_m: tally.commanded_path_m,
+                achieved_path_m: tally.achieved_path_m,
+                path: tally.path,
             },
             scaling,
             saturation: Saturation {
-                periods_with_saturation: trace.saturated.iter().filter(|&&m| m != 0).count(),
+                periods_with_saturation: tally.periods_with_saturation,
                 joints_saturated: (0..n).filter(|&j| per_joint[j] > 0).collect(),
                 periods_per_joint: per_joint,
             },
-            solver_us: Timing {
-                median: percentile(&times, 50.0),
-                p99: percentile(&times, 99.0),
-                max: times.last().copied().unwrap_or(0.0),
-            },
+            solver_us: tally.solve_us.spread(),
             acceleration_beyond_amax: v[2].periods,
             estop: Estop {
-                periods: trace.estop.iter().filter(|&&e| e).count(),
+                periods: tally.estop.periods(),
                 events: estop,
                 rcm_max_m: estop_rcm_max,
             },
-            scale_oscillations: (0..2)
-                .map(|task| oscillations(trace.scale.iter().map(|s| s[task]), &trace.t_s, 0.2))
-                .sum(),
-            look_ahead_held_periods: trace.held.iter().filter(|&&h| h).count(),
-            trocar: measured.map(|m| TrocarSummary {
-                max_force_n: m.2 .0,
-                max_force_at_s: m.2 .1,
-                max_displacement_m: m.3 .0,
-                max_displacement_at_s: m.3 .1,
+            scale_oscillations: tally.oscillations.iter().map(|o| o.count).sum(),
+            look_ahead_held_periods: tally.held_periods,
+            trocar: measured.then_some(TrocarSummary {
+                max_force_n: tally.force.value,
+                max_force_at_s: tally.force.at_s,
+                max_displacement_m: tally.displacement.value,
+                max_displacement_at_s: tally.displacement.at_s,
             }),
-            tracking: measured.map(|_| Tracking {
+            tracking: measured.then_some(Tracking {
                 max_joint_error_rad: trace.tracking_error_rad.0,
                 max_joint_error_at_s: trace.tracking_error_rad.1,
             }),
             measured_violations: match (measured, facts.tolerances) {
-                (Some(_), Some(tol)) => Some(MeasuredViolations {
+                (true, Some(tol)) => Some(MeasuredViolations {
                     position: trace.measured_violations[0].periods,
                     velocity: trace.measured_violations[1].periods,
                     first_s: [
@@ -434,39 +321,5 @@ impl Summary {
 
     pub fn passed(&self) -> bool {
         self.completed && self.assertions.iter().all(|a| a.passed)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn estop_episodes_and_scale_oscillations() {
-        let t: Vec<f64> = (0..8).map(|k| k as f64 * 0.01).collect();
-        let flags = [false, true, true, false, false, true, false, true];
-        let rcm = [0.0, 1e-3, 3e-3, 0.0, 0.0, 2e-3, 0.0, 5e-4];
-        let ev = estop_events(&flags, &t, &rcm, 0.01);
-        assert_eq!(ev.len(), 3);
-        assert_eq!((ev[0].start_s, ev[0].end_s), (0.01, Some(0.02)));
-        assert_eq!((ev[1].start_s, ev[1].end_s), (0.05, Some(0.05)));
-        assert_eq!(ev[2].end_s, None);
-        assert_eq!(ev[0].rcm_max_m, 3e-3);
-        assert_eq!(ev[1].rcm_max_m, 2e-3);
-        assert_eq!((ev[0].duration_s, ev[2].duration_s), (0.02, 0.01));
-        let scale = [1.0, 0.05, 1.0, 0.5, 0.0, 0.95, 1.0, 0.0];
-        assert_eq!(oscillations(scale.into_iter(), &t, 0.2), 2);
-        assert_eq!(oscillations(scale.into_iter(), &t, 0.005), 0);
-    }
-
-    #[test]
-    fn percentiles_by_nearest_rank() {
-        let s: Vec<f64> = (1..=100).map(f64::from).collect();
-        assert_eq!(percentile(&s, 50.0), 50.0);
-        assert_eq!(percentile(&s, 99.0), 99.0);
-        assert_eq!(percentile(&s, 100.0), 100.0);
-        assert_eq!(percentile(&[3.0], 99.0), 3.0);
-        assert_eq!(rms(&[3.0, 4.0]), (12.5f64).sqrt());
-        assert_eq!(peak(&[1.0, 3.0, 2.0], &[0.0, 0.1, 0.2]), (3.0, 0.1));
     }
 }

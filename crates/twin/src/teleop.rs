@@ -6,7 +6,7 @@
 
 use std::io::{self, Write};
 use std::net::{IpAddr, SocketAddr, UdpSocket};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -67,6 +67,11 @@ pub struct TeleopCounts {
     pub late_periods: u64,
 }
 
+/// The rows a live run keeps in memory for its figures (about 30 MB for the 9-joint arm on
+/// the physics plant): a session of any length is drawn from at most this many periods,
+/// evenly spaced; its log, recording and summary hold every period.
+pub const LIVE_TRACE_ROWS: usize = 50_000;
+
 /// The live input: a bound socket, the last good command, the watchdog, the recording.
 pub struct Teleop {
     socket: UdpSocket,
@@ -78,15 +83,16 @@ pub struct Teleop {
     /// The watchdog's state, shared with a [`StateSender`].
     watchdog_flag: Arc<AtomicBool>,
     pub counts: TeleopCounts,
-    /// (t, twist) of every period, as the controller used it.
-    record: Vec<(f64, Vector6<f64>)>,
+    /// input.csv, written as the run goes: (t, twist) of every period, as the controller
+    /// used it; the first write error, reported by [`Teleop::finish_recording`].
+    record: Option<(io::BufWriter<std::fs::File>, PathBuf)>,
+    record_error: Option<io::Error>,
     buf: Vec<u8>,
 }
 
 impl Teleop {
-    /// Binds `listen` (non-blocking); `periods` sizes the recording so that recording
-    /// allocates nothing.
-    pub fn bind(listen: SocketAddr, config: TeleopConfig, periods: usize) -> io::Result<Self> {
+    /// Binds `listen` (non-blocking).
+    pub fn bind(listen: SocketAddr, config: TeleopConfig) -> io::Result<Self> {
         let socket = UdpSocket::bind(listen)?;
         socket.set_nonblocking(true)?;
         Ok(Self {
@@ -99,8 +105,50 @@ impl Teleop {
             watchdog: false,
             watchdog_flag: Arc::new(AtomicBool::new(false)),
             counts: TeleopCounts::default(),
-            record: Vec::with_capacity(periods),
+            record: None,
+            record_error: None,
         })
+    }
+
+    /// Records every period's twist to `path` as an `input.kind = "csv"` file, row by row
+    /// as the run goes (values in Rust's shortest round-trip form, so a replay reads the
+    /// same numbers): memory stays the same however long the session.
+    pub fn record_to(&mut self, path: &Path) -> io::Result<()> {
+        let mut w = io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(w, "t_s,vx,vy,vz,wx,wy,wz")?;
+        self.record = Some((w, path.to_path_buf()));
+        Ok(())
+    }
+
+    /// Flushes the recording; the first error met while writing it, naming the file.
+    pub fn finish_recording(&mut self) -> io::Result<()> {
+        let Some((mut w, path)) = self.record.take() else {
+            return Ok(());
+        };
+        let named = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", path.display()));
+        if let Some(e) = self.record_error.take() {
+            return Err(named(e));
+        }
+        w.flush().map_err(named)
+    }
+
+    fn record_period(&mut self, t_s: f64, twist: &Vector6<f64>) {
+        let Some((w, _)) = self.record.as_mut() else {
+            return;
+        };
+        if self.record_error.is_some() {
+            return;
+        }
+        let mut row = || -> io::Result<()> {
+            write!(w, "{t_s:?}")?;
+            for x in twist.iter() {
+                write!(w, ",{x:?}")?;
+            }
+            writeln!(w)
+        };
+        if let Err(e) = row() {
+            self.record_error = Some(e);
+        }
     }
 
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
@@ -159,21 +207,6 @@ impl Teleop {
             };
         }
     }
-
-    /// Writes the recording as an `input.kind = "csv"` file: one row per period, the
-    /// values in Rust's shortest round-trip form, so a replay reads the same numbers.
-    pub fn write_recording(&self, path: &Path) -> io::Result<()> {
-        let mut w = io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(w, "t_s,vx,vy,vz,wx,wy,wz")?;
-        for (t, tw) in &self.record {
-            write!(w, "{t:?}")?;
-            for x in tw.iter() {
-                write!(w, ",{x:?}")?;
-            }
-            writeln!(w)?;
-        }
-        w.flush()
-    }
 }
 
 impl LiveInput for Teleop {
@@ -195,9 +228,7 @@ impl LiveInput for Teleop {
             self.counts.watchdog_periods += u64::from(self.last_valid.is_some());
             Vector6::zeros()
         };
-        if self.record.len() < self.record.capacity() {
-            self.record.push((t_s, twist));
-        }
+        self.record_period(t_s, &twist);
         twist
     }
 

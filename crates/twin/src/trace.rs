@@ -1,5 +1,8 @@
 //! Everything the loop decided and measured, one row per control period, kept in memory
-//! (capacity reserved up front, so recording allocates nothing) for the summary and plots.
+//! for the plots (capacity reserved up front, so recording allocates nothing), and the
+//! summary's figures of every period kept as they come ([`RunTally`]). A live run of hours
+//! keeps a bounded number of rows ([`Retention::Bounded`]); its summary still counts every
+//! period.
 
 use nalgebra::Vector6;
 use pivot_control::{AccelerationStepReport, StepReport};
@@ -7,7 +10,9 @@ use pivot_physics::PortMeasurement;
 use pivot_sns::{JointLimits, TaskReport, TaskStatus};
 use pivot_tasks::RcmState;
 
+use crate::path_summary::PathKeeping;
 use crate::plant::Truth;
+use crate::tally::{Episodes, Histogram, Oscillations, Peak, SquareSum};
 
 /// A commanded value counts as beyond its limit when past it by more than this.
 pub const VIOLATION_TOLERANCE: f64 = 1e-9;
@@ -52,6 +57,196 @@ pub struct Trace {
     pub tracking_error_rad: (f64, f64),
     /// Periods with a plant joint beyond its position or velocity limit (with tolerance).
     pub measured_violations: [Count; 2],
+    /// The summary's figures over every period, kept or not.
+    pub tally: RunTally,
+    retention: Retention,
+    /// The rows kept are those of every `stride`-th period.
+    stride: usize,
+}
+
+/// Which periods keep their row in memory (the log and the tally see every period).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Retention {
+    /// Every period: the run's plots, tests and campaigns read every row.
+    #[default]
+    Every,
+    /// At most `rows` rows: every period until full, then every other one kept and half
+    /// as many taken from then on, so any length of run fits.
+    Bounded { rows: usize },
+}
+
+/// What the trace needs to know of the run for its tally.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceConfig {
+    /// At most 64.
+    pub joints: usize,
+    /// Periods planned (s): room is reserved for them, or for the bounded rows.
+    pub steps: usize,
+    /// The plant reports its truth.
+    pub measured: bool,
+    pub period_s: f64,
+    /// The RCM error counts for `after_settling_max_m` from this time (s).
+    pub settling_s: f64,
+    /// The angle (deg) beyond which a moving period is off direction.
+    pub off_direction_deg: f64,
+    pub retention: Retention,
+}
+
+/// The summary's figures, accumulated period by period (see `summary.rs` for their
+/// meaning): what lets a summary be written without every row in memory.
+#[derive(Clone, Debug)]
+pub struct RunTally {
+    pub periods: usize,
+    pub rcm: Peak,
+    pub rcm_square: SquareSum,
+    pub rcm_after_settling_max_m: f64,
+    pub deviation: Peak,
+    pub deviation_square: SquareSum,
+    pub commanded_path_m: f64,
+    pub achieved_path_m: f64,
+    pub path: PathKeeping,
+    pub min_scale: [Peak; 2],
+    pub scaled_periods: [usize; 2],
+    pub infeasible_periods: [usize; 2],
+    pub conflict_periods: [usize; 2],
+    pub periods_with_saturation: usize,
+    pub saturated_per_joint: Vec<usize>,
+    /// E-stop and RCM-loss episodes, each with its largest model RCM error.
+    pub estop: Episodes,
+    pub rcm_lost: Episodes,
+    pub held_periods: usize,
+    /// Insertion depth: smallest, largest, and periods held at the range.
+    pub insertion_min_m: f64,
+    pub insertion_max_m: f64,
+    pub insertion_limited_periods: usize,
+    pub oscillations: [Oscillations; 2],
+    /// Controller step wall times (µs).
+    pub solve_us: Histogram,
+    /// Physics plant: the measured port offset, contact force and cannula displacement.
+    pub offset: Peak,
+    pub offset_square: SquareSum,
+    pub force: Peak,
+    pub displacement: Peak,
+    period_s: f64,
+    settling_s: f64,
+    cos_off_direction: f64,
+}
+
+impl RunTally {
+    fn new(c: &TraceConfig) -> Self {
+        Self {
+            periods: 0,
+            rcm: Peak::default(),
+            rcm_square: SquareSum::default(),
+            rcm_after_settling_max_m: 0.0,
+            deviation: Peak::default(),
+            deviation_square: SquareSum::default(),
+            commanded_path_m: 0.0,
+            achieved_path_m: 0.0,
+            path: PathKeeping::start(c.off_direction_deg),
+            // Scales start at 1 (a run without periods is unscaled), as a minimum.
+            min_scale: [Peak {
+                value: -1.0,
+                at_s: 0.0,
+            }; 2],
+            scaled_periods: [0; 2],
+            infeasible_periods: [0; 2],
+            conflict_periods: [0; 2],
+            periods_with_saturation: 0,
+            saturated_per_joint: vec![0; c.joints],
+            estop: Episodes::default(),
+            rcm_lost: Episodes::default(),
+            held_periods: 0,
+            insertion_min_m: f64::INFINITY,
+            insertion_max_m: 0.0,
+            insertion_limited_periods: 0,
+            oscillations: [Oscillations::default(); 2],
+            solve_us: Histogram::new(),
+            offset: Peak::default(),
+            offset_square: SquareSum::default(),
+            force: Peak::default(),
+            displacement: Peak::default(),
+            period_s: c.period_s,
+            settling_s: c.settling_s,
+            cos_off_direction: c.off_direction_deg.to_radians().cos(),
+        }
+    }
+
+    /// The smallest scale of task `i` and when (1 at 0 s when it never dropped below 1).
+    pub fn min_scale(&self, i: usize) -> (f64, f64) {
+        (-self.min_scale[i].value, self.min_scale[i].at_s)
+    }
+
+    /// The smallest insertion depth (0 for a run without periods).
+    pub fn insertion_min(&self) -> f64 {
+        if self.periods == 0 {
+            0.0
+        } else {
+            self.insertion_min_m
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &mut self,
+        t: f64,
+        scale: [f64; 2],
+        status: [TaskStatus; 2],
+        saturated: u64,
+        rcm_m: f64,
+        depth_m: f64,
+        twists: (&Vector6<f64>, &Vector6<f64>),
+        deviation: f64,
+        flags: [bool; 4],
+        solve_us: f64,
+    ) {
+        let [estop, held, rcm_lost, insertion_limited] = flags;
+        self.periods += 1;
+        self.rcm.add(rcm_m, t);
+        self.rcm_square.add(rcm_m);
+        if t >= self.settling_s {
+            self.rcm_after_settling_max_m = self.rcm_after_settling_max_m.max(rcm_m);
+        }
+        self.deviation.add(deviation, t);
+        self.deviation_square.add(deviation);
+        let (cmd, ach) = twists;
+        self.commanded_path_m += cmd.fixed_rows::<3>(0).norm() * self.period_s;
+        self.achieved_path_m += ach.fixed_rows::<3>(0).norm() * self.period_s;
+        self.path
+            .add(cmd, ach, t, self.period_s, self.cos_off_direction);
+        for task in 0..2 {
+            // A minimum kept as the peak of the negated scale (1 → −1 to start).
+            self.min_scale[task].add(-scale[task], t);
+            match status[task] {
+                TaskStatus::Scaled(_) => self.scaled_periods[task] += 1,
+                TaskStatus::Infeasible => {
+                    self.scaled_periods[task] += 1;
+                    self.infeasible_periods[task] += 1;
+                }
+                TaskStatus::Conflict => self.conflict_periods[task] += 1,
+                TaskStatus::Met => {}
+            }
+            self.oscillations[task].add(scale[task], t, 0.2);
+        }
+        self.periods_with_saturation += usize::from(saturated != 0);
+        for (j, c) in self.saturated_per_joint.iter_mut().enumerate() {
+            *c += ((saturated >> j) & 1) as usize;
+        }
+        self.estop.add(estop, t, rcm_m);
+        self.rcm_lost.add(rcm_lost, t, rcm_m);
+        self.held_periods += usize::from(held);
+        self.insertion_min_m = self.insertion_min_m.min(depth_m);
+        self.insertion_max_m = self.insertion_max_m.max(depth_m);
+        self.insertion_limited_periods += usize::from(insertion_limited);
+        self.solve_us.add(solve_us);
+    }
+
+    fn add_port(&mut self, t: f64, port: &PortMeasurement) {
+        self.offset.add(port.lateral_offset_m, t);
+        self.offset_square.add(port.lateral_offset_m);
+        self.force.add(port.contact_force_n, t);
+        self.displacement.add(port.trocar_displacement_m, t);
+    }
 }
 
 /// How far plant joint values may pass a limit before it counts: rad, fraction of speed.
@@ -148,11 +343,16 @@ pub fn deviation_angle(commanded: &Vector6<f64>, achieved: &Vector6<f64>) -> f64
 }
 
 impl Trace {
-    /// Room for `steps` periods of a `joints`-joint robot (at most 64 joints), and for the
-    /// plant's truth when `measured`.
-    pub fn with_capacity(joints: usize, steps: usize, measured: bool) -> Self {
-        let truth = if measured { joints * steps } else { 0 };
+    /// Room for the rows `config.retention` keeps, and for the plant's truth when
+    /// `config.measured`.
+    pub fn new(config: TraceConfig) -> Self {
+        let joints = config.joints;
         assert!(joints <= 64, "saturation masks hold 64 joints");
+        let steps = match config.retention {
+            Retention::Every => config.steps,
+            Retention::Bounded { rows } => config.steps.min(rows + 1),
+        };
+        let truth = if config.measured { joints * steps } else { 0 };
         let per_joint = joints * steps;
         Self {
             joints,
@@ -177,10 +377,91 @@ impl Trace {
             violations: [Count::default(); 3],
             q_true: Vec::with_capacity(truth),
             dq_true: Vec::with_capacity(truth),
-            port: Vec::with_capacity(if measured { steps } else { 0 }),
+            port: Vec::with_capacity(if config.measured { steps } else { 0 }),
             tracking_error_rad: (0.0, 0.0),
             measured_violations: [Count::default(); 2],
+            tally: RunTally::new(&config),
+            retention: config.retention,
+            stride: 1,
         }
+    }
+
+    /// A trace that keeps every row (tests and tools that build one by hand).
+    pub fn with_capacity(joints: usize, steps: usize, measured: bool) -> Self {
+        Self::new(TraceConfig {
+            joints,
+            steps,
+            measured,
+            period_s: 1e-3,
+            settling_s: 0.0,
+            off_direction_deg: crate::path_summary::DEFAULT_OFF_DIRECTION_DEG,
+            retention: Retention::Every,
+        })
+    }
+
+    /// Every how many periods a row is kept (1 unless the retention is bounded and full).
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// After the period just pushed has been logged: under a bounded retention, drops its
+    /// row unless it falls on the stride, and halves the rows kept when they are full.
+    pub fn settle(&mut self) {
+        let Retention::Bounded { rows } = self.retention else {
+            return;
+        };
+        let period = self.tally.periods - 1;
+        if !period.is_multiple_of(self.stride) {
+            self.keep_rows(|k, len| k + 1 < len);
+        } else if self.len() > rows {
+            self.keep_rows(|k, _| k % 2 == 0);
+            self.stride *= 2;
+        }
+    }
+
+    /// Keeps the rows `keep(row, rows)` says, in order, in every series.
+    fn keep_rows(&mut self, keep: impl Fn(usize, usize) -> bool) {
+        fn filter<T: Copy>(v: &mut Vec<T>, width: usize, keep: &dyn Fn(usize) -> bool) {
+            if width == 0 || v.is_empty() {
+                return;
+            }
+            let mut at = 0;
+            for k in 0..v.len() / width {
+                if keep(k) {
+                    v.copy_within(k * width..(k + 1) * width, at);
+                    at += width;
+                }
+            }
+            v.truncate(at);
+        }
+        let len = self.len();
+        let keep = |k: usize| keep(k, len);
+        let n = self.joints;
+        filter(&mut self.t_s, 1, &keep);
+        for series in [
+            &mut self.q_cmd,
+            &mut self.dq_cmd,
+            &mut self.dq_lo,
+            &mut self.dq_hi,
+            &mut self.q_true,
+            &mut self.dq_true,
+        ] {
+            filter(series, n, &keep);
+        }
+        filter(&mut self.scale, 1, &keep);
+        filter(&mut self.status, 1, &keep);
+        filter(&mut self.saturated, 1, &keep);
+        filter(&mut self.rcm_error_m, 1, &keep);
+        filter(&mut self.insertion_depth_m, 1, &keep);
+        filter(&mut self.twist_cmd, 1, &keep);
+        filter(&mut self.twist_ach, 1, &keep);
+        filter(&mut self.deviation_rad, 1, &keep);
+        filter(&mut self.solve_us, 1, &keep);
+        filter(&mut self.estop, 1, &keep);
+        filter(&mut self.held, 1, &keep);
+        filter(&mut self.rcm_lost, 1, &keep);
+        filter(&mut self.insertion_limited, 1, &keep);
+        filter(&mut self.port, 1, &keep);
     }
 
     /// Whether the plant's truth is recorded.
@@ -195,6 +476,7 @@ impl Trace {
         self.q_true.extend_from_slice(truth.q);
         self.dq_true.extend_from_slice(truth.dq);
         self.port.push(truth.port);
+        self.tally.add_port(t, &truth.port);
         let (mut pos, mut vel) = (false, false);
         for (j, l) in limits.iter().enumerate() {
             let (q, dq) = (truth.q[j], truth.dq[j]);
@@ -251,12 +533,29 @@ impl Trace {
         let (s1, st1) = task(1);
         self.scale.push([s0, s1]);
         self.status.push([st0, st1]);
-        self.saturated
-            .push(report.saturated.iter().fold(0u64, |m, &j| m | (1 << j)));
+        let saturated = report.saturated.iter().fold(0u64, |m, &j| m | (1 << j));
+        let deviation = deviation_angle(&twist_cmd, &twist_ach);
+        self.tally.add(
+            t,
+            [s0, s1],
+            [st0, st1],
+            saturated,
+            report.rcm.error.norm(),
+            report.rcm.depth,
+            (&twist_cmd, &twist_ach),
+            deviation,
+            [
+                report.estop,
+                report.held,
+                report.rcm_lost,
+                report.insertion_limited,
+            ],
+            solve_us,
+        );
+        self.saturated.push(saturated);
         self.rcm_error_m.push(report.rcm.error.norm());
         self.insertion_depth_m.push(report.rcm.depth);
-        self.deviation_rad
-            .push(deviation_angle(&twist_cmd, &twist_ach));
+        self.deviation_rad.push(deviation);
         self.twist_cmd.push(twist_cmd);
         self.twist_ach.push(twist_ach);
         self.solve_us.push(solve_us);

@@ -143,3 +143,69 @@ fn watching_a_run_does_not_change_it() {
     assert_eq!(counter.periods, s.steps + 1);
     assert!(counter.finished);
 }
+
+/// A live run of hours keeps a bounded number of rows (issue 17): with room for 100 rows,
+/// 6,000 periods (a physics plant and a scene that saturates and scales) give the same
+/// log.csv, byte for byte, and the same summary as a run that keeps every row, while the
+/// trace holds at most 101 rows, evenly spaced from the start.
+#[test]
+fn a_bounded_trace_logs_and_summarizes_every_period() {
+    use pivot_twin::trace::Retention;
+    let base = scene(6.0);
+    let s = Scene::load(
+        &base.path,
+        &["duration_s=6".into(), "outputs.timing=false".into()],
+    )
+    .unwrap();
+    let mut outs = Vec::new();
+    for (name, retention) in [
+        ("every", Retention::Every),
+        ("bounded", Retention::Bounded { rows: 100 }),
+    ] {
+        let dir = scratch(name);
+        let options = RunOptions {
+            out_dir: Some(dir.clone()),
+            log: true,
+            plots: true,
+            retention,
+            ..RunOptions::default()
+        };
+        let result = run(&s, options).unwrap();
+        let log = std::fs::read(dir.join("log.csv")).unwrap();
+        let mut summary = serde_json::to_value(&result.summary).unwrap();
+        // Wall-clock figures differ between any two runs.
+        for k in ["wall_s", "realtime_factor", "solver_us"] {
+            summary.as_object_mut().unwrap().remove(k);
+        }
+        assert!(
+            dir.join("fig3_rcm_deviation.png").exists(),
+            "{name}: no figure"
+        );
+        outs.push((log, summary, result.trace));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let (every, bounded) = (&outs[0], &outs[1]);
+    assert!(every.2.len() == s.steps && every.2.stride() == 1);
+    assert_eq!(every.0, bounded.0, "log.csv differs");
+    assert_eq!(every.1, bounded.1, "summary differs");
+    let trace = &bounded.2;
+    assert!(
+        trace.len() <= 101 && trace.len() > 50,
+        "{} rows",
+        trace.len()
+    );
+    assert!(trace.stride() >= s.steps / 101, "stride {}", trace.stride());
+    assert!(trace.tally.periods == s.steps);
+    let period = s.controller.period_s;
+    for (k, t) in trace.t_s.iter().enumerate() {
+        let expected = (k * trace.stride()) as f64 * period;
+        assert_eq!(*t, expected, "row {k}");
+        // The kept row is the period's own.
+        assert_eq!(
+            trace.rcm_error_m[k],
+            every.2.rcm_error_m[k * trace.stride()],
+            "row {k}"
+        );
+    }
+    assert_eq!(trace.q_true.len(), trace.len() * trace.joints);
+}
