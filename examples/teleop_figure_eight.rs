@@ -1,6 +1,8 @@
 //! A hand-controller stand-in for `pivot teleop`, in Rust with the standard library only:
 //! a figure-eight tip velocity as JSON datagrams (scenes/README.md, "Live
-//! tele-operation"), paced to the wall clock, with optional loss, jitter and a pause.
+//! tele-operation"), paced to the wall clock, with optional loss, jitter and a pause;
+//! `--binary` sends the compact 69-byte layout instead (`PVT1`, then little-endian seq,
+//! t, v, w, clutch).
 //!
 //! ```sh
 //! cargo run --release --example teleop-figure-eight -- --to 127.0.0.1:5005 --rate 1000 \
@@ -14,7 +16,7 @@ use std::time::{Duration, Instant};
 
 const USAGE: &str = "usage: teleop-figure-eight [--to HOST:PORT] [--rate HZ] [--seconds S] \
 [--radius M] [--lap S] [--axis A,B] [--loss SHARE] [--jitter-ms MS] [--pause-at S] \
-[--pause-s S] [--seed N]";
+[--pause-s S] [--seed N] [--binary]";
 
 /// What to send; the defaults are the Python sender's.
 #[derive(Debug)]
@@ -34,6 +36,8 @@ struct Options {
     pause_at_s: Option<f64>,
     pause_s: f64,
     seed: u64,
+    /// The binary layout instead of JSON.
+    binary: bool,
 }
 
 impl Default for Options {
@@ -50,6 +54,7 @@ impl Default for Options {
             pause_at_s: None,
             pause_s: 0.0,
             seed: 1,
+            binary: false,
         }
     }
 }
@@ -60,6 +65,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
     while let Some(flag) = it.next() {
         if flag == "-h" || flag == "--help" {
             return Err(USAGE.into());
+        }
+        if flag == "--binary" {
+            o.binary = true;
+            continue;
         }
         let value = it
             .next()
@@ -133,11 +142,22 @@ fn velocity(o: &Options, t: f64) -> [f64; 3] {
     v
 }
 
-fn datagram(seq: u64, t: f64, v: [f64; 3]) -> String {
-    format!(
-        "{{\"seq\":{seq},\"t\":{t},\"v\":[{},{},{}],\"w\":[0,0,0],\"clutch\":true}}",
-        v[0], v[1], v[2]
-    )
+fn datagram(seq: u64, t: f64, v: [f64; 3], binary: bool) -> Vec<u8> {
+    if !binary {
+        return format!(
+            "{{\"seq\":{seq},\"t\":{t},\"v\":[{},{},{}],\"w\":[0,0,0],\"clutch\":true}}",
+            v[0], v[1], v[2]
+        )
+        .into_bytes();
+    }
+    // PVT1, seq, t, v, w (zero), clutch closed: 69 bytes, little-endian.
+    let mut out = b"PVT1".to_vec();
+    out.extend_from_slice(&seq.to_le_bytes());
+    for x in [t, v[0], v[1], v[2], 0.0, 0.0, 0.0] {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    out.push(1);
+    out
 }
 
 fn send(o: &Options) -> Result<u64, String> {
@@ -165,7 +185,7 @@ fn send(o: &Options) -> Result<u64, String> {
         if !paused && rng.next() >= o.loss {
             // A refused datagram (nobody listening yet) is a lost one, as on a real link.
             if socket
-                .send(datagram(seq, t, velocity(o, t)).as_bytes())
+                .send(&datagram(seq, t, velocity(o, t), o.binary))
                 .is_ok()
             {
                 sent += 1;
@@ -244,5 +264,8 @@ mod tests {
         }
         let o = parse(&args("--axis x,z --loss 0.1 --jitter-ms 2")).unwrap();
         assert_eq!((o.axes, o.loss, o.jitter_s), ([0, 2], 0.1, 2e-3));
+        let o = parse(&args("--binary --rate 500")).unwrap();
+        assert!(o.binary && o.rate_hz == 500.0);
+        assert_eq!(datagram(3, 0.5, [1.0, 2.0, 3.0], true).len(), 69);
     }
 }

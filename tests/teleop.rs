@@ -348,10 +348,11 @@ fn bad_teleop_settings_are_refused_with_their_key() {
     }
 }
 
-/// The bundled Rust sender drives a live run: its figure-eight at 1 kHz reaches the twin
-/// (the packets counted), the tip follows it, and nothing unsafe happens.
+/// The bundled Rust sender drives a live run in either layout: its figure-eight at 1 kHz
+/// reaches the twin (the packets counted, none malformed), the tip follows it, and nothing
+/// unsafe happens.
 #[test]
-fn the_bundled_rust_sender_drives_a_live_run() {
+fn the_bundled_rust_sender_drives_a_live_run_in_json_and_binary() {
     let sender = std::path::Path::new(env!("CARGO_BIN_EXE_pivot"))
         .parent()
         .unwrap()
@@ -361,13 +362,13 @@ fn the_bundled_rust_sender_drives_a_live_run() {
         "{} is missing: `cargo test --workspace` builds it (or `cargo build --example teleop-figure-eight`)",
         sender.display()
     );
-    let dir = scratch("teleop-rust-sender");
-    let port = free_port();
-    let child = spawn_teleop(port, &dir, &[]);
-    sleep(Duration::from_millis(200));
-    let to = format!("127.0.0.1:{port}");
-    let sent = Command::new(&sender)
-        .args([
+    for layout in [None, Some("--binary")] {
+        let dir = scratch("teleop-rust-sender");
+        let port = free_port();
+        let child = spawn_teleop(port, &dir, &[]);
+        sleep(Duration::from_millis(200));
+        let to = format!("127.0.0.1:{port}");
+        let mut args = vec![
             "--to",
             &to,
             "--seconds",
@@ -376,33 +377,35 @@ fn the_bundled_rust_sender_drives_a_live_run() {
             "0.01",
             "--lap",
             "2",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        sent.status.success(),
-        "{}",
-        String::from_utf8_lossy(&sent.stderr)
-    );
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    // About 800 sent at 1 kHz; a loaded machine delays some, none is malformed.
-    let accepted = s["teleop"]["accepted"].as_u64().unwrap();
-    assert!(accepted > 300, "{}", s["teleop"]);
-    assert_eq!(s["teleop"]["dropped"], 0, "{}", s["teleop"]);
-    assert!(
-        s["tip"]["achieved_path_m"].as_f64().unwrap() > 1e-3,
-        "{}",
-        s["tip"]
-    );
-    for k in ["position", "velocity", "acceleration"] {
-        assert_eq!(s["violations"][k], 0, "{k}");
+        ];
+        args.extend(layout);
+        let sent = Command::new(&sender).args(&args).output().unwrap();
+        assert!(
+            sent.status.success(),
+            "{}",
+            String::from_utf8_lossy(&sent.stderr)
+        );
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            matches!(out.status.code(), Some(0 | 1)),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        // About 800 sent at 1 kHz; a loaded machine delays some, none is malformed.
+        let accepted = s["teleop"]["accepted"].as_u64().unwrap();
+        assert!(accepted > 300, "{layout:?}: {}", s["teleop"]);
+        assert_eq!(s["teleop"]["dropped"], 0, "{layout:?}: {}", s["teleop"]);
+        assert!(
+            s["tip"]["achieved_path_m"].as_f64().unwrap() > 1e-3,
+            "{layout:?}: {}",
+            s["tip"]
+        );
+        for k in ["position", "velocity", "acceleration"] {
+            assert_eq!(s["violations"][k], 0, "{layout:?}: {k}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -32,6 +32,61 @@ struct Datagram {
     clutch: bool,
 }
 
+/// The compact binary datagram for 1 kHz senders: the magic `PVT1`, then little-endian
+/// `seq` (u64), `t` (f64, s), `v` (3 × f64, m/s), `w` (3 × f64, rad/s) and `clutch` (u8,
+/// 0 or 1): 69 bytes.
+pub const BINARY_MAGIC: &[u8; 4] = b"PVT1";
+pub const BINARY_LEN: usize = 69;
+
+impl Datagram {
+    /// A datagram in either layout: binary when it starts with [`BINARY_MAGIC`], else JSON.
+    /// `None` when it is neither (the `malformed` count).
+    fn parse(bytes: &[u8]) -> Option<Self> {
+        if !bytes.starts_with(BINARY_MAGIC) {
+            return serde_json::from_slice(bytes).ok();
+        }
+        if bytes.len() != BINARY_LEN {
+            return None;
+        }
+        let word = |i: usize| -> [u8; 8] {
+            bytes[4 + 8 * i..12 + 8 * i]
+                .try_into()
+                .expect("eight bytes")
+        };
+        let f = |i: usize| f64::from_le_bytes(word(i));
+        let clutch = match bytes[BINARY_LEN - 1] {
+            0 => false,
+            1 => true,
+            _ => return None,
+        };
+        Some(Self {
+            seq: u64::from_le_bytes(word(0)),
+            t: f(1),
+            v: [f(2), f(3), f(4)],
+            w: [f(5), f(6), f(7)],
+            clutch,
+        })
+    }
+}
+
+/// The binary layout of a datagram (for senders and tests): see [`BINARY_MAGIC`].
+pub fn binary_datagram(
+    seq: u64,
+    t: f64,
+    v: [f64; 3],
+    w: [f64; 3],
+    clutch: bool,
+) -> [u8; BINARY_LEN] {
+    let mut out = [0u8; BINARY_LEN];
+    out[..4].copy_from_slice(BINARY_MAGIC);
+    out[4..12].copy_from_slice(&seq.to_le_bytes());
+    for (i, x) in [t, v[0], v[1], v[2], w[0], w[1], w[2]].iter().enumerate() {
+        out[12 + 8 * i..20 + 8 * i].copy_from_slice(&x.to_le_bytes());
+    }
+    out[BINARY_LEN - 1] = u8::from(clutch);
+    out
+}
+
 /// Settings of the live input (`[teleop]` in a scene).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TeleopConfig {
@@ -179,7 +234,7 @@ impl Teleop {
                 self.counts.oversized += 1;
                 continue;
             }
-            let Ok(d) = serde_json::from_slice::<Datagram>(&self.buf[..len]) else {
+            let Some(d) = Datagram::parse(&self.buf[..len]) else {
                 self.counts.malformed += 1;
                 continue;
             };
@@ -325,5 +380,37 @@ impl Observer for StateSender {
 
     fn finish(&mut self) -> Result<(), String> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_layouts_read_the_same_datagram() {
+        let b = binary_datagram(17, 12.345, [0.1, -0.2, 0.3], [0.0, 0.5, -1e-9], true);
+        let d = Datagram::parse(&b).expect("binary");
+        assert_eq!(
+            (d.seq, d.t, d.v, d.w, d.clutch),
+            (17, 12.345, [0.1, -0.2, 0.3], [0.0, 0.5, -1e-9], true)
+        );
+        let j = br#"{"seq": 17, "t": 12.345, "v": [0.1, -0.2, 0.3], "w": [0.0, 0.5, -1e-9], "clutch": true}"#;
+        let d = Datagram::parse(j).expect("json");
+        assert_eq!(
+            (d.seq, d.t, d.v, d.w, d.clutch),
+            (17, 12.345, [0.1, -0.2, 0.3], [0.0, 0.5, -1e-9], true)
+        );
+        // Short, long, or with a clutch byte other than 0 or 1: malformed.
+        assert!(Datagram::parse(&b[..68]).is_none());
+        assert!(Datagram::parse(&[&b[..], &[0]].concat()).is_none());
+        let mut bad = b;
+        bad[68] = 2;
+        assert!(Datagram::parse(&bad).is_none());
+        assert!(
+            !Datagram::parse(&binary_datagram(1, 0.0, [0.0; 3], [0.0; 3], false))
+                .unwrap()
+                .clutch
+        );
     }
 }
