@@ -412,15 +412,47 @@ impl Trace {
         };
         let period = self.tally.periods - 1;
         if !period.is_multiple_of(self.stride) {
-            self.keep_rows(|k, len| k + 1 < len);
+            self.truncate_rows(self.len() - 1);
         } else if self.len() > rows {
-            self.keep_rows(|k, _| k % 2 == 0);
+            self.keep_rows(|k| k % 2 == 0);
             self.stride *= 2;
         }
     }
 
-    /// Keeps the rows `keep(row, rows)` says, in order, in every series.
-    fn keep_rows(&mut self, keep: impl Fn(usize, usize) -> bool) {
+    /// Keeps the first `rows` rows of every series (cheap: no row moves).
+    fn truncate_rows(&mut self, rows: usize) {
+        let n = self.joints;
+        self.t_s.truncate(rows);
+        for series in [
+            &mut self.q_cmd,
+            &mut self.dq_cmd,
+            &mut self.dq_lo,
+            &mut self.dq_hi,
+        ] {
+            series.truncate(rows * n);
+        }
+        if self.measured() {
+            self.q_true.truncate(rows * n);
+            self.dq_true.truncate(rows * n);
+            self.port.truncate(rows);
+        }
+        self.scale.truncate(rows);
+        self.status.truncate(rows);
+        self.saturated.truncate(rows);
+        self.rcm_error_m.truncate(rows);
+        self.insertion_depth_m.truncate(rows);
+        self.twist_cmd.truncate(rows);
+        self.twist_ach.truncate(rows);
+        self.deviation_rad.truncate(rows);
+        self.solve_us.truncate(rows);
+        self.estop.truncate(rows);
+        self.held.truncate(rows);
+        self.rcm_lost.truncate(rows);
+        self.insertion_limited.truncate(rows);
+    }
+
+    /// Keeps the rows `keep(row)` says, in order, in every series (once per halving).
+    fn keep_rows(&mut self, keep: impl Fn(usize) -> bool) {
         fn filter<T: Copy>(v: &mut Vec<T>, width: usize, keep: &dyn Fn(usize) -> bool) {
             if width == 0 || v.is_empty() {
                 return;
@@ -434,8 +466,6 @@ impl Trace {
             }
             v.truncate(at);
         }
-        let len = self.len();
-        let keep = |k: usize| keep(k, len);
         let n = self.joints;
         filter(&mut self.t_s, 1, &keep);
         for series in [
