@@ -11,6 +11,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod chain;
+mod description;
 mod error;
 mod lint;
 pub use lint::joint_limit_line;
@@ -19,4 +20,7 @@ pub mod text;
 mod trig;
 
 pub use chain::{Chain, ChainData, JointKind, JointSpec, LinkId};
+pub use description::{
+    Inertial, JointDescription, JointMotion, LinkDescription, RobotDescription, Shape, Visual,
+};
 pub use error::KinematicsError;

@@ -6,28 +6,17 @@ use std::path::{Path, PathBuf};
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit, Vector3};
 
 use crate::chain::{Axis, FixedRotation, Motion, Segment};
-use crate::{Chain, JointKind, JointSpec, KinematicsError};
+use crate::{Chain, JointKind, JointSpec, KinematicsError, RobotDescription};
 
 impl Chain {
-    /// Reads a URDF file and extracts the serial chain from `base` down to `tip`.
+    /// Reads a URDF file and extracts the serial chain from `base` down to `tip` (the
+    /// chain of [`RobotDescription::from_urdf_file`]).
     pub fn from_urdf_file(
         path: impl AsRef<Path>,
         base: &str,
         tip: &str,
     ) -> Result<Chain, KinematicsError> {
-        let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| KinematicsError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        let text = crate::text::decode(&path.display().to_string(), bytes).map_err(|e| {
-            KinematicsError::Parse {
-                file: path.to_path_buf(),
-                line: e.line,
-                message: e.message,
-            }
-        })?;
-        Self::from_urdf_str(&text, path, base, tip)
+        RobotDescription::from_urdf_file(path, base, tip).map(|d| d.chain)
     }
 
     /// Like [`Chain::from_urdf_file`] for URDF text already in memory; `file` names it in
@@ -38,16 +27,35 @@ impl Chain {
         base: &str,
         tip: &str,
     ) -> Result<Chain, KinematicsError> {
-        let file = file.as_ref().to_path_buf();
-        crate::lint::check(text, &file)?;
-        // urdf-rs panics on some malformed input deep in its XML layer; never let that out.
-        let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
-        let robot = match parsed {
-            Ok(Ok(robot)) => robot,
-            Ok(Err(e)) => return Err(parse_error(text, file, e.to_string())),
-            Err(_) => return Err(parse_error(text, file, "the XML could not be read".into())),
-        };
-        build(&robot, file, base, tip)
+        RobotDescription::from_urdf_str(text, file, base, tip).map(|d| d.chain)
+    }
+}
+
+/// A URDF file's text (UTF-8, a byte-order mark skipped, bad bytes located).
+pub(crate) fn read_text(path: &Path) -> Result<String, KinematicsError> {
+    let bytes = std::fs::read(path).map_err(|source| KinematicsError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    crate::text::decode(&path.display().to_string(), bytes).map_err(|e| KinematicsError::Parse {
+        file: path.to_path_buf(),
+        line: e.line,
+        message: e.message,
+    })
+}
+
+/// The URDF parsed, after the lint; every failure located in `file`.
+pub(crate) fn parse(text: &str, file: &Path) -> Result<urdf_rs::Robot, KinematicsError> {
+    crate::lint::check(text, file)?;
+    // urdf-rs panics on some malformed input deep in its XML layer; never let that out.
+    match std::panic::catch_unwind(|| urdf_rs::read_from_string(text)) {
+        Ok(Ok(robot)) => Ok(robot),
+        Ok(Err(e)) => Err(parse_error(text, file.to_path_buf(), e.to_string())),
+        Err(_) => Err(parse_error(
+            text,
+            file.to_path_buf(),
+            "the XML could not be read".into(),
+        )),
     }
 }
 
@@ -86,12 +94,13 @@ fn parse_error(text: &str, file: PathBuf, message: String) -> KinematicsError {
     }
 }
 
-fn build(
-    robot: &urdf_rs::Robot,
+/// The chain from `base` to `tip`, and the URDF joints along it (base first).
+pub(crate) fn build<'r>(
+    robot: &'r urdf_rs::Robot,
     file: PathBuf,
     base: &str,
     tip: &str,
-) -> Result<Chain, KinematicsError> {
+) -> Result<(Chain, Vec<&'r urdf_rs::Joint>), KinematicsError> {
     let known = || {
         let mut names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         names.sort_unstable();
@@ -155,7 +164,7 @@ fn build(
     let mut segments = Vec::with_capacity(path.len());
     let mut joints = Vec::new();
     let mut dofs_before_link = vec![0];
-    for joint in path {
+    for &joint in &path {
         let origin = pose(&joint.origin).ok_or_else(|| KinematicsError::InvalidJoint {
             file: file.clone(),
             joint: joint.name.clone(),
@@ -199,13 +208,14 @@ fn build(
         dofs_before_link.push(joints.len());
     }
 
-    Ok(Chain {
+    let chain = Chain {
         source: file.display().to_string(),
         link_names,
         segments,
         joints,
         dofs_before_link,
-    })
+    };
+    Ok((chain, path))
 }
 
 fn pose(p: &urdf_rs::Pose) -> Option<IsometryMatrix3<f64>> {

@@ -1,4 +1,5 @@
-//! The physics twin: the robot as a Rapier (f64) multibody built from its URDF, driven by
+//! The physics twin: the robot as a Rapier (f64) multibody built from its URDF description
+//! (`pivot_kinematics::RobotDescription`), driven by
 //! joint motors the way a position-controlled arm is; the trocar as a dynamic cannula held
 //! by a compliant body wall; and Parry measurements of what really happens at the port.
 //!
@@ -8,12 +9,10 @@
 mod convert;
 pub mod encoder;
 pub mod measure;
-pub mod model;
 pub mod plant;
 pub mod trocar;
 
 pub use encoder::{Encoder, EncoderConfig};
 pub use measure::{port_geometry, PortMeasurement};
-pub use model::{ModelError, RobotModel};
 pub use plant::{MotorGains, PlantConfig, PlantError, RobotPlant};
 pub use trocar::{Trocar, TrocarConfig};

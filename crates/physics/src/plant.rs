@@ -4,13 +4,14 @@
 //! as a position-controlled arm is.
 
 use nalgebra::{Isometry3, Matrix6xX, Point3, Vector3};
-use pivot_kinematics::{Chain, ChainData, LinkId};
+use pivot_kinematics::{
+    Chain, ChainData, JointMotion, LinkDescription, LinkId, RobotDescription, Shape,
+};
 use rapier3d_f64::glamx::{DQuat, DVec3};
 use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
 
 use crate::convert;
-use crate::model::{JointMotion, Primitive, RobotModel};
 
 /// Robot colliders touch only the environment (the trocar), never each other: adjacent
 /// link cylinders overlap at every joint.
@@ -90,23 +91,24 @@ fn motor_axis(motion: JointMotion) -> JointAxis {
     }
 }
 
-fn collider(primitive: &Primitive) -> ColliderBuilder {
-    match primitive {
+/// The collider of a URDF collision shape; meshes and capsules are not simulated (none in
+/// our models).
+fn collider(shape: &Shape) -> Option<ColliderBuilder> {
+    Some(match shape {
         // Parry's cylinders run along y, URDF's along z.
-        Primitive::Cylinder { radius, length } => ColliderBuilder::capsule_y(length / 2.0, *radius),
-        Primitive::Sphere { radius } => ColliderBuilder::ball(*radius),
-        Primitive::Box { size } => {
-            ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
-        }
-    }
+        Shape::Cylinder { radius, length } => ColliderBuilder::capsule_y(length / 2.0, *radius),
+        Shape::Sphere { radius } => ColliderBuilder::ball(*radius),
+        Shape::Box { size } => ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+        Shape::Capsule { .. } | Shape::Mesh { .. } => return None,
+    })
 }
 
-fn mass_properties(link: &crate::model::LinkModel) -> Option<MassProperties> {
+fn mass_properties(link: &LinkDescription) -> Option<MassProperties> {
     let m = link.inertial.as_ref()?;
     let t = &m.inertia;
     Some(MassProperties::with_inertia_matrix(
         convert::point(&m.com),
-        m.mass,
+        m.mass_kg,
         rapier3d_f64::glamx::DMat3::from_cols_array(&[
             t[(0, 0)],
             t[(1, 0)],
@@ -123,7 +125,11 @@ fn mass_properties(link: &crate::model::LinkModel) -> Option<MassProperties> {
 
 impl RobotPlant {
     /// Builds the robot at rest at `q0` (rad or m, moving joints in chain order).
-    pub fn new(model: &RobotModel, q0: &[f64], config: &PlantConfig) -> Result<Self, PlantError> {
+    pub fn new(
+        model: &RobotDescription,
+        q0: &[f64],
+        config: &PlantConfig,
+    ) -> Result<Self, PlantError> {
         let dof = model.moving_joints().count();
         if q0.len() != dof {
             return Err(PlantError::DofMismatch {
@@ -183,15 +189,18 @@ impl RobotPlant {
             }
             let handle = world.insert_body(builder.additional_mass_properties(mass));
             for &l in links {
-                for (origin, primitive) in &model.links[l].collisions {
+                for (origin, shape) in &model.links[l].collisions {
+                    let Some(builder) = collider(shape) else {
+                        continue;
+                    };
                     let mut frame = link_body[l].1 * origin;
-                    if matches!(primitive, Primitive::Cylinder { .. }) {
+                    if matches!(shape, Shape::Cylinder { .. }) {
                         frame *= nalgebra::UnitQuaternion::from_axis_angle(
                             &Vector3::x_axis(),
                             std::f64::consts::FRAC_PI_2,
                         );
                     }
-                    let c = collider(primitive)
+                    let c = builder
                         .position(convert::pose(&frame))
                         .density(0.0)
                         .collision_groups(groups);
@@ -244,13 +253,9 @@ impl RobotPlant {
         Ok(plant)
     }
 
-    /// Turns on gravity compensation with the kinematic model of the same URDF (its
-    /// moving joints must be the plant's, in the same order).
-    pub fn compensate_gravity(
-        &mut self,
-        chain: Chain,
-        model: &RobotModel,
-    ) -> Result<(), PlantError> {
+    /// Turns on gravity compensation with the kinematic model of the same description.
+    pub fn compensate_gravity(&mut self, model: &RobotDescription) -> Result<(), PlantError> {
+        let chain = model.chain.clone();
         if chain.dof() != self.dof() {
             return Err(PlantError::DofMismatch {
                 expected: self.dof(),
@@ -262,7 +267,7 @@ impl RobotPlant {
             .iter()
             .filter_map(|l| {
                 let m = l.inertial.as_ref()?;
-                Some((chain.link(&l.name)?, m.com, m.mass))
+                Some((chain.link(&l.name)?, m.com, m.mass_kg))
             })
             .collect();
         self.compensation = Some(GravityCompensation {

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use pivot_kinematics::Chain;
-use pivot_physics::{MotorGains, PlantConfig, RobotModel, RobotPlant};
+use pivot_kinematics::RobotDescription;
+use pivot_physics::{MotorGains, PlantConfig, RobotPlant};
 use pivot_testkit::Rng;
 
 fn urdf(name: &str) -> PathBuf {
@@ -37,8 +37,8 @@ fn link_poses_match_the_kinematic_model() {
         ("gen3_6dof_rod.urdf", "tool_tip_link"),
     ] {
         let path = urdf(file);
-        let model = RobotModel::from_urdf_file(&path, "base_link", tip).unwrap();
-        let chain = Chain::from_urdf_file(&path, "base_link", tip).unwrap();
+        let model = RobotDescription::from_urdf_file(&path, "base_link", tip).unwrap();
+        let chain = &model.chain;
         let n = chain.dof();
         let mut data = chain.new_data();
         let mut rng = Rng::seeded(7);
@@ -79,12 +79,11 @@ fn link_poses_match_the_kinematic_model() {
 #[test]
 fn motors_track_a_one_radian_per_second_sinusoid_on_every_joint() {
     let path = urdf("gen3_7dof_instrument.urdf");
-    let model = RobotModel::from_urdf_file(&path, "base_link", "tool_tip_link").unwrap();
+    let model = RobotDescription::from_urdf_file(&path, "base_link", "tool_tip_link").unwrap();
     let q0 = [0.0, 0.7, 0.0, 1.9, 0.0, 0.9, 0.0, 0.0, 0.0];
     let n = q0.len();
     let mut plant = RobotPlant::new(&model, &q0, &config(n)).unwrap();
-    let chain = Chain::from_urdf_file(&path, "base_link", "tool_tip_link").unwrap();
-    plant.compensate_gravity(chain, &model).unwrap();
+    plant.compensate_gravity(&model).unwrap();
     let (amp, w) = (0.3, 1.0 / 0.3);
     let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
     let (mut qc, mut dqc) = (vec![0.0; n], vec![0.0; n]);

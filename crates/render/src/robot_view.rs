@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use pivot_kinematics::{Chain, ChainData, LinkId};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use pivot_kinematics::{Chain, ChainData, LinkDescription, LinkId, Shape};
 use pivot_twin::Scene;
 
 use crate::content::{z_onto, FrameContent, Rgba, Solid};
@@ -82,50 +82,32 @@ fn urdf_error(path: &Path, message: impl Into<String>) -> RenderError {
     }
 }
 
-fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    let [x, y, z] = *p.xyz;
-    let [r, pi, ya] = *p.rpy;
-    Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(r, pi, ya),
-    )
-}
-
 impl RobotView {
-    /// Reads the scene's URDF visuals for every link of its chain.
+    /// The visuals of every link of the scene's chain, from its robot description, in
+    /// the URDF's order.
     pub fn new(scene: &Scene) -> Result<RobotView, RenderError> {
         let path = scene.urdf.as_path();
-        let text = std::fs::read_to_string(path).map_err(|e| urdf_error(path, e.to_string()))?;
-        // urdf-rs panics on some malformed input; the scene loader already read this file.
-        let robot = std::panic::catch_unwind(|| urdf_rs::read_from_string(&text))
-            .map_err(|_| urdf_error(path, "the URDF parser failed"))?
-            .map_err(|e| urdf_error(path, e.to_string()))?;
-        let named: Vec<(String, Rgba)> = robot
-            .materials
-            .iter()
-            .filter_map(|m| m.color.as_ref().map(|c| (m.name.clone(), colour(&c.rgba))))
-            .collect();
         let chain = scene.chain.clone();
+        let mut links: Vec<&LinkDescription> = scene.robot.links.iter().collect();
+        links.sort_by_key(|l| l.urdf_order);
         let mut parts = Vec::new();
-        for link in &robot.links {
+        for link in links {
             let Some(id) = chain.link(&link.name) else {
                 continue; // off the base → tip chain
             };
-            for visual in &link.visual {
-                let solid = match &visual.geometry {
-                    urdf_rs::Geometry::Box { size } => Solid::Box {
-                        size: Vector3::from(**size),
-                    },
-                    urdf_rs::Geometry::Cylinder { radius, length } => Solid::Cylinder {
+            for visual in &link.visuals {
+                let solid = match &visual.shape {
+                    Shape::Box { size } => Solid::Box { size: *size },
+                    Shape::Cylinder { radius, length } => Solid::Cylinder {
                         radius: *radius,
                         length: *length,
                     },
-                    urdf_rs::Geometry::Capsule { radius, length } => Solid::Cylinder {
+                    Shape::Capsule { radius, length } => Solid::Cylinder {
                         radius: *radius,
                         length: *length + 2.0 * radius,
                     },
-                    urdf_rs::Geometry::Sphere { radius } => Solid::Sphere { radius: *radius },
-                    urdf_rs::Geometry::Mesh { filename, .. } => {
+                    Shape::Sphere { radius } => Solid::Sphere { radius: *radius },
+                    Shape::Mesh { filename } => {
                         return Err(urdf_error(
                             path,
                             format!(
@@ -136,22 +118,11 @@ impl RobotView {
                         ))
                     }
                 };
-                let colour = visual.material.as_ref().map_or(DEFAULT_VISUAL, |m| {
-                    m.color
-                        .as_ref()
-                        .map(|c| colour(&c.rgba))
-                        .unwrap_or_else(|| {
-                            named
-                                .iter()
-                                .find(|(n, _)| *n == m.name)
-                                .map_or(DEFAULT_VISUAL, |(_, c)| *c)
-                        })
-                });
                 parts.push(Part {
                     link: id,
-                    local: pose(&visual.origin),
+                    local: visual.origin,
                     solid,
-                    colour,
+                    colour: visual.rgba.as_ref().map_or(DEFAULT_VISUAL, colour),
                 });
             }
         }

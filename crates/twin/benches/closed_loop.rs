@@ -47,7 +47,7 @@ fn whole_runs(c: &mut Criterion) {
 fn stages(c: &mut Criterion) {
     let s = scene("physics");
     let setup = s.physics.as_ref().unwrap();
-    let mut plant = PhysicsPlant::new(setup, &s.chain, &s.initial_q).unwrap();
+    let mut plant = PhysicsPlant::new(setup, &s.robot, &s.initial_q).unwrap();
     let mut ctl =
         VelocityController::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
     let n = s.chain.dof();

@@ -3,7 +3,7 @@
 //! at the port after every step.
 
 use nalgebra::Vector3;
-use pivot_kinematics::Chain;
+use pivot_kinematics::RobotDescription;
 use pivot_physics::{port_geometry, Encoder, PlantError, PortMeasurement, RobotPlant, Trocar};
 
 use crate::plant::{Plant, Truth};
@@ -23,9 +23,14 @@ pub struct PhysicsPlant {
 }
 
 impl PhysicsPlant {
-    pub fn new(setup: &PhysicsSetup, chain: &Chain, q0: &[f64]) -> Result<Self, PlantError> {
-        let mut robot = RobotPlant::new(&setup.model, q0, &setup.plant)?;
-        robot.compensate_gravity(chain.clone(), &setup.model)?;
+    /// The plant of `setup` for the robot `model`, at rest at `q0`.
+    pub fn new(
+        setup: &PhysicsSetup,
+        model: &RobotDescription,
+        q0: &[f64],
+    ) -> Result<Self, PlantError> {
+        let mut robot = RobotPlant::new(model, q0, &setup.plant)?;
+        robot.compensate_gravity(model)?;
         let trocar = Trocar::insert(&mut robot.world, &setup.trocar);
         let n = robot.dof();
         let mut plant = Self {

@@ -154,7 +154,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     let period = scene.controller.period_s;
     let mut ctl = Controller::new(scene)?;
     let mut plant: Box<dyn Plant> = match &scene.physics {
-        Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.chain, &scene.initial_q)?),
+        Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.robot, &scene.initial_q)?),
         None => Box::new(IdealPlant::new(&scene.initial_q)),
     };
     let tolerances = scene.physics.as_ref().map(|p| Tolerances {

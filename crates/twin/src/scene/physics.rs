@@ -1,17 +1,14 @@
 //! The `[physics]`, `[encoder]` and `[trocar.body]` sections: the physics plant's set-up,
 //! checked and located.
 
-use std::path::Path;
-
 use nalgebra::{Point3, Vector3};
-use pivot_kinematics::Chain;
+use pivot_kinematics::{JointDescription, RobotDescription, Shape};
 
 use super::resolve::{finite3, Locator};
 use super::schema::SceneFile;
 use super::SceneError;
 
-use pivot_physics::model::Primitive;
-use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, RobotModel, TrocarConfig};
+use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, TrocarConfig};
 
 use super::checks::{
     at_most, readable, MAX_CAPSULES, MAX_ENCODER_ERROR_RAD, MAX_SOLVER_ITERATIONS,
@@ -21,11 +18,10 @@ use super::checks::{
 /// Everything the physics plant needs, checked.
 #[derive(Clone, Debug)]
 pub struct PhysicsSetup {
-    pub model: RobotModel,
     pub plant: PlantConfig,
     pub encoder: EncoderConfig,
     pub trocar: TrocarConfig,
-    /// Link indices (in `model`) of the shaft's start and end.
+    /// Link indices (in the scene's `RobotDescription`) of the shaft's start and end.
     pub shaft: (usize, usize),
     pub push_n: Vector3<f64>,
     pub push_start_s: f64,
@@ -38,8 +34,7 @@ pub struct PhysicsSetup {
 #[allow(clippy::too_many_arguments)]
 pub(super) fn physics_setup(
     file: &SceneFile,
-    urdf: &Path,
-    chain: &Chain,
+    model: &RobotDescription,
     period: f64,
     registered: &Point3<f64>,
     shaft_axis: &Vector3<f64>,
@@ -47,9 +42,12 @@ pub(super) fn physics_setup(
 ) -> Result<PhysicsSetup, SceneError> {
     let r = &file.robot;
     let p = &file.physics;
-    let model = RobotModel::from_urdf_file(urdf, &r.base, &r.tip)
-        .map_err(|e| at.error("robot.urdf", e.to_string()))?;
-    let names: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
+    let names: Vec<&str> = model
+        .chain
+        .joints()
+        .iter()
+        .map(|j| j.name.as_str())
+        .collect();
     for name in p.joints.keys() {
         if !names.contains(&name.as_str()) {
             return Err(at.error(
@@ -85,7 +83,7 @@ pub(super) fn physics_setup(
             (&format!("{key}.damping"), g.damping),
         ])?;
         if o.max_force.is_none() && !(g.max_force.is_finite() && g.max_force > 0.0) {
-            return Err(urdf_effort_fault(urdf, &j.name, g.max_force));
+            return Err(urdf_effort_fault(model, j, g.max_force));
         }
         at.positive(&[(&format!("{key}.max_force"), g.max_force)])?;
         debug_assert_eq!(names[k], j.name);
@@ -127,7 +125,7 @@ pub(super) fn physics_setup(
         .collisions
         .iter()
         .find_map(|(_, c)| match c {
-            Primitive::Cylinder { radius, .. } => Some(*radius),
+            Shape::Cylinder { radius, .. } => Some(*radius),
             _ => None,
         })
         .ok_or_else(|| {
@@ -214,7 +212,6 @@ pub(super) fn physics_setup(
         push_duration_s: b.push_duration_s,
         position_tolerance_rad: p.position_tolerance_rad,
         velocity_tolerance: p.velocity_tolerance,
-        model,
     };
     body_wall_integrable(&setup.trocar, period, at)?;
     Ok(setup)
@@ -222,22 +219,23 @@ pub(super) fn physics_setup(
 
 /// A joint whose URDF effort cannot be the motor's maximum force, reported at the URDF's
 /// line (the URDF is at fault unless the scene overrides it).
-fn urdf_effort_fault(urdf: &Path, joint: &str, effort: f64) -> SceneError {
-    let file = urdf.display().to_string();
-    let line = std::fs::read(urdf)
-        .ok()
-        .and_then(|bytes| pivot_kinematics::text::decode(&file, bytes).ok())
-        .and_then(|text| pivot_kinematics::joint_limit_line(&text, joint));
+fn urdf_effort_fault(
+    model: &RobotDescription,
+    joint: &JointDescription,
+    effort: f64,
+) -> SceneError {
     SceneError::new(
-        file,
+        model.file.display().to_string(),
         format!(
-            "joint \"{joint}\": effort {}: the physics plant needs a positive effort limit \
-             (the motor's maximum force); give one here or set physics.joints.{joint}.max_force \
+            "joint \"{}\": effort {}: the physics plant needs a positive effort limit \
+             (the motor's maximum force); give one here or set physics.joints.{}.max_force \
              in the scene",
-            readable(effort)
+            joint.name,
+            readable(effort),
+            joint.name
         ),
     )
-    .at_line(line)
+    .at_line(joint.limit_line)
 }
 
 /// The body wall's springs must be integrable at the control period (the physics step):

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Point3, Vector3};
 use pivot_control::{AccelerationConfig, ControllerConfig};
-use pivot_kinematics::Chain;
+use pivot_kinematics::{Chain, RobotDescription};
 use pivot_sns::AccelerationBoxKind;
 use pivot_sns::{JointLimits, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
@@ -33,6 +33,10 @@ pub struct Scene {
     pub path: PathBuf,
     /// The file's content after overrides.
     pub file: SceneFile,
+    /// The robot as its URDF describes it (read once): the physics and the renderer are
+    /// built from it.
+    pub robot: RobotDescription,
+    /// The description's kinematic chain (`robot.chain`), for the controller.
     pub chain: Chain,
     /// Limits in force, chain order.
     pub limits: Vec<JointLimits>,
@@ -232,8 +236,11 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
 
     let urdf = dir.join(&file.robot.urdf);
     let r = &file.robot;
-    let chain = Chain::from_urdf_file(&urdf, &r.base, &r.tip)
+    // The URDF's one reading: the chain, and the links' inertia, collisions and visuals
+    // for the physics and the renderer.
+    let robot = RobotDescription::from_urdf_file(&urdf, &r.base, &r.tip)
         .map_err(|e| at.error("robot.urdf", e.to_string()))?;
+    let chain = robot.chain.clone();
     for (key, link) in [
         ("robot.shaft_start", &r.shaft_start),
         ("robot.shaft_end", &r.shaft_end),
@@ -332,9 +339,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
 
     let physics = match file.plant {
         PlantKind::Ideal => None,
-        PlantKind::Physics => Some(physics_setup(
-            &file, &urdf, &chain, period, &trocar, &axis, at,
-        )?),
+        PlantKind::Physics => Some(physics_setup(&file, &robot, period, &trocar, &axis, at)?),
     };
 
     let assertions = super::asserts::assertions(&file, at)?;
@@ -439,6 +444,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         path: path.to_path_buf(),
         initial_q: r.initial_q.clone(),
         chain,
+        robot,
         limits,
         trocar,
         controller,
