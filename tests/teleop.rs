@@ -348,11 +348,7 @@ fn bad_teleop_settings_are_refused_with_their_key() {
     }
 }
 
-/// The bundled Rust sender drives a live run in either layout: its figure-eight at 1 kHz
-/// reaches the twin (the packets counted, none malformed), the tip follows it, and nothing
-/// unsafe happens.
-#[test]
-fn the_bundled_rust_sender_drives_a_live_run_in_json_and_binary() {
+fn rust_sender() -> std::path::PathBuf {
     let sender = std::path::Path::new(env!("CARGO_BIN_EXE_pivot"))
         .parent()
         .unwrap()
@@ -362,6 +358,32 @@ fn the_bundled_rust_sender_drives_a_live_run_in_json_and_binary() {
         "{} is missing: `cargo test --workspace` builds it (or `cargo build --example teleop-figure-eight`)",
         sender.display()
     );
+    sender
+}
+
+/// The Rust sender names a bad option and exits 2, sending nothing.
+#[test]
+fn the_rust_sender_refuses_bad_options_by_name() {
+    for (args, named) in [
+        (&["--rate", "nope"][..], "--rate"),
+        (&["--loss", "2"], "--loss"),
+        (&["--axis", "x,x"], "--axis"),
+        (&["--bogus", "1"], "--bogus"),
+        (&["--seconds"], "needs a value"),
+    ] {
+        let r = Command::new(rust_sender()).args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(named), "{args:?}: {err}");
+    }
+}
+
+/// The bundled Rust sender drives a live run in either layout: its figure-eight at 1 kHz
+/// reaches the twin (the packets counted, none malformed), the tip follows it, and nothing
+/// unsafe happens.
+#[test]
+fn the_bundled_rust_sender_drives_a_live_run_in_json_and_binary() {
+    let sender = rust_sender();
     for layout in [None, Some("--binary")] {
         let dir = scratch("teleop-rust-sender");
         let port = free_port();

@@ -17,6 +17,7 @@ pub mod plant;
 pub mod plot;
 pub mod rcm_watch;
 pub mod run;
+mod run_tally;
 pub mod safety_summary;
 pub mod scene;
 pub mod summary;
