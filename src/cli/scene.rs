@@ -394,7 +394,7 @@ fn write_sweep(
                         .enumerate()
                         .map(|(k, &t)| (t, error(k) * 1e3))
                         .collect::<Vec<_>>(),
-                    2400,
+                    plot::MAX_POINTS,
                 ),
             }
         })

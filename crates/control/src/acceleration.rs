@@ -225,7 +225,7 @@ impl AccelerationController {
         st.chain.forward_kinematics(q_measured, &mut st.data)?;
         let rcm = st.rcm.evaluate_acceleration(
             &st.chain,
-            &mut st.data,
+            &st.data,
             trocar,
             dq_measured,
             self.config.rcm,
@@ -236,7 +236,7 @@ impl AccelerationController {
         let t = self.config.period_s;
         st.tip.evaluate_acceleration(
             &st.chain,
-            &mut st.data,
+            &st.data,
             input_twist,
             dq_measured,
             self.config.tip_accel_gain,

@@ -107,6 +107,7 @@ impl ControllerError {
                     E::NonFiniteBox { .. }
                         | E::NonFiniteJacobian { .. }
                         | E::NonFiniteTarget { .. }
+                        | E::NonFiniteBias { .. }
                         | E::NonFiniteSolution { .. }
                         | E::NonFiniteResidual { .. }
                 )
@@ -382,10 +383,5 @@ impl VelocityController {
             tip_twist: st.tip.achieved(&self.dq_command),
             insertion_limited,
         })
-    }
-
-    /// The tip twist J_tip q̇ the last command achieves at the last measured q.
-    pub fn achieved_tip_twist(&self) -> Vector6<f64> {
-        self.stack.tip.achieved(&self.dq_command)
     }
 }

@@ -1,7 +1,10 @@
-//! The velocity-level controller of the paper's Section II, one period at a time:
-//! joint box constraints from the commanded state and the limits in force, the RCM task
-//! (priority 1) and the tool-tip task (priority 2) at the measured configuration, SNS, and
-//! integration of q̇ into the joint position command the robot receives.
+//! The paper's two controllers, one period at a time. At velocity level (Section II,
+//! `controller.rs`): joint box constraints from the commanded state and the limits in force,
+//! the RCM task (priority 1) and the tool-tip task (priority 2) at the measured
+//! configuration, SNS, and integration of q̇ into the joint position command the robot
+//! receives. At acceleration level (Section III, `acceleration.rs`): the extended
+//! acceleration box, the biased tasks, SNS on q̈, the software e-stop and the look-ahead.
+//! Both keep the insertion range (`insertion.rs`) and can stop on the path (`braking.rs`).
 //!
 //! Physics-free and IO-free: a plant (ideal or simulated) and the scene runner sit around
 //! it. After construction a step allocates nothing.

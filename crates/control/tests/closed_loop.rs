@@ -74,8 +74,7 @@ fn run(limits: Vec<JointLimits>, seconds: f64, radius: f64, hz: f64) -> Run {
         q.copy_from_slice(report.q_command);
         dq.copy_from_slice(report.dq);
         if met {
-            let achieved = ctl.achieved_tip_twist();
-            out.max_tip_error = out.max_tip_error.max((achieved - twist).amax());
+            out.max_tip_error = out.max_tip_error.max((report.tip_twist - twist).amax());
         }
     }
     out

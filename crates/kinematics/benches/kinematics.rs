@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
             chain.forward_kinematics(black_box(q), &mut data).unwrap();
             chain.point_jacobian(&data, tip, &origin, &mut jac);
             let bias = chain
-                .point_bias_acceleration(&mut data, tip, &origin, black_box(dq))
+                .point_bias_acceleration(&data, tip, &origin, black_box(dq))
                 .unwrap();
             black_box((&jac, bias));
         })

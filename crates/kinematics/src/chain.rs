@@ -298,7 +298,7 @@ impl Chain {
     /// a prismatic one adds the Coriolis term 2 ω × z q̇ to the point's acceleration.
     pub fn point_bias_acceleration(
         &self,
-        data: &mut ChainData,
+        data: &ChainData,
         link: LinkId,
         point: &Point3<f64>,
         dq: &[f64],

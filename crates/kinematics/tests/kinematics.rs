@@ -293,7 +293,7 @@ fn bias_acceleration_matches_finite_differences_of_j_times_qdot() {
             let fd = (jp - jm) / (2.0 * h);
             chain.forward_kinematics(&q, &mut data).unwrap();
             let bias = chain
-                .point_bias_acceleration(&mut data, link, &point, &dq)
+                .point_bias_acceleration(&data, link, &point, &dq)
                 .unwrap();
             let err = (nalgebra::DVector::from_column_slice(bias.as_slice()) - fd).amax();
             assert!(
@@ -390,7 +390,7 @@ fn prismatic_joint_matches_closed_form() {
     // Centripetal acceleration of the tip about the hinge: −ω² r along the arm.
     let w = 1.5;
     let bias = chain
-        .point_bias_acceleration(&mut data, chain.tip(), &Point3::origin(), &[0.4, w])
+        .point_bias_acceleration(&data, chain.tip(), &Point3::origin(), &[0.4, w])
         .unwrap();
     let want_acc = Vector3::new(-w * w * 0.2 * th.cos(), -w * w * 0.2 * th.sin(), 0.0);
     assert!(
@@ -553,7 +553,7 @@ fn random_urdf_chains_match_finite_differences() {
         let mut data = chain.new_data();
         chain.forward_kinematics(&q, &mut data).unwrap();
         let bias = chain
-            .point_bias_acceleration(&mut data, chain.tip(), &point, &dq)
+            .point_bias_acceleration(&data, chain.tip(), &point, &dq)
             .unwrap();
         let err = (nalgebra::DVector::from_column_slice(bias.as_slice()) - fd_bias).amax();
         assert!(err < 1e-6, "case {case}: |J̇q̇ − fd| = {err:e}\n{urdf}");

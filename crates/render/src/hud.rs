@@ -6,7 +6,7 @@ use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
 
 use crate::RenderError;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+use pivot_twin::plot::FONT;
 
 /// Text drawer for one picture size.
 pub struct Hud {

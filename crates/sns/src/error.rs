@@ -24,6 +24,9 @@ pub enum SnsError {
     },
     #[error("tasks[{task}]: target entry {row} is not finite ({value})")]
     NonFiniteTarget { task: usize, row: usize, value: f64 },
+    /// The task's unscaled bias (acceleration level: −J̇q̇ and the feedback terms).
+    #[error("tasks[{task}]: bias entry {row} is not finite ({value})")]
+    NonFiniteBias { task: usize, row: usize, value: f64 },
     #[error("the stack has no joints")]
     NoJoints,
     /// Finite input whose answer overflowed (e.g. entries near 1e308): no command is

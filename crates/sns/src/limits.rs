@@ -76,7 +76,8 @@ pub struct VelocityBoxConfig {
     /// A_max. On by default; off gives the paper's plain form. See [`braking_speed`].
     pub braking: bool,
     /// Also intersect with [q̇_prev − A_max T, q̇_prev + A_max T] (needs the previous
-    /// command), for acceleration-aware velocity control.
+    /// command), for acceleration-aware velocity control. On by default, as in scenes
+    /// (`controller.acceleration_window`).
     pub acceleration_aware: bool,
 }
 
@@ -85,7 +86,7 @@ impl Default for VelocityBoxConfig {
         Self {
             period_s: 1e-3,
             braking: true,
-            acceleration_aware: false,
+            acceleration_aware: true,
         }
     }
 }

@@ -22,7 +22,7 @@ pub(crate) struct BoundedSimplex {
     pub f: Vec<f64>,
     pub lower: Vec<f64>,
     pub upper: Vec<f64>,
-    /// The solution after `solve`.
+    /// The solution after [`BoundedSimplex::maximize`].
     pub x: Vec<f64>,
     tableau: Mat,
     rhs_basic: Vec<f64>,

@@ -161,6 +161,23 @@ fn non_finite_or_inconsistent_input_is_an_error() {
         }
     ));
     assert!(err.to_string().contains("tasks[1]"), "{err}");
+    // A non-finite bias is named as one (a finite target beside it).
+    let bad_bias = DVector::from_vec(vec![f64::NAN, 0.0]);
+    let err = solver
+        .solve(&[Task::with_bias(&j, &dx, &bad_bias)], &ok, &up)
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SnsError::NonFiniteBias {
+                task: 0,
+                row: 0,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("bias"), "{err}");
     assert!(matches!(
         solver.solve(&[Task::new(&j, &dx)], &[-1.0, f64::NAN, -1.0], &up),
         Err(SnsError::NonFiniteBox { joint: 1, .. })

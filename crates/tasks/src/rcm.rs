@@ -144,7 +144,7 @@ impl RcmTask {
     pub fn evaluate_acceleration(
         &mut self,
         chain: &Chain,
-        data: &mut ChainData,
+        data: &ChainData,
         trocar: &Point3<f64>,
         dq: &[f64],
         gains: RcmAccelerationGains,

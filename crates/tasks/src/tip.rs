@@ -65,7 +65,7 @@ impl TipTask {
     pub fn evaluate_acceleration(
         &mut self,
         chain: &Chain,
-        data: &mut ChainData,
+        data: &ChainData,
         input: &Vector6<f64>,
         dq: &[f64],
         accel_gain: f64,

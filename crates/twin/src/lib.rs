@@ -2,8 +2,9 @@
 //! plant interface, the control loop, and what a run leaves behind (trace, log.csv,
 //! summary.json with assertion verdicts, figures).
 //!
-//! Kinematics and the SNS solver stay IO-free in their own crates; everything that reads
-//! or writes files is here.
+//! The SNS solver, the tasks and the controllers stay IO-free in their own crates; the
+//! kinematics crate reads the URDF (its only file); every other file read or written —
+//! scenes, inputs, specs, logs, summaries, figures — is here.
 
 pub mod assertions;
 pub mod campaign;

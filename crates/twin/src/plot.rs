@@ -13,9 +13,11 @@ use crate::run::RunError;
 use crate::summary::Summary;
 use crate::trace::Trace;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+/// DejaVu Sans (its licence beside it in `crates/twin/fonts`), for the figures and the
+/// video's status line.
+pub static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 /// Points per drawn series: enough for a page, small enough for a light SVG.
-const MAX_POINTS: usize = 2400;
+pub const MAX_POINTS: usize = 2400;
 
 fn register_font() {
     static ONCE: Once = Once::new();

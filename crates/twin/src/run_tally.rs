@@ -7,7 +7,7 @@ use pivot_physics::PortMeasurement;
 use pivot_sns::TaskStatus;
 
 use crate::path_summary::PathKeeping;
-use crate::tally::{Episodes, Histogram, Oscillations, Peak, SquareSum};
+use crate::tally::{Episodes, Histogram, Oscillations, Peak, SquareSum, OSCILLATION_WINDOW_S};
 
 /// The summary's figures, accumulated period by period (see `summary.rs` for their
 /// meaning): what lets a summary be written without every row in memory.
@@ -150,7 +150,7 @@ impl RunTally {
                 TaskStatus::Conflict => self.conflict_periods[task] += 1,
                 TaskStatus::Met => {}
             }
-            self.oscillations[task].add(scale[task], t, 0.2);
+            self.oscillations[task].add(scale[task], t, OSCILLATION_WINDOW_S);
         }
         self.periods_with_saturation += usize::from(saturated != 0);
         for (j, c) in self.saturated_per_joint.iter_mut().enumerate() {

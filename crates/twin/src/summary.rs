@@ -42,7 +42,7 @@ pub struct Summary {
     pub acceleration_beyond_amax: usize,
     /// Software e-stops (acceleration level): each braking episode, start and end (s).
     pub estop: Estop,
-    /// Drop-and-recover cycles of a task scale (from ≥ 0.9 to ≤ 0.1 and back to ≥ 0.9
+    /// Drop-and-recover cycles of a task scale (`tally::Oscillations`: from ≥ 0.9 to ≤ 0.1 and back to ≥ 0.9
     /// within 0.2 s), summed over the tasks.
     pub scale_oscillations: usize,
     /// Periods the look-ahead held the robot (acceleration level; 0 when it is off).

@@ -100,8 +100,14 @@ impl Episodes {
     }
 }
 
-/// Drop-and-recover cycles of a scale: from ≥ 0.9 to ≤ 0.1 and back to ≥ 0.9, each step
-/// within `window_s`.
+/// A scale at or above this is high, at or below [`OSCILLATION_LOW`] dropped; a drop and
+/// its recovery each within [`OSCILLATION_WINDOW_S`] make one oscillation.
+pub const OSCILLATION_HIGH: f64 = 0.9;
+pub const OSCILLATION_LOW: f64 = 0.1;
+pub const OSCILLATION_WINDOW_S: f64 = 0.2;
+
+/// Drop-and-recover cycles of a scale: from ≥ [`OSCILLATION_HIGH`] to ≤
+/// [`OSCILLATION_LOW`] and back, each step within `window_s`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Oscillations {
     high_at: Option<f64>,
@@ -111,14 +117,14 @@ pub struct Oscillations {
 
 impl Oscillations {
     pub fn add(&mut self, scale: f64, t_s: f64, window_s: f64) {
-        if scale >= 0.9 {
+        if scale >= OSCILLATION_HIGH {
             if let Some(d) = self.dropped_at.take() {
                 if t_s - d <= window_s {
                     self.count += 1;
                 }
             }
             self.high_at = Some(t_s);
-        } else if scale <= 0.1 && self.dropped_at.is_none() {
+        } else if scale <= OSCILLATION_LOW && self.dropped_at.is_none() {
             if let Some(h) = self.high_at {
                 if t_s - h <= window_s {
                     self.dropped_at = Some(t_s);

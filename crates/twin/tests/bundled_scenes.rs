@@ -1,6 +1,7 @@
-//! Every bundled scene runs headless, passes its assertions and never commands a joint
-//! beyond a limit (checked here again from the trace, independently of the summary); the
-//! paper-velocity scene shows what it claims to show.
+//! Every bundled scene (and each variant a scene's sweep makes) runs headless, passes its
+//! assertions and never commands a joint beyond a limit (checked here again from the
+//! trace, independently of the summary); the Fig. 13 sweep lowers the RCM error as the
+//! gain rises; the example scene in scenes/README.md loads and runs.
 
 use std::path::{Path, PathBuf};
 

@@ -67,7 +67,7 @@ impl Solver {
         self.a0.copy_from(&self.a);
         let damping = Damping {
             threshold: self.config.damping_threshold,
-            max: self.config.max_damping,
+            max: self.config.damping_max,
             rank_tol: 1e-10 * jscale,
         };
 

@@ -84,7 +84,7 @@ pub struct SolverConfig {
     /// damped. In the Jacobian's units (m/rad, 1).
     pub damping_threshold: f64,
     /// λ_max: the damping reached as a singular value goes to zero.
-    pub max_damping: f64,
+    pub damping_max: f64,
     /// Make scales exact: a greedy answer that the KKT check cannot certify goes to an
     /// exact LP, whose scale is taken when larger. For the primary task this includes a
     /// greedy "infeasible"; for lower tasks a dropped task is not LP-checked (see
@@ -103,7 +103,7 @@ impl Default for SolverConfig {
     fn default() -> Self {
         Self {
             damping_threshold: 1e-3,
-            max_damping: 1e-2,
+            damping_max: 1e-2,
             exact_scale: true,
             residual_tolerance: 1e-9,
             closest_when_infeasible: true,

@@ -53,13 +53,17 @@ pub(super) fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), Sns
                     });
                 }
             }
-            let value = if t.target[row].is_finite() {
-                t.bias(row)
-            } else {
-                t.target[row]
-            };
+            let value = t.target[row];
             if !value.is_finite() {
                 return Err(SnsError::NonFiniteTarget {
+                    task: k,
+                    row,
+                    value,
+                });
+            }
+            let value = t.bias(row);
+            if !value.is_finite() {
+                return Err(SnsError::NonFiniteBias {
                     task: k,
                     row,
                     value,

@@ -406,7 +406,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         tip_infeasible: c.tip_infeasible.into(),
         solver: SolverConfig {
             damping_threshold: c.damping_threshold,
-            max_damping: c.damping_max,
+            damping_max: c.damping_max,
             exact_scale: c.exact_scale,
             ..SolverConfig::default()
         },
