@@ -1,12 +1,63 @@
-//! `pivot run --video/--frames`: a recorder around one run, and its report.
+//! `pivot run --video/--frames`: the flags, a recorder around one run, and its report.
 
 #[cfg(feature = "render")]
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use std::path::PathBuf;
 
 use pivot_twin::Scene;
 
-use super::scene::VideoArgs;
-use super::CliError;
+use super::{input_error, CliError};
+
+/// Rendering flags; they override the scene's `[video]` section.
+#[derive(clap::Args, Debug, Default)]
+pub struct VideoArgs {
+    /// Render the run into an H.264 MP4 (video time = simulated time).
+    #[arg(long, value_name = "FILE.mp4")]
+    pub(super) video: Option<PathBuf>,
+    /// Also (or only) write every frame as a PNG into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub(super) frames: Option<PathBuf>,
+    /// Frames per second of simulated time (default: the scene's, else 30).
+    #[arg(long)]
+    pub(super) fps: Option<f64>,
+    /// Picture size, e.g. 1280x720 (default: the scene's, else 1280x720).
+    #[arg(long, value_parser = parse_size, value_name = "WxH")]
+    pub(super) size: Option<(u32, u32)>,
+}
+
+impl VideoArgs {
+    pub(super) fn wanted(&self) -> bool {
+        self.video.is_some() || self.frames.is_some()
+    }
+
+    /// The flags as scene overrides, so that the scene's checks name them; a value TOML
+    /// cannot carry is refused here, naming the flag.
+    pub(super) fn overrides(&self) -> Result<Vec<String>, CliError> {
+        let mut v = Vec::new();
+        if let Some(fps) = self.fps {
+            // TOML cannot carry NaN as Rust prints it: refuse it here, naming the flag.
+            if !fps.is_finite() {
+                return Err(input_error(format!(
+                    "--fps {fps}: must be a positive number of frames per second"
+                )));
+            }
+            v.push(format!("video.fps={fps:?}"));
+        }
+        if let Some((w, h)) = self.size {
+            v.push(format!("video.size=[{w}, {h}]"));
+        }
+        Ok(v)
+    }
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("\"{text}\": expected WIDTHxHEIGHT in pixels, e.g. 1280x720");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    Ok((
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    ))
+}
 
 /// The file for one run: `out.mp4`, or `out-LABEL.mp4` for a sweep's run.
 #[cfg(feature = "render")]

@@ -9,7 +9,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::assertions::TASK_NAMES;
-use crate::run::RunError;
 use crate::summary::Summary;
 use crate::trace::Trace;
 
@@ -208,6 +207,14 @@ fn draw_figure<DB: DrawingBackend>(
     root.present().map_err(|e| e.to_string())
 }
 
+/// A figure that could not be drawn or written: the file and why.
+#[derive(Debug, thiserror::Error)]
+#[error("plot {}: {message}", path.display())]
+pub struct PlotError {
+    pub path: std::path::PathBuf,
+    pub message: String,
+}
+
 /// Writes `stem.png` and `stem.svg`.
 pub fn save(
     stem: &Path,
@@ -215,11 +222,11 @@ pub fn save(
     panels: &[Panel],
     cols: usize,
     size: (u32, u32),
-) -> Result<(), RunError> {
+) -> Result<(), PlotError> {
     register_font();
     let failed = |path: &Path| {
         let path = path.to_path_buf();
-        move |message| RunError::Plot { path, message }
+        move |message| PlotError { path, message }
     };
     let png = stem.with_extension("png");
     let area = BitMapBackend::new(&png, size).into_drawing_area();
@@ -330,7 +337,7 @@ pub fn run_figures(
     summary: &Summary,
     dir: &Path,
     stopped: &dyn Fn() -> bool,
-) -> Result<(), RunError> {
+) -> Result<(), PlotError> {
     let t = &trace.t_s;
     let scene = &summary.scene;
     let n = trace.joints as u32;

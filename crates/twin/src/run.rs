@@ -73,8 +73,8 @@ pub enum RunError {
     },
     #[error("controller: {0}")]
     Controller(#[from] ControllerError),
-    #[error("plot {}: {message}", path.display())]
-    Plot { path: PathBuf, message: String },
+    #[error("{0}")]
+    Plot(#[from] crate::plot::PlotError),
     #[error("physics plant: {0}")]
     Plant(#[from] pivot_physics::PlantError),
     #[error("{0}")]

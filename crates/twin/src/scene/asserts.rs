@@ -1,7 +1,7 @@
 //! The `[[assert]]` tables: a known metric and a bound that can pass.
 
 use super::checks::readable;
-use super::resolve::Locator;
+use super::locate::Locator;
 use super::schema::SceneFile;
 use super::SceneError;
 use crate::assertions::{Assertion, Metric};

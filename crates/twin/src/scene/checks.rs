@@ -2,7 +2,7 @@
 //! many capsules and joints, how long a name; gains and physical magnitudes a run can
 //! take; where an array of the wrong length is; and numbers printed as a person writes them.
 
-use super::resolve::Locator;
+use super::locate::Locator;
 use super::schema::{ControllerSection, Level};
 use super::SceneError;
 

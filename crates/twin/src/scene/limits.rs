@@ -3,7 +3,7 @@
 use pivot_kinematics::Chain;
 use pivot_sns::JointLimits;
 
-use super::resolve::Locator;
+use super::locate::Locator;
 use super::schema::SceneFile;
 use super::SceneError;
 

@@ -5,6 +5,7 @@ mod asserts;
 mod checks;
 mod error;
 mod limits;
+mod locate;
 mod motion;
 mod physics;
 mod policy_keys;

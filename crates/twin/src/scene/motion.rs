@@ -5,7 +5,7 @@ use std::path::Path;
 use nalgebra::{Rotation3, Vector3};
 
 use super::checks::{at_most, readable, MAX_ANGULAR_RAD_S, MAX_PATH_SIZE_M, MIN_PERIODS_PER_LAP};
-use super::resolve::{finite3, Locator};
+use super::locate::{finite3, Locator};
 use super::schema::{InputKind, InputSection, SceneFile};
 use super::SceneError;
 

@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Vector3};
 use pivot_kinematics::{JointDescription, RobotDescription, Shape};
 
-use super::resolve::{finite3, Locator};
+use super::locate::{finite3, Locator};
 use super::schema::SceneFile;
 use super::SceneError;
 

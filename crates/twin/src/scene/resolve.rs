@@ -16,6 +16,7 @@ use super::checks::{
     check_gains, periods, readable, wrong_length_array, MAX_JOINTS, MAX_LOOK_AHEAD, MAX_NAME_BYTES,
 };
 use super::limits::joint_limits;
+use super::locate::{finite3, Locator};
 use super::motion::input;
 use super::physics::{physics_setup, PhysicsSetup};
 use super::schema::{Level, PlantKind, SceneFile};
@@ -101,66 +102,8 @@ impl Scene {
                 return Err(err.key(format!("--set {}", overrides.join(" --set "))));
             }
         };
-        let locate = Locator {
-            file: &file_name,
-            map: &map,
-            overridden: &overridden,
-        };
+        let locate = Locator::new(&file_name, &map, &overridden);
         resolve(path, file, &locate)
-    }
-}
-
-/// Turns key paths into located errors.
-pub(super) struct Locator<'a> {
-    file: &'a str,
-    map: &'a SourceMap<'a>,
-    overridden: &'a [(KeyPath, String)],
-}
-
-impl Locator<'_> {
-    pub(super) fn error(&self, key: &str, message: impl Into<String>) -> SceneError {
-        let path = KeyPath::parse(key).unwrap_or_default();
-        let err = SceneError::new(self.file, message);
-        if let Some((_, arg)) = self
-            .overridden
-            .iter()
-            .find(|(k, _)| path.starts_with(k) || k.starts_with(&path))
-        {
-            return err.key(format!("{key} (from --set {arg})"));
-        }
-        err.at_line(self.map.line_of(&path)).key(key)
-    }
-
-    /// Whether the user wrote `key` (in the file or with `--set`), not a default.
-    pub(super) fn written(&self, key: &str) -> bool {
-        let Some(path) = KeyPath::parse(key) else {
-            return false;
-        };
-        self.map.span_of(&path).is_some()
-            || self
-                .overridden
-                .iter()
-                .any(|(k, _)| path.starts_with(k) || k.starts_with(&path))
-    }
-
-    /// Each value must be finite and > 0.
-    pub(super) fn positive(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
-        match values.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            Some((key, v)) => {
-                Err(self.error(key, format!("{} must be a positive number", readable(*v))))
-            }
-            None => Ok(()),
-        }
-    }
-
-    /// Each value must be finite and ≥ 0.
-    pub(super) fn non_negative(&self, values: &[(&str, f64)]) -> Result<(), SceneError> {
-        match values.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
-            Some((key, v)) => {
-                Err(self.error(key, format!("{} must be a finite number ≥ 0", readable(*v))))
-            }
-            None => Ok(()),
-        }
     }
 }
 
@@ -460,12 +403,4 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         teleop,
         file,
     })
-}
-
-pub(super) fn finite3(key: &str, v: [f64; 3], at: &Locator) -> Result<Vector3<f64>, SceneError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(Vector3::from(v))
-    } else {
-        Err(at.error(key, format!("{v:?} is not a finite vector")))
-    }
 }

@@ -2,7 +2,7 @@
 
 use pivot_control::InsertionRange;
 
-use super::resolve::Locator;
+use super::locate::Locator;
 use super::schema::SceneFile;
 use super::SceneError;
 use crate::rcm_watch::RcmWatch;

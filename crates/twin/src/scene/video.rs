@@ -3,7 +3,7 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::resolve::{finite3, Locator};
+use super::locate::{finite3, Locator};
 use super::schema::{CameraView, VideoSection};
 use super::SceneError;
 
