@@ -1,6 +1,6 @@
 //! Figures of a run as PNG and SVG, laid out like the paper's: RCM error and deviation
 //! (Fig. 3), task scales and tip speed (Fig. 4), joint positions and velocities with their
-//! limits dashed (Fig. 5). The font ships in assets/, so no system font library is needed.
+//! limits dashed (Fig. 5). The font ships in crates/twin/fonts, so no system font library is needed.
 
 use std::path::Path;
 use std::sync::Once;

@@ -1,0 +1,226 @@
+//! The structure docs/ARCHITECTURE.md describes, checked on the sources themselves: no
+//! import cycle between the files of a crate, no source file over 500 lines, and the URDF
+//! read in one place (urdf-rs used by the kinematics crate alone).
+
+mod common;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use common::root;
+
+/// The source directories of the crates (and of the command line).
+fn source_roots() -> Vec<PathBuf> {
+    let mut roots = vec![root().join("src")];
+    let mut crates: Vec<PathBuf> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path().join("src"))
+        .filter(|p| p.is_dir())
+        .collect();
+    crates.sort();
+    roots.extend(crates);
+    roots
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// A file's module path in its crate: `scene::resolve` for `scene/resolve.rs`, `scene`
+/// for `scene/mod.rs`, the empty path for `lib.rs` or `main.rs`.
+fn module_of(src: &Path, file: &Path) -> String {
+    let rel = file.strip_prefix(src).unwrap().with_extension("");
+    let parts: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    match parts.as_slice() {
+        [only] if only == "lib" || only == "main" => String::new(),
+        [init @ .., last] if last == "mod" => init.join("::"),
+        all => all.join("::"),
+    }
+}
+
+/// The paths a file names after `crate::` or `super::` (brace groups opened one level),
+/// as module paths of its crate; its tests are left out.
+fn named_paths(text: &str, module: &str) -> Vec<String> {
+    let code = text.split("#[cfg(test)]").next().unwrap_or(text);
+    let parent = module.rsplit_once("::").map_or("", |(p, _)| p).to_string();
+    let mut out = Vec::new();
+    for (prefix, base) in [("crate::", String::new()), ("super::", parent)] {
+        let join = |item: &str| match base.as_str() {
+            "" => item.to_string(),
+            b => format!("{b}::{item}"),
+        };
+        let mut rest = code;
+        while let Some(at) = rest.find(prefix) {
+            // `pivot_crate::` or `my_super::` are other names.
+            let before = rest[..at].chars().last();
+            rest = &rest[at + prefix.len()..];
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            if let Some(group) = rest.strip_prefix('{') {
+                let end = group.find('}').unwrap_or(group.len());
+                for item in group[..end].split(',') {
+                    let item = item.split_whitespace().next().unwrap_or("");
+                    if !item.is_empty() {
+                        out.push(join(item));
+                    }
+                }
+            } else {
+                let end = rest
+                    .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
+                    .unwrap_or(rest.len());
+                out.push(join(rest[..end].trim_end_matches(':')));
+            }
+        }
+    }
+    out
+}
+
+/// Module → the other modules of its crate it imports from.
+fn import_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let modules: BTreeMap<String, PathBuf> = files
+        .iter()
+        .map(|f| (module_of(src, f), f.clone()))
+        .collect();
+    let mut graph = BTreeMap::new();
+    for (module, file) in &modules {
+        let text = std::fs::read_to_string(file).unwrap();
+        let mut deps = BTreeSet::new();
+        for path in named_paths(&text, module) {
+            // The longest module the path names (an item's path names its module).
+            let parts: Vec<&str> = path.split("::").collect();
+            if let Some(m) = (1..=parts.len())
+                .rev()
+                .map(|k| parts[..k].join("::"))
+                .find(|m| modules.contains_key(m))
+            {
+                if &m != module && !m.is_empty() {
+                    deps.insert(m);
+                }
+            }
+        }
+        graph.insert(module.clone(), deps);
+    }
+    graph
+}
+
+/// A cycle through `start`, if there is one (depth-first).
+fn cycle_from(graph: &BTreeMap<String, BTreeSet<String>>, start: &str) -> Option<Vec<String>> {
+    fn walk(
+        graph: &BTreeMap<String, BTreeSet<String>>,
+        start: &str,
+        path: &mut Vec<String>,
+        seen: &mut BTreeSet<String>,
+    ) -> bool {
+        let at = path.last().unwrap().clone();
+        for next in &graph[&at] {
+            if next == start {
+                return true;
+            }
+            if seen.insert(next.clone()) {
+                path.push(next.clone());
+                if walk(graph, start, path, seen) {
+                    return true;
+                }
+                path.pop();
+            }
+        }
+        false
+    }
+    let mut path = vec![start.to_string()];
+    let mut seen = BTreeSet::from([start.to_string()]);
+    walk(graph, start, &mut path, &mut seen).then_some(path)
+}
+
+#[test]
+fn no_file_imports_from_a_file_that_imports_from_it() {
+    let mut cycles = Vec::new();
+    for src in source_roots() {
+        let graph = import_graph(&src);
+        for module in graph.keys() {
+            if let Some(c) = cycle_from(&graph, module) {
+                cycles.push(format!("{}: {} → {module}", src.display(), c.join(" → ")));
+                break; // one per crate is enough to read
+            }
+        }
+    }
+    assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
+}
+
+/// The checker sees a cycle where there is one: two files naming each other, directly and
+/// through a brace group, and `super::` from a nested module.
+#[test]
+fn the_cycle_check_finds_a_planted_cycle() {
+    let dir = common::scratch("architecture");
+    let src = dir.join("src");
+    std::fs::create_dir_all(src.join("scene")).unwrap();
+    std::fs::write(src.join("lib.rs"), "mod run; mod plot; mod scene;\n").unwrap();
+    std::fs::write(src.join("run.rs"), "use crate::{log, plot};\n").unwrap();
+    std::fs::write(src.join("plot.rs"), "use crate::run::RunError;\n").unwrap();
+    std::fs::write(src.join("scene/mod.rs"), "mod a; mod b;\n").unwrap();
+    std::fs::write(src.join("scene/a.rs"), "use super::b::Thing;\n").unwrap();
+    std::fs::write(src.join("scene/b.rs"), "use pivot_crate::x; fn f() {}\n").unwrap();
+    let graph = import_graph(&src);
+    assert!(
+        graph["run"].contains("plot") && graph["plot"].contains("run"),
+        "{graph:?}"
+    );
+    assert!(cycle_from(&graph, "run").is_some());
+    assert!(graph["scene::a"].contains("scene::b"));
+    assert!(graph["scene::b"].is_empty(), "{graph:?}");
+    assert!(cycle_from(&graph, "scene::a").is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_source_file_is_over_500_lines() {
+    let mut long = Vec::new();
+    for src in source_roots() {
+        let mut files = Vec::new();
+        rust_files(&src, &mut files);
+        for f in files {
+            let lines = std::fs::read_to_string(&f).unwrap().lines().count();
+            if lines > 500 {
+                long.push(format!("{}: {lines} lines", f.display()));
+            }
+        }
+    }
+    assert!(long.is_empty(), "split these:\n{}", long.join("\n"));
+}
+
+#[test]
+fn the_urdf_is_read_by_the_kinematics_crate_alone() {
+    let mut readers = Vec::new();
+    for src in source_roots() {
+        if src.starts_with(root().join("crates/kinematics")) {
+            continue;
+        }
+        let mut files = Vec::new();
+        rust_files(&src, &mut files);
+        for f in files {
+            if std::fs::read_to_string(&f).unwrap().contains("urdf_rs") {
+                readers.push(f.display().to_string());
+            }
+        }
+    }
+    assert!(
+        readers.is_empty(),
+        "urdf-rs used outside kinematics: {readers:?}"
+    );
+}
