@@ -2,143 +2,38 @@
 
 use serde::Serialize;
 
+use crate::metrics::{MetricInfo, METRICS};
+
 /// The tasks of the stack, in priority order, as they are named in metrics and logs.
 pub const TASK_NAMES: [&str; 2] = ["rcm", "tip"];
 
-/// A summary metric a scene can bound. All are deterministic for a given scene.
+/// A summary metric a scene can bound: a row of [`crate::metrics::METRICS`]. All are
+/// deterministic for a given scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Metric {
-    RcmModelMax,
-    RcmModelRms,
-    TipDeviationMax,
-    TipDeviationRms,
-    ViolationsPosition,
-    ViolationsVelocity,
-    ViolationsAcceleration,
-    /// Per task index.
-    MinScale(usize),
-    ScaledPeriods(usize),
-    PeriodsWithSaturation,
-    AccelerationBeyondAmax,
-    EstopEvents,
-    EstopPeriods,
-    ScaleOscillations,
-    RcmLostEvents,
-    RcmAfterSettlingMax,
-    InsertionMin,
-    InsertionMax,
-    InsertionPeriodsAtBound,
-    TipOffDirectionPeriods,
-    TipMaxOffPath,
-    TipFrozenPeriods,
-    EstopRcmMax,
-    // Measured on the physics plant.
-    RcmMeasuredMax,
-    RcmMeasuredRms,
-    TrocarMaxForce,
-    TrocarMaxDisplacement,
-    TrackingMaxJointError,
-    MeasuredViolationsPosition,
-    MeasuredViolationsVelocity,
-}
+pub struct Metric(usize);
 
 impl Metric {
+    /// Every metric, in the table's order.
     pub fn all() -> Vec<Metric> {
-        let mut v = vec![
-            Metric::RcmModelMax,
-            Metric::RcmModelRms,
-            Metric::TipDeviationMax,
-            Metric::TipDeviationRms,
-            Metric::ViolationsPosition,
-            Metric::ViolationsVelocity,
-            Metric::ViolationsAcceleration,
-        ];
-        for t in 0..TASK_NAMES.len() {
-            v.push(Metric::MinScale(t));
-        }
-        for t in 0..TASK_NAMES.len() {
-            v.push(Metric::ScaledPeriods(t));
-        }
-        v.push(Metric::PeriodsWithSaturation);
-        v.extend([
-            Metric::AccelerationBeyondAmax,
-            Metric::EstopEvents,
-            Metric::EstopPeriods,
-            Metric::ScaleOscillations,
-            Metric::RcmLostEvents,
-            Metric::RcmAfterSettlingMax,
-            Metric::InsertionMin,
-            Metric::InsertionMax,
-            Metric::InsertionPeriodsAtBound,
-            Metric::TipOffDirectionPeriods,
-            Metric::TipMaxOffPath,
-            Metric::TipFrozenPeriods,
-            Metric::EstopRcmMax,
-        ]);
-        v.extend([
-            Metric::RcmMeasuredMax,
-            Metric::RcmMeasuredRms,
-            Metric::TrocarMaxForce,
-            Metric::TrocarMaxDisplacement,
-            Metric::TrackingMaxJointError,
-            Metric::MeasuredViolationsPosition,
-            Metric::MeasuredViolationsVelocity,
-        ]);
-        v
+        (0..METRICS.len()).map(Metric).collect()
+    }
+
+    pub(crate) fn info(&self) -> &'static MetricInfo {
+        &METRICS[self.0]
     }
 
     /// Whether the metric exists only with the physics plant.
     pub fn needs_physics(&self) -> bool {
-        matches!(
-            self,
-            Metric::RcmMeasuredMax
-                | Metric::RcmMeasuredRms
-                | Metric::TrocarMaxForce
-                | Metric::TrocarMaxDisplacement
-                | Metric::TrackingMaxJointError
-                | Metric::MeasuredViolationsPosition
-                | Metric::MeasuredViolationsVelocity
-        )
+        self.info().physics
     }
 
     /// The name as in summary.json (`scaling.min_scale.tip` for element 1 of the array).
     pub fn name(&self) -> String {
-        match self {
-            Metric::RcmModelMax => "rcm.model_max_m".into(),
-            Metric::RcmModelRms => "rcm.model_rms_m".into(),
-            Metric::TipDeviationMax => "tip.deviation_max_rad".into(),
-            Metric::TipDeviationRms => "tip.deviation_rms_rad".into(),
-            Metric::ViolationsPosition => "violations.position".into(),
-            Metric::ViolationsVelocity => "violations.velocity".into(),
-            Metric::ViolationsAcceleration => "violations.acceleration".into(),
-            Metric::MinScale(t) => format!("scaling.min_scale.{}", TASK_NAMES[*t]),
-            Metric::ScaledPeriods(t) => format!("scaling.scaled_periods.{}", TASK_NAMES[*t]),
-            Metric::PeriodsWithSaturation => "saturation.periods_with_saturation".into(),
-            Metric::AccelerationBeyondAmax => "acceleration_beyond_amax".into(),
-            Metric::EstopEvents => "estop.events".into(),
-            Metric::EstopPeriods => "estop.periods".into(),
-            Metric::ScaleOscillations => "scale_oscillations".into(),
-            Metric::RcmLostEvents => "rcm.lost_events".into(),
-            Metric::RcmAfterSettlingMax => "rcm.after_settling_max_m".into(),
-            Metric::InsertionMin => "insertion.min_m".into(),
-            Metric::InsertionMax => "insertion.max_m".into(),
-            Metric::InsertionPeriodsAtBound => "insertion.periods_at_bound".into(),
-            Metric::TipOffDirectionPeriods => "tip.off_direction_periods".into(),
-            Metric::TipMaxOffPath => "tip.max_off_path_m".into(),
-            Metric::TipFrozenPeriods => "tip.frozen_periods".into(),
-            Metric::EstopRcmMax => "estop.rcm_max_m".into(),
-            Metric::RcmMeasuredMax => "rcm.measured_max_m".into(),
-            Metric::RcmMeasuredRms => "rcm.measured_rms_m".into(),
-            Metric::TrocarMaxForce => "trocar.max_force_n".into(),
-            Metric::TrocarMaxDisplacement => "trocar.max_displacement_m".into(),
-            Metric::TrackingMaxJointError => "tracking.max_joint_error_rad".into(),
-            Metric::MeasuredViolationsPosition => "measured_violations.position".into(),
-            Metric::MeasuredViolationsVelocity => "measured_violations.velocity".into(),
-        }
+        self.info().name.to_string()
     }
 
     pub fn parse(name: &str) -> Option<Metric> {
-        Metric::all().into_iter().find(|m| m.name() == name)
+        METRICS.iter().position(|m| m.name == name).map(Metric)
     }
 }
 
@@ -220,17 +115,31 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_metric_name_parses_back() {
+    fn every_metric_name_parses_back_and_names_a_task_as_the_logs_do() {
         for m in Metric::all() {
             assert_eq!(Metric::parse(&m.name()), Some(m));
         }
         assert_eq!(Metric::parse("rcm.max"), None);
+        for (i, task) in TASK_NAMES.iter().enumerate() {
+            let m = Metric::parse(&format!("scaling.min_scale.{task}")).unwrap();
+            assert_eq!(m, Metric::all()[7 + i]);
+        }
+        let physics: Vec<String> = Metric::all()
+            .iter()
+            .filter(|m| m.needs_physics())
+            .map(Metric::name)
+            .collect();
+        assert_eq!(physics.len(), 7, "{physics:?}");
+        assert!(physics.iter().all(|n| n.starts_with("rcm.measured")
+            || n.starts_with("trocar.")
+            || n.starts_with("tracking.")
+            || n.starts_with("measured_violations.")));
     }
 
     #[test]
     fn verdicts_measure_the_excess() {
         let a = Assertion {
-            metric: Metric::RcmModelMax,
+            metric: Metric::parse("rcm.model_max_m").unwrap(),
             max: Some(1.0),
             min: Some(0.5),
         };
@@ -245,7 +154,7 @@ mod tests {
         assert!(!judge(r(f64::NAN)).passed);
         assert_eq!(a.bound_text(), "<= 1 and >= 0.5");
         let measured = Assertion {
-            metric: Metric::RcmMeasuredMax,
+            metric: Metric::parse("rcm.measured_max_m").unwrap(),
             max: Some(1e-3),
             min: None,
         };

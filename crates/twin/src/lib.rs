@@ -10,7 +10,7 @@ pub mod assertions;
 pub mod campaign;
 pub mod input;
 pub mod log;
-mod metrics;
+pub mod metrics;
 pub mod observe;
 pub mod path_summary;
 pub mod physics_plant;
