@@ -6,9 +6,11 @@ use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use pivot_twin::assertions::TASK_NAMES;
+#[cfg(feature = "plots")]
+use pivot_twin::plot;
 use pivot_twin::rcm_watch::StopKind;
 use pivot_twin::run::write_json;
-use pivot_twin::{plot, RunOptions, RunResult, Scene, Summary};
+use pivot_twin::{RunOptions, RunResult, Scene, Summary};
 
 use super::video::{self, VideoArgs};
 use super::{input_error, CliError};
@@ -315,13 +317,45 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     }
 }
 
-/// The sweep's overlay figure (RCM error per value, as the paper's Fig. 13) and index;
+/// The sweep's index and (with the `plots` feature) its overlay figure;
 /// `not_run` are the values a cut-short sweep did not reach.
+#[cfg_attr(not(feature = "plots"), allow(unused_variables))] // `scene` names the figure
 fn write_sweep(
     dir: &Path,
     scene: &Scene,
     results: &[(String, RunResult)],
     not_run: &[(Option<String>, Scene)],
+) -> Result<(), CliError> {
+    #[cfg(feature = "plots")]
+    sweep_figure(dir, scene, results)?;
+    let index: Vec<serde_json::Value> = results
+        .iter()
+        .map(|(label, r)| {
+            serde_json::json!({
+                "run": label,
+                "dir": label,
+                "rcm_model_max_m": r.summary.rcm.model_max_m,
+                "rcm_model_rms_m": r.summary.rcm.model_rms_m,
+                "rcm_measured_max_m": r.summary.rcm.measured_max_m,
+                "rcm_measured_rms_m": r.summary.rcm.measured_rms_m,
+                "passed": r.summary.passed(),
+                "completed": r.summary.completed,
+                "stop_kind": r.summary.stop_kind,
+            })
+        })
+        .chain(not_run.iter().map(|(label, _)| {
+            serde_json::json!({ "run": label, "completed": false, "stop_kind": "not-run" })
+        }))
+        .collect();
+    write_json(&dir.join("sweep.json"), &index).map_err(|e| CliError::Run(e.to_string()))
+}
+
+/// The sweep's overlay figure: the RCM error of each run over time, as the paper's Fig. 13.
+#[cfg(feature = "plots")]
+fn sweep_figure(
+    dir: &Path,
+    scene: &Scene,
+    results: &[(String, RunResult)],
 ) -> Result<(), CliError> {
     // As in the paper's Fig. 13: the measured error where the plant measures it.
     let measured = results.iter().all(|(_, r)| r.trace.measured());
@@ -366,27 +400,7 @@ fn write_sweep(
         1,
         (1000, 450),
     )
-    .map_err(|e| CliError::Run(e.to_string()))?;
-    let index: Vec<serde_json::Value> = results
-        .iter()
-        .map(|(label, r)| {
-            serde_json::json!({
-                "run": label,
-                "dir": label,
-                "rcm_model_max_m": r.summary.rcm.model_max_m,
-                "rcm_model_rms_m": r.summary.rcm.model_rms_m,
-                "rcm_measured_max_m": r.summary.rcm.measured_max_m,
-                "rcm_measured_rms_m": r.summary.rcm.measured_rms_m,
-                "passed": r.summary.passed(),
-                "completed": r.summary.completed,
-                "stop_kind": r.summary.stop_kind,
-            })
-        })
-        .chain(not_run.iter().map(|(label, _)| {
-            serde_json::json!({ "run": label, "completed": false, "stop_kind": "not-run" })
-        }))
-        .collect();
-    write_json(&dir.join("sweep.json"), &index).map_err(|e| CliError::Run(e.to_string()))
+    .map_err(|e| CliError::Run(e.to_string()))
 }
 
 pub fn check(args: CheckArgs) -> Result<(), CliError> {

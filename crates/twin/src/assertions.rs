@@ -1,11 +1,10 @@
 //! Bounds a scene asserts on its summary metrics, and their verdicts.
 
-use serde::Serialize;
+use crate::metrics::{MetricInfo, Reading, METRICS};
+use crate::summary::Summary;
 
-use crate::metrics::{MetricInfo, METRICS};
-
-/// The tasks of the stack, in priority order, as they are named in metrics and logs.
-pub const TASK_NAMES: [&str; 2] = ["rcm", "tip"];
+pub use crate::summary::Verdict;
+pub use crate::trace::TASK_NAMES;
 
 /// A summary metric a scene can bound: a row of [`crate::metrics::METRICS`]. All are
 /// deterministic for a given scene.
@@ -37,36 +36,28 @@ impl Metric {
     }
 }
 
+impl Summary {
+    /// A metric's value in this summary.
+    pub fn reading(&self, metric: Metric) -> Reading {
+        (metric.info().read)(self)
+    }
+
+    /// The verdicts of `assertions` on this summary (`measured`: the plant measured the
+    /// port, so the physics-only metrics are judged, not skipped).
+    pub fn judge(&mut self, assertions: &[Assertion], measured: bool) {
+        self.assertions = assertions
+            .iter()
+            .map(|a| a.judge(self.reading(a.metric), measured))
+            .collect();
+    }
+}
+
 /// `metric ≤ max` and/or `metric ≥ min`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Assertion {
     pub metric: Metric,
     pub max: Option<f64>,
     pub min: Option<f64>,
-}
-
-/// A metric's value and when it was reached: the time of the extreme, or of the first
-/// offending period for counts.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reading {
-    pub value: f64,
-    pub at_s: Option<f64>,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Verdict {
-    pub name: String,
-    /// `"<= 2e-5"`, `">= 0.5"` or both joined by `" and "`.
-    pub bound: String,
-    pub value: f64,
-    /// When the value was reached (s), if it belongs to one period.
-    pub at_s: Option<f64>,
-    pub passed: bool,
-    /// How far beyond the bound (0 when passed).
-    pub excess: f64,
-    /// Not judged: the metric is measured on the physics plant and this run used the ideal
-    /// one (e.g. `--set plant="ideal"`).
-    pub skipped: bool,
 }
 
 impl Assertion {

@@ -8,6 +8,7 @@
 
 pub mod assertions;
 pub mod campaign;
+pub mod font;
 pub mod input;
 pub mod log;
 pub mod metrics;
@@ -15,6 +16,7 @@ pub mod observe;
 pub mod path_summary;
 pub mod physics_plant;
 pub mod plant;
+#[cfg(feature = "plots")]
 pub mod plot;
 pub mod rcm_watch;
 pub mod run;

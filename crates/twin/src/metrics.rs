@@ -2,8 +2,15 @@
 //! summary.json, whether only the physics plant measures it, and how to read it off a
 //! summary. Adding a metric is adding a row.
 
-use crate::assertions::{Metric, Reading};
 use crate::summary::Summary;
+
+/// A metric's value and when it was reached: the time of the extreme, or of the first
+/// offending period for counts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading {
+    pub value: f64,
+    pub at_s: Option<f64>,
+}
 
 /// One row of the table.
 pub struct MetricInfo {
@@ -228,10 +235,3 @@ pub static METRICS: [MetricInfo; 32] = [
         },
     },
 ];
-
-impl Summary {
-    /// A metric's value in this summary.
-    pub fn reading(&self, metric: Metric) -> Reading {
-        (metric.info().read)(self)
-    }
-}

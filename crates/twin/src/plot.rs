@@ -8,13 +8,11 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::assertions::TASK_NAMES;
 use crate::summary::Summary;
 use crate::trace::Trace;
+use crate::trace::TASK_NAMES;
 
-/// DejaVu Sans (its licence beside it in `crates/twin/fonts`), for the figures and the
-/// video's status line.
-pub static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+use crate::font::FONT;
 /// Points per drawn series: enough for a page, small enough for a light SVG.
 pub const MAX_POINTS: usize = 2400;
 

@@ -10,6 +10,7 @@ use std::time::Instant;
 use pivot_control::{AccelerationController, ControllerError, VelocityController};
 
 use crate::input::InputCursor;
+use crate::log;
 use crate::observe::{Observer, PeriodState, Status};
 use crate::physics_plant::PhysicsPlant;
 use crate::plant::{IdealPlant, Plant, Truth};
@@ -17,7 +18,6 @@ use crate::rcm_watch::{OnRcmLost, StopKind, REST_SPEED};
 use crate::scene::Scene;
 use crate::summary::{RunFacts, Summary};
 use crate::trace::{Period, Retention, Tolerances, Trace, TraceConfig};
-use crate::{log, plot};
 
 /// What to write and how to report progress.
 #[derive(Default)]
@@ -25,6 +25,7 @@ pub struct RunOptions<'a> {
     /// Output directory; `None` writes nothing.
     pub out_dir: Option<PathBuf>,
     pub log: bool,
+    /// Draw the figures (with the `plots` feature; a build without it draws none).
     pub plots: bool,
     /// Also write timing.csv (wall-clock controller step times; not reproducible).
     pub timing: bool,
@@ -73,6 +74,7 @@ pub enum RunError {
     },
     #[error("controller: {0}")]
     Controller(#[from] ControllerError),
+    #[cfg(feature = "plots")]
     #[error("{0}")]
     Plot(#[from] crate::plot::PlotError),
     #[error("physics plant: {0}")]
@@ -390,8 +392,8 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             },
         },
         &trace,
-        &scene.assertions,
     );
+    summary.judge(&scene.assertions, trace.measured());
     if let Some(live) = options.live.as_ref() {
         let timing = PacedTiming {
             period_jitter_us: jitter.spread(),
@@ -403,9 +405,10 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         // The summary first: figures take a while, and a stop asked for meanwhile (or a
         // failing figure) must not cost the run its summary. A stopped run gets no figures.
         write_json(&dir.join("summary.json"), &summary)?;
-        let stop_asked = || options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        #[cfg(feature = "plots")]
         if options.plots && !trace.is_empty() {
-            plot::run_figures(&trace, &summary, dir, &stop_asked)?;
+            let stop_asked = || options.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+            crate::plot::run_figures(&trace, &summary, dir, &stop_asked)?;
         }
     }
     observer_result.map_err(RunError::Observer)?;

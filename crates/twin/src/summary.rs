@@ -3,12 +3,11 @@
 use pivot_sns::JointLimits;
 use serde::Serialize;
 
-use crate::assertions::{Assertion, Verdict, TASK_NAMES};
 use crate::path_summary::PathKeeping;
 use crate::rcm_watch::{OnRcmLost, RcmWatch, StopKind};
 use crate::safety_summary::{rcm_lost_events, Insertion, RcmLostEvent};
 use crate::tally::Spread;
-use crate::trace::Trace;
+use crate::trace::{Trace, TASK_NAMES};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -55,6 +54,23 @@ pub struct Summary {
     /// wall-clock timing of the paced loop.
     pub teleop: Option<serde_json::Value>,
     pub assertions: Vec<Verdict>,
+}
+
+/// One assertion's verdict on a summary (`assertions.rs` judges).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Verdict {
+    pub name: String,
+    /// `"<= 2e-5"`, `">= 0.5"` or both joined by `" and "`.
+    pub bound: String,
+    pub value: f64,
+    /// When the value was reached (s), if it belongs to one period.
+    pub at_s: Option<f64>,
+    pub passed: bool,
+    /// How far beyond the bound (0 when passed).
+    pub excess: f64,
+    /// Not judged: the metric is measured on the physics plant and this run used the ideal
+    /// one (e.g. `--set plant="ideal"`).
+    pub skipped: bool,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -189,7 +205,7 @@ pub struct RunFacts<'a> {
 impl Summary {
     /// The summary of a run from its trace's tally (every period, whether or not the
     /// trace kept its row).
-    pub fn new(facts: RunFacts, trace: &Trace, assertions: &[Assertion]) -> Summary {
+    pub fn new(facts: RunFacts, trace: &Trace) -> Summary {
         let tally = &trace.tally;
         let n = trace.joints;
         let steps = tally.periods;
@@ -219,7 +235,7 @@ impl Summary {
             .collect();
         let estop_rcm_max = estop.iter().fold(0.0f64, |m, e| m.max(e.rcm_max_m));
         let v = &trace.violations;
-        let mut summary = Summary {
+        Summary {
             scene: facts.scene.to_string(),
             scene_file: facts.scene_file.to_string(),
             completed: facts.stopped.is_none() && steps == facts.planned_steps,
@@ -311,12 +327,7 @@ impl Summary {
             },
             teleop: None,
             assertions: Vec::new(),
-        };
-        summary.assertions = assertions
-            .iter()
-            .map(|a| a.judge(summary.reading(a.metric), trace.measured()))
-            .collect();
-        summary
+        }
     }
 
     pub fn passed(&self) -> bool {

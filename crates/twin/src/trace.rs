@@ -13,6 +13,9 @@ use pivot_tasks::RcmState;
 use crate::plant::Truth;
 pub use crate::run_tally::RunTally;
 
+/// The tasks of the stack, in priority order, as they are named in metrics and logs.
+pub const TASK_NAMES: [&str; 2] = ["rcm", "tip"];
+
 /// A commanded value counts as beyond its limit when past it by more than this.
 pub const VIOLATION_TOLERANCE: f64 = 1e-9;
 /// Below this commanded tip speed (m/s) the deviation angle is taken as 0 (undefined).
