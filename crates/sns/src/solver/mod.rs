@@ -361,9 +361,21 @@ impl Solver {
             self.fallback.push(fallback);
         }
 
-        // Report from the final command, so every status describes what is sent.
+        // Report from the final command, so every status describes what is sent. The
+        // answer is inside the box up to rounding: the clamp only removes that rounding
+        // (checked in debug builds on the unclamped answer, since a test of the clamped one
+        // would prove nothing).
         for i in 0..n {
-            self.dq[i] = self.dq[i].clamp(lo[i], hi[i]);
+            let clamped = self.dq[i].clamp(lo[i], hi[i]);
+            debug_assert!(
+                !self.dq[i].is_finite() || (clamped - self.dq[i]).abs() <= self.tol[i],
+                "joint {i}: answer {} outside [{}, {}] by more than {}",
+                self.dq[i],
+                lo[i],
+                hi[i],
+                self.tol[i]
+            );
+            self.dq[i] = clamped;
             self.solution.dq[i] = self.dq[i];
             if !self.dq[i].is_finite() {
                 return Err(SnsError::NonFiniteSolution {
