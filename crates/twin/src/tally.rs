@@ -164,7 +164,7 @@ impl Histogram {
     pub const FLOOR: f64 = 1e-3;
     /// Relative bin width.
     pub const GROWTH: f64 = 1.01;
-    /// Bins: from the floor up to 10¹² times it (1 µs to 11 days for times in µs).
+    /// Bins: from the floor up to about 10¹² times it (1 ns to 17 minutes for times in µs).
     const BINS: usize = 2780;
 
     pub fn new() -> Self {

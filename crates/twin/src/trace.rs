@@ -41,7 +41,6 @@ pub struct Trace {
     pub twist_cmd: Vec<Vector6<f64>>,
     pub twist_ach: Vec<Vector6<f64>>,
     pub deviation_rad: Vec<f64>,
-    pub solve_us: Vec<f64>,
     pub estop: Vec<bool>,
     pub held: Vec<bool>,
     /// The RCM was lost this period (see `rcm_watch`).
@@ -214,7 +213,6 @@ impl Trace {
             twist_cmd: Vec::with_capacity(steps),
             twist_ach: Vec::with_capacity(steps),
             deviation_rad: Vec::with_capacity(steps),
-            solve_us: Vec::with_capacity(steps),
             estop: Vec::with_capacity(steps),
             held: Vec::with_capacity(steps),
             rcm_lost: Vec::with_capacity(steps),
@@ -234,19 +232,6 @@ impl Trace {
             retention: config.retention,
             stride: 1,
         }
-    }
-
-    /// A trace that keeps every row (tests and tools that build one by hand).
-    pub fn with_capacity(joints: usize, steps: usize, measured: bool) -> Self {
-        Self::new(TraceConfig {
-            joints,
-            steps,
-            measured,
-            period_s: 1e-3,
-            settling_s: 0.0,
-            off_direction_deg: crate::path_summary::DEFAULT_OFF_DIRECTION_DEG,
-            retention: Retention::Every,
-        })
     }
 
     /// Every how many periods a row is kept (1 unless the retention is bounded and full).
@@ -294,7 +279,6 @@ impl Trace {
         self.twist_cmd.truncate(rows);
         self.twist_ach.truncate(rows);
         self.deviation_rad.truncate(rows);
-        self.solve_us.truncate(rows);
         self.estop.truncate(rows);
         self.held.truncate(rows);
         self.rcm_lost.truncate(rows);
@@ -336,7 +320,6 @@ impl Trace {
         filter(&mut self.twist_cmd, 1, &keep);
         filter(&mut self.twist_ach, 1, &keep);
         filter(&mut self.deviation_rad, 1, &keep);
-        filter(&mut self.solve_us, 1, &keep);
         filter(&mut self.estop, 1, &keep);
         filter(&mut self.held, 1, &keep);
         filter(&mut self.rcm_lost, 1, &keep);
@@ -438,7 +421,6 @@ impl Trace {
         self.deviation_rad.push(deviation);
         self.twist_cmd.push(twist_cmd);
         self.twist_ach.push(twist_ach);
-        self.solve_us.push(solve_us);
         self.estop.push(report.estop);
         self.held.push(report.held);
         self.rcm_lost.push(report.rcm_lost);
