@@ -16,7 +16,8 @@ pub struct PhysicsPlant {
     shaft: (usize, usize),
     push: (Vector3<f64>, f64, f64),
     period_s: f64,
-    t_s: f64,
+    /// Periods stepped: the plant's time is k·T, the loop's clock, not a running sum.
+    steps: usize,
     q: Vec<f64>,
     dq: Vec<f64>,
     port: PortMeasurement,
@@ -40,7 +41,7 @@ impl PhysicsPlant {
             shaft: setup.shaft,
             push: (setup.push_n, setup.push_start_s, setup.push_duration_s),
             period_s: setup.plant.dt_s,
-            t_s: 0.0,
+            steps: 0,
             q: vec![0.0; n],
             dq: vec![0.0; n],
             port: PortMeasurement::default(),
@@ -72,12 +73,13 @@ impl Plant for PhysicsPlant {
     fn command(&mut self, q_command: &[f64], dq_command: &[f64]) {
         self.robot.command(q_command, dq_command);
         let (force, start, duration) = self.push;
-        let pushing = self.t_s >= start && self.t_s < start + duration;
+        let t_s = self.steps as f64 * self.period_s;
+        let pushing = t_s >= start && t_s < start + duration;
         let external = if pushing { force } else { Vector3::zeros() };
         self.trocar
             .apply_body_wall(&mut self.robot.world, &external);
         self.robot.step();
-        self.t_s += self.period_s;
+        self.steps += 1;
         self.measure();
     }
 

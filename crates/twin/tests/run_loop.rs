@@ -209,3 +209,30 @@ fn a_bounded_trace_logs_and_summarizes_every_period() {
     }
     assert_eq!(trace.q_true.len(), trace.len() * trace.joints);
 }
+
+/// A body-wall push acts from its start, for its duration, on the loop's clock: the cannula
+/// is where the shaft keeps it before, is pushed away while it lasts, and springs back.
+#[test]
+fn a_body_wall_push_acts_in_its_window() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
+    let s = Scene::load(
+        &path,
+        &[
+            "duration_s=0.6".into(),
+            "input.ramp_s=0.1".into(),
+            "trocar.body.push_n=[0.0, 4.0, 0.0]".into(),
+            "trocar.body.push_start_s=0.2".into(),
+            "trocar.body.push_duration_s=0.1".into(),
+            "assert=[]".into(),
+        ],
+    )
+    .unwrap();
+    let out = run(&s, RunOptions::default()).unwrap();
+    let shift = |t: f64| {
+        let k = (t / s.controller.period_s).round() as usize;
+        out.trace.port[k].trocar_displacement_m
+    };
+    let (before, during, after) = (shift(0.199), shift(0.299), shift(0.599));
+    assert!(during > 10.0 * before.max(1e-6), "{before} → {during}");
+    assert!(after < 0.5 * during, "{during} → {after}");
+}
