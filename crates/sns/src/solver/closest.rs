@@ -1,7 +1,7 @@
 //! The command closest to a task's target or ray, inside the box and the tasks above
 //! (`crate::box_lsq`), for a task that fits at no scale or slides.
 
-use super::Solver;
+use super::{Solver, SCALE_TOLERANCE};
 use crate::dense::dot;
 
 impl Solver {
@@ -50,7 +50,7 @@ impl Solver {
             for l in 0..m {
                 ls.a[(l, r)] = -self.dx[l];
             }
-            (x0[n], elo[n], ehi[n], etol[n]) = (0.0, 0.0, 1.0, 1e-12);
+            (x0[n], elo[n], ehi[n], etol[n]) = (0.0, 0.0, 1.0, SCALE_TOLERANCE);
         }
         ls.solve(&x0[..vars], &elo[..vars], &ehi[..vars], &etol[..vars]);
         if full {

@@ -1,7 +1,7 @@
 //! Making scales exact: the KKT certificate of a greedy scale, the exact LP, and locking a
 //! solved task's directions for the tasks below.
 
-use super::Solver;
+use super::{Solver, KKT_TOLERANCE, POLISH_RANK_TOLERANCE};
 use crate::dense::dot;
 use crate::lp::LpOutcome;
 
@@ -47,7 +47,7 @@ impl Solver {
                 (false, true) => dx[col],
                 (false, false) => 0.0,
             },
-            1e-9,
+            KKT_TOLERANCE,
         );
         if self.kkt_qr.rank < unknowns {
             return false;
@@ -55,13 +55,16 @@ impl Solver {
         let b = &mut self.kkt_rhs;
         b[..equations].fill(0.0);
         b[r] = 1.0;
-        if !self.kkt_qr.solve_consistent(&mut b[..equations], 1e-9) {
+        if !self
+            .kkt_qr
+            .solve_consistent(&mut b[..equations], KKT_TOLERANCE)
+        {
             return false;
         }
         let scale = b[..unknowns].iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
         (0..unknowns).all(|k| {
             let col = self.kkt_qr.perm[k];
-            col < m || self.active[col - m].1 * b[k] >= -1e-9 * scale
+            col < m || self.active[col - m].1 * b[k] >= -KKT_TOLERANCE * scale
         })
     }
 
@@ -96,7 +99,7 @@ impl Solver {
                     dx[col]
                 }
             },
-            1e-9,
+            KKT_TOLERANCE,
         );
         if self.kkt_qr.rank < m {
             return false;
@@ -104,7 +107,10 @@ impl Solver {
         let b = &mut self.kkt_rhs;
         b[..equations].fill(0.0);
         b[equations - 1] = 1.0;
-        if !self.kkt_qr.solve_consistent(&mut b[..equations], 1e-9) {
+        if !self
+            .kkt_qr
+            .solve_consistent(&mut b[..equations], KKT_TOLERANCE)
+        {
             return false;
         }
         let y = &b[..m];
@@ -114,7 +120,7 @@ impl Solver {
         }
         self.active.iter().all(|&(i, side)| {
             let mu: f64 = (0..m).map(|l| self.jac[(l, i)] * y[l]).sum();
-            side * mu >= -1e-9 * scale
+            side * mu >= -KKT_TOLERANCE * scale
         })
     }
 
@@ -210,7 +216,7 @@ impl Solver {
                         .map(|i| e[(k, i)] * e[(l, i)])
                         .sum()
                 },
-                1e-12 * scale.max(1.0),
+                POLISH_RANK_TOLERANCE * scale.max(1.0),
             );
             if self.polish_qr.rank < rows {
                 return false;

@@ -1,7 +1,9 @@
 //! One level of the stack: the SNS saturation sequence for a task in the null space of
 //! those above, its scale, and the fallbacks when it ends short.
 
-use super::{Scale, Solver, Task};
+use super::{
+    Scale, Solver, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE, SCALE_TOLERANCE, STILL_DIRECTION,
+};
 use crate::dense::{dot, make_householder, reflect_columns};
 use crate::lsq::Damping;
 
@@ -68,7 +70,7 @@ impl Solver {
         let damping = Damping {
             threshold: self.config.damping_threshold,
             max: self.config.damping_max,
-            rank_tol: 1e-10 * jscale,
+            rank_tol: LEVEL_RANK_TOLERANCE * jscale,
         };
 
         self.sat_joint.clear();
@@ -186,7 +188,7 @@ impl Solver {
             // them moves this joint.
             self.hh[..f].copy_from_slice(&self.z.row(joint)[p..r]);
             let (beta, alpha) = make_householder(&mut self.hh[..f]);
-            if alpha.abs() <= 1e-12 {
+            if alpha.abs() <= PIVOT_TOLERANCE {
                 break; // the free space cannot move this joint at all
             }
             reflect_columns(&mut self.z, p, &self.hh[..f], beta);
@@ -226,7 +228,7 @@ impl Solver {
         if self.config.exact_scale && full_rank && needs_lp {
             lp_solved = true;
             if let Some(s_lp) = self.exact_scale(m, lo, hi) {
-                if scale.is_none_or(|s| s_lp > s + 1e-12) {
+                if scale.is_none_or(|s| s_lp > s + SCALE_TOLERANCE) {
                     for i in 0..n {
                         self.trial[i] = self.lp.x[i];
                     }
@@ -270,7 +272,7 @@ impl Solver {
             for i in 0..n {
                 self.dq[i] = self.trial[i].clamp(lo[i], hi[i]);
             }
-            if s >= 1.0 - 1e-12 {
+            if s >= 1.0 - SCALE_TOLERANCE {
                 scale = Some(1.0);
             }
             if !last {
@@ -290,7 +292,7 @@ impl Solver {
                 continue;
             }
             let (a, b) = (self.va[i], self.vb[i]);
-            if a.abs() <= 1e-15 {
+            if a.abs() <= STILL_DIRECTION {
                 if b < lo[i] - self.tol[i] || b > hi[i] + self.tol[i] {
                     return Scale::Infeasible;
                 }
@@ -308,7 +310,7 @@ impl Solver {
             }
             s_min = s_min.max(low);
         }
-        if s_max < s_min - 1e-12 || s_max < -1e-12 {
+        if s_max < s_min - SCALE_TOLERANCE || s_max < -SCALE_TOLERANCE {
             return Scale::Infeasible;
         }
         Scale::Feasible {

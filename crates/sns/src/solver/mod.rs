@@ -77,6 +77,25 @@ impl<'a> Task<'a> {
     }
 }
 
+// The solver's fixed tolerances, named once (the tunable ones are in `SolverConfig`).
+/// A joint counts as at a bound, and an answer inside the box, within this fraction of the
+/// box's size (at least 1 rad/s or m/s).
+pub(super) const BOX_TOLERANCE: f64 = 1e-11;
+/// Scales closer than this are equal: s ≥ 1 − it counts as met, an LP scale must beat the
+/// greedy one by more, and a scale window narrower than −it is empty.
+pub(super) const SCALE_TOLERANCE: f64 = 1e-12;
+/// Rank decisions of the KKT certificate (relative to its largest entry), the consistency
+/// of its right-hand side, and the sign of its multipliers (relative to their size).
+pub(super) const KKT_TOLERANCE: f64 = 1e-9;
+/// Rank decisions of the LP answer's polish (relative to its largest entry, at least 1).
+pub(super) const POLISH_RANK_TOLERANCE: f64 = 1e-12;
+/// Rank of a level's Jacobian, relative to its largest singular value.
+pub(super) const LEVEL_RANK_TOLERANCE: f64 = 1e-10;
+/// Below this a reflection cannot move a joint: the free space is blind to it.
+pub(super) const PIVOT_TOLERANCE: f64 = 1e-12;
+/// A scaled direction whose component is below this does not move the joint.
+pub(super) const STILL_DIRECTION: f64 = 1e-15;
+
 /// Numerical settings of the solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverConfig {
@@ -346,7 +365,7 @@ impl Solver {
             self.basis[(i, i)] = 1.0;
             // Start from the smallest motion the box allows (zero when it contains zero).
             self.dq[i] = 0.0f64.clamp(lo[i], hi[i]);
-            self.tol[i] = 1e-11 * lo[i].abs().max(hi[i].abs()).max(1.0);
+            self.tol[i] = BOX_TOLERANCE * lo[i].abs().max(hi[i].abs()).max(1.0);
         }
         self.locked = 0;
         self.achieved.clear();
