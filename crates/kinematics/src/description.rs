@@ -182,7 +182,7 @@ impl RobotDescription {
                 .iter()
                 .enumerate()
                 .find(|(_, l)| l.name == name)
-                .expect("the chain's links are the URDF's");
+                .expect("`build` refused a chain through an undefined link");
             LinkDescription {
                 name: name.to_string(),
                 inertial: inertial(&l.inertial),

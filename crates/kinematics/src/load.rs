@@ -155,6 +155,15 @@ pub(crate) fn build<'r>(
                 detail: "the joints form a cycle".into(),
             });
         }
+        // Every link on the chain must be defined: its inertia, shapes and visuals are
+        // read from it.
+        if !robot.links.iter().any(|l| l.name == joint.parent.link) {
+            return Err(KinematicsError::InvalidJoint {
+                file,
+                joint: joint.name.clone(),
+                detail: format!("parent link \"{}\" is not defined", joint.parent.link),
+            });
+        }
         path.push(joint);
         link = joint.parent.link.as_str();
     }

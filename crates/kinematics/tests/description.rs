@@ -131,3 +131,23 @@ fn a_bad_urdf_is_refused_as_the_chain_reader_refuses_it() {
     assert_eq!(d.to_string(), c.to_string());
     assert!(d.to_string().contains("probe.urdf"), "{d}");
 }
+
+/// A joint to a link the URDF never defines used to panic the description reader (it looked
+/// the link up for its inertia): it is refused, naming the joint and the link.
+#[test]
+fn a_chain_through_an_undefined_link_is_refused_not_a_panic() {
+    for (ghost, joint, link) in [
+        (URDF.replace("<link name=\"flange\"/>", ""), "j2", "flange"),
+        (
+            URDF.replace("<link name=\"arm\">", "<link name=\"arm_unused\">"),
+            "mount",
+            "arm",
+        ),
+    ] {
+        let err =
+            RobotDescription::from_urdf_str(&ghost, "ghost.urdf", "base", "slider").unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains(joint) && text.contains(link), "{text}");
+        assert!(Chain::from_urdf_str(&ghost, "ghost.urdf", "base", "slider").is_err());
+    }
+}
