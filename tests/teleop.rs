@@ -94,7 +94,7 @@ fn send_with(port: u16, seconds: f64, loss: f64, jitter_s: f64) {
 }
 
 /// Waits `after_s`, streams for `seconds`, waits for the run to end, and returns its
-/// teleop.json. The scene's own assertions expect its figure-eight: exit 1 is theirs.
+/// teleop.json.
 fn drive(
     child: std::process::Child,
     port: u16,
@@ -104,13 +104,20 @@ fn drive(
 ) -> Value {
     sleep(Duration::from_secs_f64(after_s));
     send_for(port, seconds);
+    summary_when_done(child, dir);
+    serde_json::from_str(&std::fs::read_to_string(dir.join("teleop.json")).unwrap()).unwrap()
+}
+
+/// Waits for a live run to end and returns its summary.json. The scene's own assertions
+/// expect its figure-eight: exit 1 is theirs.
+fn summary_when_done(child: std::process::Child, dir: &std::path::Path) -> Value {
     let out = child.wait_with_output().unwrap();
     assert!(
         matches!(out.status.code(), Some(0 | 1)),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_str(&std::fs::read_to_string(dir.join("teleop.json")).unwrap()).unwrap()
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 #[test]
@@ -289,14 +296,7 @@ fn lossy_jittery_streams_stay_safe() {
     let child = spawn_teleop(port, &dir, &[]);
     sleep(Duration::from_millis(250));
     send_with(port, 0.6, 0.1, 5e-3);
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let s = summary_when_done(child, &dir);
     assert!(
         s["teleop"]["accepted"].as_u64().unwrap() > 50,
         "{}",
@@ -407,15 +407,7 @@ fn the_bundled_rust_sender_drives_a_live_run_in_json_and_binary() {
             "{}",
             String::from_utf8_lossy(&sent.stderr)
         );
-        let out = child.wait_with_output().unwrap();
-        assert!(
-            matches!(out.status.code(), Some(0 | 1)),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let s: Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
-                .unwrap();
+        let s = summary_when_done(child, &dir);
         // About 800 sent at 1 kHz; a loaded machine delays some, none is malformed.
         let accepted = s["teleop"]["accepted"].as_u64().unwrap();
         assert!(accepted > 300, "{layout:?}: {}", s["teleop"]);

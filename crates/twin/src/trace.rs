@@ -186,6 +186,35 @@ pub fn deviation_angle(commanded: &Vector6<f64>, achieved: &Vector6<f64>) -> f64
     a.cross(&b).norm().atan2(a.dot(&b))
 }
 
+/// How the rows of every series change: the first so many kept (cheap, no row moves), or
+/// those a predicate of the row index keeps, in order (once per halving).
+enum RowEdit<'a> {
+    Prefix(usize),
+    Where(&'a dyn Fn(usize) -> bool),
+}
+
+impl RowEdit<'_> {
+    /// On a series of `width` values per row (an empty series stays empty).
+    fn apply<T: Copy>(&self, v: &mut Vec<T>, width: usize) {
+        match self {
+            RowEdit::Prefix(rows) => v.truncate(rows * width),
+            RowEdit::Where(keep) => {
+                if width == 0 {
+                    return;
+                }
+                let mut at = 0;
+                for k in 0..v.len() / width {
+                    if keep(k) {
+                        v.copy_within(k * width..(k + 1) * width, at);
+                        at += width;
+                    }
+                }
+                v.truncate(at);
+            }
+        }
+    }
+}
+
 impl Trace {
     /// Room for the rows `config.retention` keeps, and for the plant's truth when
     /// `config.measured`.
@@ -247,61 +276,17 @@ impl Trace {
         };
         let period = self.tally.periods - 1;
         if !period.is_multiple_of(self.stride) {
-            self.truncate_rows(self.len() - 1);
+            self.edit_rows(RowEdit::Prefix(self.len() - 1));
         } else if self.len() > rows {
-            self.keep_rows(|k| k % 2 == 0);
+            self.edit_rows(RowEdit::Where(&|k| k % 2 == 0));
             self.stride *= 2;
         }
     }
 
-    /// Keeps the first `rows` rows of every series (cheap: no row moves).
-    fn truncate_rows(&mut self, rows: usize) {
+    /// Applies one edit to the rows of every series (the one list of them).
+    fn edit_rows(&mut self, edit: RowEdit) {
         let n = self.joints;
-        self.t_s.truncate(rows);
-        for series in [
-            &mut self.q_cmd,
-            &mut self.dq_cmd,
-            &mut self.dq_lo,
-            &mut self.dq_hi,
-        ] {
-            series.truncate(rows * n);
-        }
-        if self.measured() {
-            self.q_true.truncate(rows * n);
-            self.dq_true.truncate(rows * n);
-            self.port.truncate(rows);
-        }
-        self.scale.truncate(rows);
-        self.status.truncate(rows);
-        self.saturated.truncate(rows);
-        self.rcm_error_m.truncate(rows);
-        self.insertion_depth_m.truncate(rows);
-        self.twist_cmd.truncate(rows);
-        self.twist_ach.truncate(rows);
-        self.deviation_rad.truncate(rows);
-        self.estop.truncate(rows);
-        self.held.truncate(rows);
-        self.rcm_lost.truncate(rows);
-        self.insertion_limited.truncate(rows);
-    }
-
-    /// Keeps the rows `keep(row)` says, in order, in every series (once per halving).
-    fn keep_rows(&mut self, keep: impl Fn(usize) -> bool) {
-        fn filter<T: Copy>(v: &mut Vec<T>, width: usize, keep: &dyn Fn(usize) -> bool) {
-            if width == 0 || v.is_empty() {
-                return;
-            }
-            let mut at = 0;
-            for k in 0..v.len() / width {
-                if keep(k) {
-                    v.copy_within(k * width..(k + 1) * width, at);
-                    at += width;
-                }
-            }
-            v.truncate(at);
-        }
-        let n = self.joints;
-        filter(&mut self.t_s, 1, &keep);
+        edit.apply(&mut self.t_s, 1);
         for series in [
             &mut self.q_cmd,
             &mut self.dq_cmd,
@@ -310,21 +295,21 @@ impl Trace {
             &mut self.q_true,
             &mut self.dq_true,
         ] {
-            filter(series, n, &keep);
+            edit.apply(series, n);
         }
-        filter(&mut self.scale, 1, &keep);
-        filter(&mut self.status, 1, &keep);
-        filter(&mut self.saturated, 1, &keep);
-        filter(&mut self.rcm_error_m, 1, &keep);
-        filter(&mut self.insertion_depth_m, 1, &keep);
-        filter(&mut self.twist_cmd, 1, &keep);
-        filter(&mut self.twist_ach, 1, &keep);
-        filter(&mut self.deviation_rad, 1, &keep);
-        filter(&mut self.estop, 1, &keep);
-        filter(&mut self.held, 1, &keep);
-        filter(&mut self.rcm_lost, 1, &keep);
-        filter(&mut self.insertion_limited, 1, &keep);
-        filter(&mut self.port, 1, &keep);
+        edit.apply(&mut self.scale, 1);
+        edit.apply(&mut self.status, 1);
+        edit.apply(&mut self.saturated, 1);
+        edit.apply(&mut self.rcm_error_m, 1);
+        edit.apply(&mut self.insertion_depth_m, 1);
+        edit.apply(&mut self.twist_cmd, 1);
+        edit.apply(&mut self.twist_ach, 1);
+        edit.apply(&mut self.deviation_rad, 1);
+        edit.apply(&mut self.estop, 1);
+        edit.apply(&mut self.held, 1);
+        edit.apply(&mut self.rcm_lost, 1);
+        edit.apply(&mut self.insertion_limited, 1);
+        edit.apply(&mut self.port, 1);
     }
 
     /// Whether the plant's truth is recorded.

@@ -70,7 +70,7 @@ pub(super) fn physics_setup(
     }
     let gravity = finite3("physics.gravity_m_s2", p.gravity_m_s2, at)?;
     let mut gains = Vec::new();
-    for (k, (_, j)) in model.moving_joints().enumerate() {
+    for (_, j) in model.moving_joints() {
         let o = p.joints.get(&j.name).cloned().unwrap_or_default();
         let key = format!("physics.joints.{}", j.name);
         let g = MotorGains {
@@ -86,7 +86,6 @@ pub(super) fn physics_setup(
             return Err(urdf_effort_fault(model, j, g.max_force));
         }
         at.positive(&[(&format!("{key}.max_force"), g.max_force)])?;
-        debug_assert_eq!(names[k], j.name);
         gains.push(g);
     }
     let e = &file.encoder;
