@@ -66,7 +66,7 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         eprintln!(
             "pivot teleop: listening on {} for {:.1} s (Ctrl-C ends it)",
             live.local_addr().map_or(args.listen, |a| a),
-            scene.steps as f64 * scene.controller.period_s
+            scene.steps as f64 * scene.period_s
         );
     }
     let mut state = match args.state_to {

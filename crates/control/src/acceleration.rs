@@ -92,7 +92,12 @@ pub struct AccelerationStepReport<'a> {
     pub estop: bool,
     /// The look-ahead foresaw scale oscillation: the robot is held (braked to rest).
     pub held: bool,
-    /// J_tip q̇ at the measured state (base frame).
+    /// The twist asked of the tip: K'_p × the input, before the insertion range shapes
+    /// it; angular part zero when only the translation is tracked (base frame).
+    pub tip_command: Vector6<f64>,
+    /// The twist the command gives the tip, J_tip(q measured) q̇ command, with q̇ command
+    /// the velocity this period's acceleration reaches (base frame): the same meaning as
+    /// at velocity level.
     pub tip_twist: Vector6<f64>,
     /// The insertion range held back the insertion part of the input this period.
     pub insertion_limited: bool,
@@ -393,7 +398,8 @@ impl AccelerationController {
             rcm,
             estop,
             held,
-            tip_twist: st.tip.achieved(dq_measured),
+            tip_command: st.tip.commanded(input_twist),
+            tip_twist: st.tip.achieved(&self.dq),
             insertion_limited,
         })
     }

@@ -225,7 +225,11 @@ pub struct StepReport<'a> {
     pub saturated: &'a [usize],
     /// Where the shaft met the port, from the controller's model.
     pub rcm: RcmState,
-    /// The tip twist J_tip q̇ this command achieves at the measured q (base frame).
+    /// The twist asked of the tip: K'_p × the input, before the insertion range shapes
+    /// it; angular part zero when only the translation is tracked (base frame).
+    pub tip_command: Vector6<f64>,
+    /// The twist the command gives the tip, J_tip(q measured) q̇ command (base frame):
+    /// the same meaning at both levels.
     pub tip_twist: Vector6<f64>,
     /// The insertion range held back the insertion part of the input this period.
     pub insertion_limited: bool,
@@ -380,6 +384,7 @@ impl VelocityController {
             tasks: &solution.tasks,
             saturated: &solution.saturated,
             rcm,
+            tip_command: st.tip.commanded(input_twist),
             tip_twist: st.tip.achieved(&self.dq_command),
             insertion_limited,
         })

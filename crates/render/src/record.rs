@@ -78,7 +78,7 @@ impl Recorder {
             )?),
             None => None,
         };
-        let duration_s = scene.steps as f64 * scene.controller.period_s;
+        let duration_s = scene.steps as f64 * scene.period_s;
         // Frame i shows t = i / fps, for every i with t < duration (one at least).
         let total_frames = ((duration_s * settings.fps - 1e-6).ceil() as u64).max(1);
         Ok(Recorder {

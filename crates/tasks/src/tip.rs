@@ -58,6 +58,16 @@ impl TipTask {
         }
     }
 
+    /// The twist the task asks of the tip for an input twist: K'_p ẋ_input, its angular
+    /// part zero when only the translation is tracked (base frame).
+    pub fn commanded(&self, input: &Vector6<f64>) -> Vector6<f64> {
+        let mut out = input * self.gain;
+        for r in self.rows()..6 {
+            out[r] = 0.0;
+        }
+        out
+    }
+
     /// The acceleration-level task: J q̈ = s ẍ + bias with ẍ = K_a (K'_p ẋ_input − J q̇)
     /// (the commanded acceleration closes the gap to the commanded twist) and
     /// bias = −J̇ q̇ of the tip. Needs forward kinematics at q first.

@@ -58,7 +58,7 @@ fn stages(c: &mut Criterion) {
     let mut g = c.benchmark_group("one period's stages");
     g.bench_function("controller step (kinematics, tasks, box, SNS)", |b| {
         b.iter(|| {
-            let t = (k % s.steps) as f64 * s.controller.period_s;
+            let t = (k % s.steps) as f64 * s.period_s;
             if k.is_multiple_of(s.steps) {
                 cursor = InputCursor::default();
             }
@@ -118,7 +118,7 @@ fn closed_step(
                 q.copy_from_slice(&s.initial_q);
                 dq.fill(0.0);
             }
-            let t = (k % s.steps) as f64 * s.controller.period_s;
+            let t = (k % s.steps) as f64 * s.period_s;
             k += 1;
             let twist = s.input.twist(t, &mut cursor);
             match acc.as_mut() {

@@ -153,7 +153,7 @@ impl Controller {
 /// log and writes a summary with `completed = false`.
 pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError> {
     let n = scene.chain.dof();
-    let period = scene.controller.period_s;
+    let period = scene.period_s;
     let mut ctl = Controller::new(scene)?;
     let mut plant: Box<dyn Plant> = match &scene.physics {
         Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.robot, &scene.initial_q)?),
@@ -194,15 +194,15 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     }
 
     let mut trace = Trace::new(TraceConfig {
-        joints: n,
+        limits: scene.limits.clone(),
         steps: scene.steps,
-        measured: tolerances.is_some(),
+        tolerances,
         period_s: period,
         settling_s: scene.rcm_watch.settling_s,
         off_direction_deg: scene.file.outputs.off_direction_deg,
         retention: options.retention,
     });
-    let (mut q, mut dq, mut dq_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
     let mut cursor = InputCursor::default();
     let mut stopped: Option<(StopKind, String)> = None;
     // The limits hold for the command: it starts where the plant starts, within them.
@@ -276,10 +276,6 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             stopping = Some((t, rcm_error));
         }
         let solve_us = clock.elapsed().as_secs_f64() * 1e6;
-        let mut commanded = input * scene.controller.tip_gain;
-        if scene.controller.translation_only {
-            commanded.fixed_rows_mut::<3>(3).fill(0.0);
-        }
         plant.command(report.q_command, report.dq);
         let truth = plant.truth();
         if let Some(what) = truth.as_ref().and_then(non_finite_truth) {
@@ -287,20 +283,10 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             stopped = Some((StopKind::NonFinite, why));
             break;
         }
-        trace.push(
-            t,
-            &report,
-            &dq_prev,
-            &scene.limits,
-            period,
-            commanded,
-            report.tip_twist,
-            solve_us,
-        );
-        dq_prev.copy_from_slice(report.dq);
+        trace.push(t, &report, solve_us);
         let at_rest = report.dq.iter().all(|v| v.abs() < REST_SPEED);
-        if let (Some(truth), Some(tol)) = (truth, tolerances) {
-            trace.push_truth(&truth, &scene.limits, tol);
+        if let Some(truth) = truth {
+            trace.push_truth(&truth);
         }
         if let Some((w, path)) = &mut log_out {
             log::write_row(w, &trace, trace.len() - 1).map_err(io_error(path))?;
@@ -376,12 +362,9 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
                 .iter()
                 .map(|j| j.name.clone())
                 .collect(),
-            limits: &scene.limits,
-            period_s: period,
             planned_steps: scene.steps,
             wall_s,
             stopped,
-            tolerances,
             rcm_watch: scene.rcm_watch,
             insertion: scene.controller.insertion,
             off_direction_deg: scene.file.outputs.off_direction_deg,

@@ -1,6 +1,5 @@
 //! summary.json: the run in numbers. Every field is documented in scenes/README.md.
 
-use pivot_sns::JointLimits;
 use serde::Serialize;
 
 use crate::path_summary::PathKeeping;
@@ -188,13 +187,9 @@ pub struct RunFacts<'a> {
     pub scene: &'a str,
     pub scene_file: &'a str,
     pub joints: Vec<String>,
-    pub limits: &'a [JointLimits],
-    pub period_s: f64,
     pub planned_steps: usize,
     pub wall_s: f64,
     pub stopped: Option<(StopKind, String)>,
-    /// Physics plant tolerances for `measured_violations`.
-    pub tolerances: Option<crate::trace::Tolerances>,
     pub level: &'static str,
     pub rcm_watch: RcmWatch,
     pub insertion: Option<pivot_control::InsertionRange>,
@@ -209,7 +204,7 @@ impl Summary {
         let tally = &trace.tally;
         let n = trace.joints;
         let steps = tally.periods;
-        let duration_s = steps as f64 * facts.period_s;
+        let duration_s = steps as f64 * trace.period_s();
         let (min_scale, min_scale_at_s): (Vec<f64>, Vec<f64>) =
             (0..2).map(|task| tally.min_scale(task)).unzip();
         let scaling = Scaling {
@@ -229,7 +224,7 @@ impl Summary {
             .map(|e| EstopEvent {
                 start_s: e.start_s,
                 end_s: e.end_s,
-                duration_s: e.periods as f64 * facts.period_s,
+                duration_s: e.periods as f64 * trace.period_s(),
                 rcm_max_m: e.max,
             })
             .collect();
@@ -243,7 +238,7 @@ impl Summary {
             stopped: facts.stopped.map(|s| s.1),
             level: facts.level,
             duration_s,
-            period_s: facts.period_s,
+            period_s: trace.period_s(),
             steps,
             wall_s: facts.wall_s,
             realtime_factor: if facts.wall_s > 0.0 {
@@ -253,10 +248,10 @@ impl Summary {
             },
             joints: facts.joints,
             limits: Limits {
-                position_min: facts.limits.iter().map(|l| l.position_min).collect(),
-                position_max: facts.limits.iter().map(|l| l.position_max).collect(),
-                velocity_max: facts.limits.iter().map(|l| l.velocity_max).collect(),
-                acceleration_max: facts.limits.iter().map(|l| l.acceleration_max).collect(),
+                position_min: trace.limits().iter().map(|l| l.position_min).collect(),
+                position_max: trace.limits().iter().map(|l| l.position_max).collect(),
+                velocity_max: trace.limits().iter().map(|l| l.velocity_max).collect(),
+                acceleration_max: trace.limits().iter().map(|l| l.acceleration_max).collect(),
             },
             violations: Violations {
                 position: v[0].periods,
@@ -312,7 +307,7 @@ impl Summary {
                 max_joint_error_rad: trace.tracking_error_rad.0,
                 max_joint_error_at_s: trace.tracking_error_rad.1,
             }),
-            measured_violations: match (measured, facts.tolerances) {
+            measured_violations: match (measured, trace.tolerances()) {
                 (true, Some(tol)) => Some(MeasuredViolations {
                     position: trace.measured_violations[0].periods,
                     velocity: trace.measured_violations[1].periods,

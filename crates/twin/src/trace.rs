@@ -63,6 +63,12 @@ pub struct Trace {
     retention: Retention,
     /// The rows kept are those of every `stride`-th period.
     stride: usize,
+    limits: Vec<JointLimits>,
+    tolerances: Option<Tolerances>,
+    period_s: f64,
+    /// The previous period's velocity command (zeros at the start), for the commanded
+    /// acceleration.
+    dq_prev: Vec<f64>,
 }
 
 /// Which periods keep their row in memory (the log and the tally see every period).
@@ -76,15 +82,17 @@ pub enum Retention {
     Bounded { rows: usize },
 }
 
-/// What the trace needs to know of the run for its tally.
-#[derive(Clone, Copy, Debug)]
+/// What the trace needs to know of the run, given once: the limits a period is judged
+/// against, the period, and the plant's tolerances.
+#[derive(Clone, Debug)]
 pub struct TraceConfig {
-    /// At most 64.
-    pub joints: usize,
-    /// Periods planned (s): room is reserved for them, or for the bounded rows.
+    /// The limits in force, chain order (at most 64 joints).
+    pub limits: Vec<JointLimits>,
+    /// Periods planned: room is reserved for them, or for the bounded rows.
     pub steps: usize,
-    /// The plant reports its truth.
-    pub measured: bool,
+    /// The plant reports its truth, to be judged with these tolerances (physics plant).
+    pub tolerances: Option<Tolerances>,
+    /// The control period (s).
     pub period_s: f64,
     /// The RCM error counts for `after_settling_max_m` from this time (s).
     pub settling_s: f64,
@@ -127,6 +135,9 @@ pub struct Period<'a> {
     pub tasks: &'a [TaskReport],
     pub saturated: &'a [usize],
     pub rcm: RcmState,
+    /// The twist asked of the tip, and the one the command gives it (see
+    /// [`StepReport::tip_command`], [`StepReport::tip_twist`]).
+    pub tip_command: Vector6<f64>,
     pub tip_twist: Vector6<f64>,
     /// The software e-stop braked the robot (acceleration level).
     pub estop: bool,
@@ -148,6 +159,7 @@ impl<'a> From<StepReport<'a>> for Period<'a> {
             tasks: r.tasks,
             saturated: r.saturated,
             rcm: r.rcm,
+            tip_command: r.tip_command,
             tip_twist: r.tip_twist,
             estop: false,
             held: false,
@@ -167,6 +179,7 @@ impl<'a> From<AccelerationStepReport<'a>> for Period<'a> {
             tasks: r.tasks,
             saturated: r.saturated,
             rcm: r.rcm,
+            tip_command: r.tip_command,
             tip_twist: r.tip_twist,
             estop: r.estop,
             held: r.held,
@@ -216,16 +229,17 @@ impl RowEdit<'_> {
 }
 
 impl Trace {
-    /// Room for the rows `config.retention` keeps, and for the plant's truth when
-    /// `config.measured`.
+    /// Room for the rows `config.retention` keeps, and for the plant's truth when it has
+    /// tolerances to be judged by.
     pub fn new(config: TraceConfig) -> Self {
-        let joints = config.joints;
+        let joints = config.limits.len();
+        let measured = config.tolerances.is_some();
         assert!(joints <= 64, "saturation masks hold 64 joints");
         let steps = match config.retention {
             Retention::Every => config.steps,
             Retention::Bounded { rows } => config.steps.min(rows + 1),
         };
-        let truth = if config.measured { joints * steps } else { 0 };
+        let truth = if measured { joints * steps } else { 0 };
         let per_joint = joints * steps;
         Self {
             joints,
@@ -249,18 +263,37 @@ impl Trace {
             violations: [Count::default(); 3],
             q_true: Vec::with_capacity(truth),
             dq_true: Vec::with_capacity(truth),
-            port: Vec::with_capacity(if config.measured { steps } else { 0 }),
+            port: Vec::with_capacity(if measured { steps } else { 0 }),
             tracking_error_rad: (0.0, 0.0),
             measured_violations: [Count::default(); 2],
             tally: RunTally::new(
-                config.joints,
+                joints,
                 config.period_s,
                 config.settling_s,
                 config.off_direction_deg,
             ),
             retention: config.retention,
             stride: 1,
+            dq_prev: vec![0.0; joints],
+            limits: config.limits,
+            tolerances: config.tolerances,
+            period_s: config.period_s,
         }
+    }
+
+    /// The limits every period is judged against (chain order).
+    pub fn limits(&self) -> &[JointLimits] {
+        &self.limits
+    }
+
+    /// The control period (s).
+    pub fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    /// The physics plant's tolerances for its truth; `None` without a measured truth.
+    pub fn tolerances(&self) -> Option<Tolerances> {
+        self.tolerances
     }
 
     /// Every how many periods a row is kept (1 unless the retention is bounded and full).
@@ -317,8 +350,12 @@ impl Trace {
         !self.port.is_empty()
     }
 
-    /// Records the plant's truth for the period just pushed.
-    pub fn push_truth(&mut self, truth: &Truth, limits: &[JointLimits], tol: Tolerances) {
+    /// Records the plant's truth for the period just pushed (ignored when the trace was
+    /// not made for a measured truth).
+    pub fn push_truth(&mut self, truth: &Truth) {
+        let Some(tol) = self.tolerances else {
+            return;
+        };
         let k = self.len() - 1;
         let t = self.t_s[k];
         self.q_true.extend_from_slice(truth.q);
@@ -326,7 +363,7 @@ impl Trace {
         self.port.push(truth.port);
         self.tally.add_port(t, &truth.port);
         let (mut pos, mut vel) = (false, false);
-        for (j, l) in limits.iter().enumerate() {
+        for (j, l) in self.limits.iter().enumerate() {
             let (q, dq) = (truth.q[j], truth.dq[j]);
             pos |= q < l.position_min - tol.position_rad || q > l.position_max + tol.position_rad;
             vel |= dq.abs() > l.velocity_max * (1.0 + tol.velocity);
@@ -352,20 +389,9 @@ impl Trace {
         s[k * self.joints + j]
     }
 
-    /// Records one period. `dq_prev` is the previous command (zeros at the start), for
-    /// the commanded acceleration.
-    #[allow(clippy::too_many_arguments)]
-    pub fn push(
-        &mut self,
-        t: f64,
-        report: &Period,
-        dq_prev: &[f64],
-        limits: &[JointLimits],
-        period_s: f64,
-        twist_cmd: Vector6<f64>,
-        twist_ach: Vector6<f64>,
-        solve_us: f64,
-    ) {
+    /// Records one period at time `t` (s); `solve_us` is the controller's wall-clock time.
+    pub fn push(&mut self, t: f64, report: &Period, solve_us: f64) {
+        let (twist_cmd, twist_ach) = (report.tip_command, report.tip_twist);
         self.t_s.push(t);
         self.q_cmd.extend_from_slice(report.q_command);
         self.dq_cmd.extend_from_slice(report.dq);
@@ -411,14 +437,16 @@ impl Trace {
         self.rcm_lost.push(report.rcm_lost);
         self.insertion_limited.push(report.insertion_limited);
         let (mut pos, mut vel, mut acc) = (false, false, false);
-        for (j, l) in limits.iter().enumerate() {
+        for (j, l) in self.limits.iter().enumerate() {
             let q = report.q_command[j];
             let dq = report.dq[j];
             pos |= q < l.position_min - VIOLATION_TOLERANCE
                 || q > l.position_max + VIOLATION_TOLERANCE;
             vel |= dq.abs() > l.velocity_max + VIOLATION_TOLERANCE;
-            acc |= ((dq - dq_prev[j]) / period_s).abs() > l.acceleration_max + VIOLATION_TOLERANCE;
+            acc |= ((dq - self.dq_prev[j]) / self.period_s).abs()
+                > l.acceleration_max + VIOLATION_TOLERANCE;
         }
+        self.dq_prev.copy_from_slice(report.dq);
         self.violations[0].add(pos, t);
         self.violations[1].add(vel, t);
         self.violations[2].add(acc, t);

@@ -196,7 +196,7 @@ fn a_bounded_trace_logs_and_summarizes_every_period() {
     );
     assert!(trace.stride() >= s.steps / 101, "stride {}", trace.stride());
     assert!(trace.tally.periods == s.steps);
-    let period = s.controller.period_s;
+    let period = s.period_s;
     for (k, t) in trace.t_s.iter().enumerate() {
         let expected = (k * trace.stride()) as f64 * period;
         assert_eq!(*t, expected, "row {k}");
@@ -229,7 +229,7 @@ fn a_body_wall_push_acts_in_its_window() {
     .unwrap();
     let out = run(&s, RunOptions::default()).unwrap();
     let shift = |t: f64| {
-        let k = (t / s.controller.period_s).round() as usize;
+        let k = (t / s.period_s).round() as usize;
         out.trace.port[k].trocar_displacement_m
     };
     let (before, during, after) = (shift(0.199), shift(0.299), shift(0.599));

@@ -49,6 +49,9 @@ pub struct Scene {
     pub acceleration: Option<AccelerationConfig>,
     pub input: Input,
     pub assertions: Vec<Assertion>,
+    /// The control period (s): the run's one clock, t = k·T. The controller configs and
+    /// the physics plant are given this value at load.
+    pub period_s: f64,
     /// Control periods to run.
     pub steps: usize,
     /// Where outputs go unless the caller says otherwise.
@@ -393,6 +396,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         controller,
         input,
         assertions,
+        period_s: period,
         steps,
         out_dir,
         physics,

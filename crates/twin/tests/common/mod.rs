@@ -10,7 +10,7 @@ pub const TOLERANCE: f64 = 1e-9;
 /// with its time and joint; accelerations only where the scene bounds them (both levels,
 /// or the velocity level with its acceleration window).
 pub fn first_crossing(scene: &Scene, trace: &Trace) -> Option<String> {
-    let t = scene.controller.period_s;
+    let t = scene.period_s;
     let bounded_acceleration = scene.acceleration.is_some() || scene.controller.acceleration_window;
     for k in 0..trace.len() {
         for (j, l) in scene.limits.iter().enumerate() {

@@ -124,7 +124,7 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64) {
             failures.push(format!("case {i}: {crossing}\n  {}", reproduce()));
             continue;
         }
-        let period = scene.controller.period_s;
+        let period = scene.period_s;
         let tip = recompute(&out.trace.twist_cmd, &out.trace.twist_ach, period);
         let p = out.summary.tip.path;
         // The summary counts the same periods (an angle within rounding of 10° may differ).
