@@ -1,5 +1,9 @@
 //! Degenerate input gives a bounded answer inside the box, never NaN or a panic;
-//! non-finite input is refused with an error naming the entry.
+//! non-finite input is refused with an error naming the entry. In debug builds (CI's
+//! test profile) the solver also asserts that each level's answer and the final one were
+//! in the box *before* their clamps: case 28 of the rank-deficient family had a level
+//! answer 0.025 rad/s below a box [0.1, 0.2], hidden by the clamp, until the scale window
+//! was checked in joint space (`Workspace::scale`).
 
 mod common;
 

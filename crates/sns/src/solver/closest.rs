@@ -1,10 +1,11 @@
 //! The command closest to a task's target or ray, inside the box and the tasks above
 //! (`crate::box_lsq`), for a task that fits at no scale or slides.
 
-use super::{Solver, SCALE_TOLERANCE};
+use super::workspace::Workspace;
+use super::SCALE_TOLERANCE;
 use crate::dense::dot;
 
-impl Solver {
+impl Workspace {
     /// The bounded least-squares command inside the tasks above, from the current q̇:
     /// J q̇ as close as the box allows to bias + target (`full`), or to the task's ray
     /// bias + s·target with s ∈ [0, 1] a further unknown (the command closest to the task's

@@ -1,22 +1,74 @@
 //! One level of the stack: the SNS saturation sequence for a task in the null space of
 //! those above, its scale, and the fallbacks when it ends short.
 
+use super::workspace::Workspace;
 use super::{
-    Scale, Solver, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE, SCALE_TOLERANCE, STILL_DIRECTION,
+    Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE, SCALE_TOLERANCE,
+    STILL_DIRECTION,
 };
 use crate::dense::{dot, make_householder, reflect_columns};
 use crate::lsq::Damping;
 
-impl Solver {
-    /// One level of the stack. Returns the achieved scale (None: dropped), whether the
-    /// exact LP was solved, and whether it supplied the scale.
+/// A level as prepared: its rows m, free directions r, whether its working basis is a
+/// permutation (the primary task), the damping of its factorization, and (after the
+/// saturation sequence) whether it has full row rank in the free space.
+#[derive(Clone, Copy)]
+struct Level {
+    m: usize,
+    r: usize,
+    permuted: bool,
+    damping: Damping,
+    full_rank: bool,
+}
+
+/// Where the saturation sequence ended: an answer inside the box at full scale, else the
+/// best scale met (−1: none), and the task's rank at the start.
+struct Saturation {
+    accepted: bool,
+    best_s: f64,
+    rank0: Option<usize>,
+}
+
+impl Workspace {
+    /// One level of the stack, in four steps: prepare, saturate, make the scale exact,
+    /// commit. Returns the achieved scale (None: dropped), whether the exact LP was
+    /// solved, and whether it supplied the scale.
     pub(super) fn solve_task(
         &mut self,
+        config: &SolverConfig,
         task: &Task,
         lo: &[f64],
         hi: &[f64],
         last: bool,
     ) -> (Option<f64>, bool, bool) {
+        let mut level = self.prepare(config, task);
+        let sat = self.saturate(&level, lo, hi);
+        level.full_rank = sat.rank0 == Some(level.m) && level.m <= level.r;
+        let n = self.n;
+        let scale = if sat.accepted {
+            Some(1.0)
+        } else if sat.best_s >= 0.0 {
+            self.trial[..n].copy_from_slice(&self.best[..n]);
+            Some(sat.best_s)
+        } else {
+            None
+        };
+        let (scale, lp_solved, fallback) = self.make_exact(config, &level, scale, lo, hi);
+        self.commit(
+            config,
+            task,
+            &level,
+            scale,
+            (lp_solved, fallback),
+            lo,
+            hi,
+            last,
+        )
+    }
+
+    /// Copies the task in, and expresses it in the level's working basis (A = J Z) with
+    /// its unscaled right-hand side t0 = bias − J q̇_prev.
+    fn prepare(&mut self, config: &SolverConfig, task: &Task) -> Level {
         let n = self.n;
         let m = task.jacobian.nrows();
         let r = n - self.locked;
@@ -68,11 +120,31 @@ impl Solver {
         }
         self.a0.copy_from(&self.a);
         let damping = Damping {
-            threshold: self.config.damping_threshold,
-            max: self.config.damping_max,
+            threshold: config.damping_threshold,
+            max: config.damping_max,
             rank_tol: LEVEL_RANK_TOLERANCE * jscale,
         };
+        Level {
+            m,
+            r,
+            permuted,
+            damping,
+            full_rank: false,
+        }
+    }
 
+    /// The SNS saturation sequence: solve in the free directions, and while the answer
+    /// leaves the box, fix the joint that limits its scale (or the one furthest out) at
+    /// its bound. Leaves an accepted answer in `trial`, the best scaled one in `best`.
+    fn saturate(&mut self, level: &Level, lo: &[f64], hi: &[f64]) -> Saturation {
+        let Level {
+            m,
+            r,
+            permuted,
+            damping,
+            ..
+        } = *level;
+        let n = self.n;
         self.sat_joint.clear();
         self.sat_value.clear();
         self.is_sat[..n].fill(false);
@@ -201,16 +273,26 @@ impl Solver {
             self.sat_value.push(bound);
             self.is_sat[joint] = true;
         }
+        Saturation {
+            accepted,
+            best_s,
+            rank0,
+        }
+    }
 
-        let mut scale = if accepted {
-            Some(1.0)
-        } else if best_s >= 0.0 {
-            self.trial[..n].copy_from_slice(&self.best[..n]);
-            Some(best_s)
-        } else {
-            None
-        };
-        let full_rank = rank0 == Some(m) && m <= r;
+    /// Makes a short scale exact: kept when the KKT certificate proves it the largest,
+    /// else the LP decides (and its answer, polished, replaces `trial` when it scales
+    /// further). Returns the scale, whether the LP was solved and whether it won.
+    fn make_exact(
+        &mut self,
+        config: &SolverConfig,
+        level: &Level,
+        mut scale: Option<f64>,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> (Option<f64>, bool, bool) {
+        let (n, m, r) = (self.n, level.m, level.r);
+        let full_rank = level.full_rank;
         let mut fallback = false;
         let mut lp_solved = false;
         let certified = match scale {
@@ -225,7 +307,7 @@ impl Solver {
             None => primary,
             Some(s) => s < 1.0 && !certified,
         };
-        if self.config.exact_scale && full_rank && needs_lp {
+        if config.exact_scale && full_rank && needs_lp {
             lp_solved = true;
             if let Some(s_lp) = self.exact_scale(m, lo, hi) {
                 if scale.is_none_or(|s| s_lp > s + SCALE_TOLERANCE) {
@@ -238,8 +320,27 @@ impl Solver {
                 }
             }
         }
+        (scale, lp_solved, fallback)
+    }
+
+    /// Commits the level's answer to the command: the closest command when the task
+    /// slides or fits at no scale, else `trial` (clamped off its rounding); then locks
+    /// the task's directions for the tasks below. Returns the scale reported.
+    #[allow(clippy::too_many_arguments)]
+    fn commit(
+        &mut self,
+        config: &SolverConfig,
+        task: &Task,
+        level: &Level,
+        mut scale: Option<f64>,
+        (lp_solved, fallback): (bool, bool),
+        lo: &[f64],
+        hi: &[f64],
+        last: bool,
+    ) -> (Option<f64>, bool, bool) {
+        let (n, m, r, damping) = (self.n, level.m, level.r, level.damping);
         let slide = task.slide && scale.is_none_or(|s| s < 1.0);
-        if slide || (scale.is_none() && self.config.closest_when_infeasible) {
+        if slide || (scale.is_none() && config.closest_when_infeasible) {
             // Closest to the full target (sliding) or to the task's ray.
             let s = self.closest_command(m, r, slide, lo, hi);
             if let Some(last) = self.closest_scale.last_mut() {
@@ -265,12 +366,20 @@ impl Solver {
                 worst = worst.max(v.abs());
                 dx_max = dx_max.max(self.dx[l].abs());
             }
-            let on_ray = worst <= self.config.residual_tolerance * dx_max.max(1.0);
+            let on_ray = worst <= config.residual_tolerance * dx_max.max(1.0);
             return (on_ray.then_some(s), lp_solved, fallback);
         }
         if let Some(s) = scale {
             for i in 0..n {
-                self.dq[i] = self.trial[i].clamp(lo[i], hi[i]);
+                let clamped = self.trial[i].clamp(lo[i], hi[i]);
+                debug_assert!(
+                    !self.trial[i].is_finite() || (clamped - self.trial[i]).abs() <= self.tol[i],
+                    "level answer for joint {i}: {} outside [{}, {}] (scale {s})",
+                    self.trial[i],
+                    lo[i],
+                    hi[i]
+                );
+                self.dq[i] = clamped;
             }
             if s >= 1.0 - SCALE_TOLERANCE {
                 scale = Some(1.0);
@@ -313,10 +422,19 @@ impl Solver {
         if s_max < s_min - SCALE_TOLERANCE || s_max < -SCALE_TOLERANCE {
             return Scale::Infeasible;
         }
-        Scale::Feasible {
-            s: s_max.clamp(0.0, 1.0),
-            limiting,
+        let s = s_max.clamp(0.0, 1.0);
+        // The window's tolerance is in units of scale: along a huge direction (a large
+        // target through a near-singular task) it is far wider than the box's tolerance,
+        // and an s inside it could leave a joint well outside its box (found by the
+        // robustness test: 0.075 for a box [0.1, 0.2]). The answer must be in the box.
+        let outside = (0..self.n).any(|i| {
+            let x = self.vb[i] + s * self.va[i];
+            !self.is_sat[i] && (x < lo[i] - self.tol[i] || x > hi[i] + self.tol[i])
+        });
+        if outside {
+            return Scale::Infeasible;
         }
+        Scale::Feasible { s, limiting }
     }
 
     /// The free joint of b furthest outside its box, with the bound it crosses.
@@ -339,5 +457,23 @@ impl Solver {
             }
         }
         worst
+    }
+
+    /// Locks the task's directions for the tasks below: N ← N Q with A0ᵀ P = Q R.
+    pub(super) fn lock(&mut self, m: usize, r: usize, rank_tol: f64) {
+        if r == 0 || m == 0 {
+            return;
+        }
+        let a0 = &self.a0;
+        self.lock_qr.factor(r, m, |i, l| a0[(l, i)], rank_tol);
+        let rank = self.lock_qr.rank;
+        if rank == 0 {
+            return;
+        }
+        for i in 0..self.n {
+            let row = &mut self.basis.row_mut(i)[self.locked..self.locked + r];
+            self.lock_qr.apply_qt(row);
+        }
+        self.locked += rank;
     }
 }

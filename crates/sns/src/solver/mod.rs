@@ -13,22 +13,24 @@
 //! program "max s: J_k q̇ = s ẋ_k, higher tasks unchanged, q̇ in the box", solved exactly
 //! by a small simplex, and the LP's answer is taken when it is larger.
 //!
-//! One level of the stack is in `level.rs`, the exactness checks (KKT certificate, LP,
-//! locking a task's directions) in `exact.rs`, the closest command of a task that fits at
-//! no scale in `closest.rs`, input validation in `validate.rs`.
+//! The solver is a constant configuration and a workspace of buffers (`workspace.rs`,
+//! each documented, sized once). One level of the stack — prepare, saturate, make the
+//! scale exact, commit, lock — is in `level.rs`; the KKT certificate of a greedy scale in
+//! `certificate.rs`; the exact LP and the polish of its answer in `exact_lp.rs`; the
+//! closest command of a task that fits at no scale (or slides) in `closest.rs`; input
+//! validation in `validate.rs`.
 
+mod certificate;
 mod closest;
-mod exact;
+mod exact_lp;
 mod level;
 mod validate;
+mod workspace;
 
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 
-use crate::box_lsq::BoxLeastSquares;
-use crate::dense::{ensure_len, reserve_total, Mat, PivotedQr};
-use crate::lp::BoundedSimplex;
-use crate::lsq::DampedSolver;
 use crate::{SnsError, Solution, TaskReport, TaskStatus};
+use workspace::Workspace;
 
 /// A task: J q̇ = ẋ, with J in the same joint order as the box.
 #[derive(Clone, Copy, Debug)]
@@ -130,63 +132,12 @@ impl Default for SolverConfig {
     }
 }
 
-/// The solver: configuration plus every buffer a solve needs (sized on first use).
+/// The solver: its configuration (constant) and a workspace of every buffer a solve
+/// writes (sized on first use, or up front by [`Solver::with_capacity`]).
 #[derive(Clone, Debug)]
 pub struct Solver {
     config: SolverConfig,
-    n: usize,
-    /// Orthonormal n×n basis; columns `locked..` span the null space of the tasks solved.
-    basis: Mat,
-    locked: usize,
-    dq: Vec<f64>,
-    jac: Mat,
-    dx: Vec<f64>,
-    /// The task's unscaled right-hand side (zero without a bias).
-    bias: Vec<f64>,
-    z: Mat,
-    a: Mat,
-    a0: Mat,
-    t0: Vec<f64>,
-    c: Vec<f64>,
-    zs: Vec<f64>,
-    wa: Vec<f64>,
-    wb: Vec<f64>,
-    va: Vec<f64>,
-    vb: Vec<f64>,
-    best: Vec<f64>,
-    trial: Vec<f64>,
-    hh: Vec<f64>,
-    tol: Vec<f64>,
-    sat_joint: Vec<usize>,
-    sat_value: Vec<f64>,
-    col_of: Vec<usize>,
-    joint_at: Vec<usize>,
-    is_sat: Vec<bool>,
-    achieved: Vec<Option<f64>>,
-    fallback: Vec<bool>,
-    lp_solved: Vec<bool>,
-    /// Per task: the scale of the closest command on its ray when it was dropped.
-    closest_scale: Vec<f64>,
-    /// The box and start extended by the ray's scale, for the closest command.
-    ext_x0: Vec<f64>,
-    ext_lo: Vec<f64>,
-    ext_hi: Vec<f64>,
-    ext_tol: Vec<f64>,
-    lsq: DampedSolver,
-    lock_qr: PivotedQr,
-    kkt_qr: PivotedQr,
-    kkt_rhs: Vec<f64>,
-    /// Joints at a bound in the candidate: index and side (+1 upper, −1 lower, 0 both).
-    active: Vec<(usize, f64)>,
-    free: Vec<usize>,
-    lp: BoundedSimplex,
-    /// The LP answer's polish: normal equations on its equality rows, and room for the
-    /// residual, the right-hand side, the multipliers and the candidate.
-    polish_qr: PivotedQr,
-    polish: Vec<f64>,
-    polish_held: Vec<bool>,
-    closest: BoxLeastSquares,
-    solution: Solution,
+    ws: Workspace,
 }
 
 enum Scale {
@@ -210,56 +161,7 @@ impl Solver {
     pub fn new(config: SolverConfig) -> Self {
         Self {
             config,
-            n: 0,
-            basis: Mat::default(),
-            locked: 0,
-            dq: Vec::new(),
-            jac: Mat::default(),
-            dx: Vec::new(),
-            bias: Vec::new(),
-            z: Mat::default(),
-            a: Mat::default(),
-            a0: Mat::default(),
-            t0: Vec::new(),
-            c: Vec::new(),
-            zs: Vec::new(),
-            wa: Vec::new(),
-            wb: Vec::new(),
-            va: Vec::new(),
-            vb: Vec::new(),
-            best: Vec::new(),
-            trial: Vec::new(),
-            hh: Vec::new(),
-            tol: Vec::new(),
-            sat_joint: Vec::new(),
-            sat_value: Vec::new(),
-            col_of: Vec::new(),
-            joint_at: Vec::new(),
-            is_sat: Vec::new(),
-            achieved: Vec::new(),
-            fallback: Vec::new(),
-            lp_solved: Vec::new(),
-            closest_scale: Vec::new(),
-            ext_x0: Vec::new(),
-            ext_lo: Vec::new(),
-            ext_hi: Vec::new(),
-            ext_tol: Vec::new(),
-            lsq: DampedSolver::default(),
-            lock_qr: PivotedQr::pivoted(),
-            kkt_qr: PivotedQr::default(),
-            kkt_rhs: Vec::new(),
-            active: Vec::new(),
-            free: Vec::new(),
-            lp: BoundedSimplex::default(),
-            polish_qr: PivotedQr::pivoted(),
-            polish: Vec::new(),
-            polish_held: Vec::new(),
-            closest: BoxLeastSquares::default(),
-            solution: Solution {
-                dq: DVector::zeros(0),
-                tasks: Vec::new(),
-                saturated: Vec::new(),
-            },
+            ws: Workspace::new(),
         }
     }
 
@@ -269,14 +171,14 @@ impl Solver {
 
     /// The last solve's answer (empty before the first).
     pub fn last(&self) -> &Solution {
-        &self.solution
+        &self.ws.solution
     }
 
     /// A solver whose buffers already fit `joints` joints, `tasks` tasks and tasks of up
     /// to `rows` rows, so that even the first solve does not allocate.
     pub fn with_capacity(config: SolverConfig, joints: usize, tasks: usize, rows: usize) -> Self {
         let mut s = Self::new(config);
-        s.reserve(joints, tasks, rows);
+        s.ws.reserve(joints, tasks, rows);
         // One dry solve at full size grows every inner buffer.
         let j = DMatrix::from_fn(rows, joints, |i, k| if i == k { 1.0 } else { 0.0 });
         let dx = DVector::from_element(rows, 10.0);
@@ -287,97 +189,33 @@ impl Solver {
         s
     }
 
-    fn reserve(&mut self, n: usize, tasks: usize, rows: usize) {
-        self.n = n;
-        self.basis.reshape(n, n);
-        self.jac.reshape(rows, n);
-        self.z.reshape(n, n);
-        self.a.reshape(rows, n);
-        self.a0.reshape(rows, n);
-        for v in [
-            &mut self.dq,
-            &mut self.va,
-            &mut self.vb,
-            &mut self.best,
-            &mut self.trial,
-            &mut self.hh,
-            &mut self.tol,
-            &mut self.zs,
-            &mut self.wa,
-            &mut self.wb,
-        ] {
-            ensure_len(v, n);
-        }
-        for v in [&mut self.dx, &mut self.bias, &mut self.t0, &mut self.c] {
-            ensure_len(v, rows);
-        }
-        self.lsq.reserve(rows, n);
-        self.lock_qr.reserve(n, rows);
-        self.kkt_qr.reserve(n + 1, n + rows);
-        ensure_len(&mut self.kkt_rhs, n + 1);
-        reserve_total(&mut self.active, n);
-        reserve_total(&mut self.free, n);
-        self.lp.reserve(n + rows, n + 1);
-        self.polish_qr.reserve(n + rows, n + rows);
-        ensure_len(&mut self.polish, 3 * (n + rows) + n);
-        if self.polish_held.len() < n {
-            self.polish_held.resize(n, false);
-        }
-        self.closest.reserve(n + 1, n + 1, rows);
-        if self.col_of.len() < n {
-            self.col_of.resize(n, 0);
-            self.joint_at.resize(n, 0);
-        }
-        if self.is_sat.len() < n {
-            self.is_sat.resize(n, false);
-        }
-        reserve_total(&mut self.sat_joint, n);
-        reserve_total(&mut self.sat_value, n);
-        reserve_total(&mut self.achieved, tasks);
-        reserve_total(&mut self.fallback, tasks);
-        reserve_total(&mut self.lp_solved, tasks);
-        reserve_total(&mut self.closest_scale, tasks);
-        for v in [
-            &mut self.ext_x0,
-            &mut self.ext_lo,
-            &mut self.ext_hi,
-            &mut self.ext_tol,
-        ] {
-            ensure_len(v, n + 1);
-        }
-        reserve_total(&mut self.solution.tasks, tasks);
-        reserve_total(&mut self.solution.saturated, n);
-        if self.solution.dq.len() != n {
-            self.solution.dq = DVector::zeros(n);
-        }
-    }
-
     /// Solves the stack for joint velocities inside [lo, hi] (one entry per joint).
     pub fn solve(&mut self, tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<&Solution, SnsError> {
         validate::validate(tasks, lo, hi)?;
         let n = lo.len();
         let rows = tasks.iter().map(|t| t.jacobian.nrows()).max().unwrap_or(0);
-        self.reserve(n, tasks.len(), rows);
+        self.ws.reserve(n, tasks.len(), rows);
 
-        self.basis.reshape(n, n);
-        self.basis.fill(0.0);
+        self.ws.basis.reshape(n, n);
+        self.ws.basis.fill(0.0);
         for i in 0..n {
-            self.basis[(i, i)] = 1.0;
+            self.ws.basis[(i, i)] = 1.0;
             // Start from the smallest motion the box allows (zero when it contains zero).
-            self.dq[i] = 0.0f64.clamp(lo[i], hi[i]);
-            self.tol[i] = BOX_TOLERANCE * lo[i].abs().max(hi[i].abs()).max(1.0);
+            self.ws.dq[i] = 0.0f64.clamp(lo[i], hi[i]);
+            self.ws.tol[i] = BOX_TOLERANCE * lo[i].abs().max(hi[i].abs()).max(1.0);
         }
-        self.locked = 0;
-        self.achieved.clear();
-        self.fallback.clear();
-        self.lp_solved.clear();
-        self.closest_scale.clear();
+        self.ws.locked = 0;
+        self.ws.achieved.clear();
+        self.ws.fallback.clear();
+        self.ws.lp_solved.clear();
+        self.ws.closest_scale.clear();
         for (k, task) in tasks.iter().enumerate() {
-            self.closest_scale.push(0.0);
-            let (scale, lp_solved, fallback) = self.solve_task(task, lo, hi, k + 1 == tasks.len());
-            self.achieved.push(scale);
-            self.lp_solved.push(lp_solved);
-            self.fallback.push(fallback);
+            self.ws.closest_scale.push(0.0);
+            let last = k + 1 == tasks.len();
+            let (scale, lp_solved, fallback) = self.ws.solve_task(&self.config, task, lo, hi, last);
+            self.ws.achieved.push(scale);
+            self.ws.lp_solved.push(lp_solved);
+            self.ws.fallback.push(fallback);
         }
 
         // Report from the final command, so every status describes what is sent. The
@@ -385,48 +223,48 @@ impl Solver {
         // (checked in debug builds on the unclamped answer, since a test of the clamped one
         // would prove nothing).
         for i in 0..n {
-            let clamped = self.dq[i].clamp(lo[i], hi[i]);
+            let clamped = self.ws.dq[i].clamp(lo[i], hi[i]);
             debug_assert!(
-                !self.dq[i].is_finite() || (clamped - self.dq[i]).abs() <= self.tol[i],
+                !self.ws.dq[i].is_finite() || (clamped - self.ws.dq[i]).abs() <= self.ws.tol[i],
                 "joint {i}: answer {} outside [{}, {}] by more than {}",
-                self.dq[i],
+                self.ws.dq[i],
                 lo[i],
                 hi[i],
-                self.tol[i]
+                self.ws.tol[i]
             );
-            self.dq[i] = clamped;
-            self.solution.dq[i] = self.dq[i];
-            if !self.dq[i].is_finite() {
+            self.ws.dq[i] = clamped;
+            self.ws.solution.dq[i] = self.ws.dq[i];
+            if !self.ws.dq[i].is_finite() {
                 return Err(SnsError::NonFiniteSolution {
                     joint: i,
-                    value: self.dq[i],
+                    value: self.ws.dq[i],
                 });
             }
         }
-        self.solution.tasks.clear();
+        self.ws.solution.tasks.clear();
         for (k, task) in tasks.iter().enumerate() {
-            let scale = self.achieved[k].unwrap_or(self.closest_scale[k]);
+            let scale = self.ws.achieved[k].unwrap_or(self.ws.closest_scale[k]);
             let j = &task.jacobian;
             let dx = &task.target;
             let mut residual = 0.0f64;
             let mut dx_max = 0.0f64;
             // J q̇ column by column (J is column-major): the row sums proceed side by side.
             let rows = j.nrows();
-            self.c[..rows].fill(0.0);
+            self.ws.c[..rows].fill(0.0);
             for (i, col) in j.column_iter().enumerate() {
-                let qi = self.dq[i];
-                for (acc, jri) in self.c[..rows].iter_mut().zip(col.iter()) {
+                let qi = self.ws.dq[i];
+                for (acc, jri) in self.ws.c[..rows].iter_mut().zip(col.iter()) {
                     *acc += jri * qi;
                 }
             }
             for r in 0..rows {
-                residual = residual.max((self.c[r] - scale * dx[r] - task.bias(r)).abs());
+                residual = residual.max((self.ws.c[r] - scale * dx[r] - task.bias(r)).abs());
                 dx_max = dx_max.max(dx[r].abs());
             }
-            if !(residual.is_finite() && self.c[..rows].iter().all(|c| c.is_finite())) {
+            if !(residual.is_finite() && self.ws.c[..rows].iter().all(|c| c.is_finite())) {
                 return Err(SnsError::NonFiniteResidual { task: k });
             }
-            let status = match self.achieved[k] {
+            let status = match self.ws.achieved[k] {
                 None => TaskStatus::Infeasible,
                 Some(_) if residual > self.config.residual_tolerance * dx_max.max(1.0) => {
                     TaskStatus::Conflict
@@ -434,22 +272,22 @@ impl Solver {
                 Some(s) if s >= 1.0 => TaskStatus::Met,
                 Some(s) => TaskStatus::Scaled(s),
             };
-            self.solution.tasks.push(TaskReport {
+            self.ws.solution.tasks.push(TaskReport {
                 status,
                 scale,
                 residual,
-                lp_solved: self.lp_solved[k],
-                exact_fallback: self.fallback[k],
+                lp_solved: self.ws.lp_solved[k],
+                exact_fallback: self.ws.fallback[k],
             });
         }
-        self.solution.saturated.clear();
+        self.ws.solution.saturated.clear();
         for i in 0..n {
-            if (self.dq[i] - hi[i]).abs() <= self.tol[i]
-                || (self.dq[i] - lo[i]).abs() <= self.tol[i]
+            if (self.ws.dq[i] - hi[i]).abs() <= self.ws.tol[i]
+                || (self.ws.dq[i] - lo[i]).abs() <= self.ws.tol[i]
             {
-                self.solution.saturated.push(i);
+                self.ws.solution.saturated.push(i);
             }
         }
-        Ok(&self.solution)
+        Ok(&self.ws.solution)
     }
 }
