@@ -616,7 +616,6 @@ fn refusals_name_what_the_user_wrote() {
     for (set, needle) in [
         ("duration_s=5e-324", "duration_s"),
         ("duration_s=1e20", "at most"),
-        ("controller.look_ahead=100000000", "controller.look_ahead"),
         ("trocar.body.capsules=100000", "trocar.body.capsules"),
         (
             "physics.solver_iterations=100000",
@@ -636,6 +635,16 @@ fn refusals_name_what_the_user_wrote() {
         assert_eq!(out.status.code(), Some(2), "{set}: {err}");
         assert!(err.contains(needle), "{set}: {err}");
     }
+    // A setting of the acceleration level is checked when that level runs (the library's
+    // rule, `AccelerationConfig::validate`).
+    let sets = [
+        "controller.level=\"acceleration\"",
+        "controller.look_ahead=100000000",
+    ];
+    let out = run_quietly("paper-velocity.toml", &dir.join("refused"), &sets);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("controller.look_ahead"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -784,4 +793,68 @@ fn urdf_limit_faults_are_reported_at_the_urdf_line() {
         assert!(!err.contains("from --set"), "{bad}: {err}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 16's one rule set: every controller setting the library checks
+/// (`ControllerConfig::validate`, `AccelerationConfig::validate`) is refused at the scene
+/// key that sets it, with the library's rule in the message.
+#[test]
+fn controller_settings_are_refused_by_the_library_rule_at_their_scene_key() {
+    for (scene_file, set, needle) in [
+        (
+            "paper-velocity.toml",
+            "controller.period_s=-1e-3",
+            "positive",
+        ),
+        ("paper-velocity.toml", "controller.rcm_kp=-1", "≥ 0"),
+        ("paper-velocity.toml", "controller.rcm_kp=2000", "K·T = 2"),
+        (
+            "paper-velocity.toml",
+            "controller.rcm_kv=2000",
+            "at most 1000",
+        ),
+        ("paper-velocity.toml", "controller.tip_gain=-0.5", "≥ 0"),
+        (
+            "paper-velocity.toml",
+            "controller.damping_threshold=-1",
+            "≥ 0",
+        ),
+        ("paper-velocity.toml", "controller.damping_max=nan", "≥ 0"),
+        (
+            "paper-velocity.toml",
+            "trocar.insertion_deceleration_m_s2=-1",
+            "positive",
+        ),
+        (
+            "paper-velocity.toml",
+            "trocar.insertion_range_m=[0.3, 0.1]",
+            "0 ≤ min < max",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.rcm_accel_kp=-1",
+            "≥ 0",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.rcm_accel_kd=1e4",
+            "K·T = 10",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.tip_accel_gain=inf",
+            "≥ 0",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.look_ahead=2000",
+            "at most 1000",
+        ),
+    ] {
+        let key = set.split('=').next().unwrap();
+        let out = pivot(&["check", &scene(scene_file), "--set", set]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(key) && err.contains(needle), "{set}: {err}");
+    }
 }

@@ -6,10 +6,8 @@ use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use pivot_twin::assertions::TASK_NAMES;
-#[cfg(feature = "plots")]
-use pivot_twin::plot;
 use pivot_twin::rcm_watch::StopKind;
-use pivot_twin::run::write_json;
+use pivot_twin::sweep::sweep_runs;
 use pivot_twin::{RunOptions, RunResult, Scene, Summary};
 
 use super::video::{self, VideoArgs};
@@ -76,20 +74,8 @@ pub(super) fn interrupted() -> CliError {
 
 /// One run of a scene, or one per value of its sweep: (label, scene).
 fn variants(path: &Path, set: &[String]) -> Result<Vec<(Option<String>, Scene)>, CliError> {
-    let base = Scene::load(path, set).map_err(|e| input_error(e.to_string()))?;
-    let Some(sweep) = base.file.sweep.clone() else {
-        return Ok(vec![(None, base)]);
-    };
-    let mut out = Vec::new();
-    for v in &sweep.values {
-        let label = format!("{}={v}", sweep.key);
-        let mut overrides = set.to_vec();
-        overrides.push(label.clone());
-        let mut scene = Scene::load(path, &overrides).map_err(|e| input_error(e.to_string()))?;
-        scene.file.sweep = None;
-        out.push((Some(label), scene));
-    }
-    Ok(out)
+    let runs = sweep_runs(path, set).map_err(|e| input_error(e.to_string()))?;
+    Ok(runs.into_iter().map(|r| (r.label, r.scene)).collect())
 }
 
 fn run_one(
@@ -317,90 +303,17 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     }
 }
 
-/// The sweep's index and (with the `plots` feature) its overlay figure;
-/// `not_run` are the values a cut-short sweep did not reach.
-#[cfg_attr(not(feature = "plots"), allow(unused_variables))] // `scene` names the figure
+/// The sweep's outputs (`pivot_twin::sweep::write_sweep`); `not_run` are the runs a
+/// cut-short sweep did not reach.
 fn write_sweep(
     dir: &Path,
     scene: &Scene,
     results: &[(String, RunResult)],
     not_run: &[(Option<String>, Scene)],
 ) -> Result<(), CliError> {
-    #[cfg(feature = "plots")]
-    sweep_figure(dir, scene, results)?;
-    let index: Vec<serde_json::Value> = results
-        .iter()
-        .map(|(label, r)| {
-            serde_json::json!({
-                "run": label,
-                "dir": label,
-                "rcm_model_max_m": r.summary.rcm.model_max_m,
-                "rcm_model_rms_m": r.summary.rcm.model_rms_m,
-                "rcm_measured_max_m": r.summary.rcm.measured_max_m,
-                "rcm_measured_rms_m": r.summary.rcm.measured_rms_m,
-                "passed": r.summary.passed(),
-                "completed": r.summary.completed,
-                "stop_kind": r.summary.stop_kind,
-            })
-        })
-        .chain(not_run.iter().map(|(label, _)| {
-            serde_json::json!({ "run": label, "completed": false, "stop_kind": "not-run" })
-        }))
-        .collect();
-    write_json(&dir.join("sweep.json"), &index).map_err(|e| CliError::Run(e.to_string()))
-}
-
-/// The sweep's overlay figure: the RCM error of each run over time, as the paper's Fig. 13.
-#[cfg(feature = "plots")]
-fn sweep_figure(
-    dir: &Path,
-    scene: &Scene,
-    results: &[(String, RunResult)],
-) -> Result<(), CliError> {
-    // As in the paper's Fig. 13: the measured error where the plant measures it.
-    let measured = results.iter().all(|(_, r)| r.trace.measured());
-    let lines = results
-        .iter()
-        .enumerate()
-        .map(|(i, (label, r))| {
-            let error = |k: usize| match measured {
-                true => r.trace.port[k].lateral_offset_m,
-                false => r.trace.rcm_error_m[k],
-            };
-            plot::Line {
-                label: label.clone(),
-                color: plot::color(i),
-                dashed: false,
-                points: plot::thin(
-                    &r.trace
-                        .t_s
-                        .iter()
-                        .enumerate()
-                        .map(|(k, &t)| (t, error(k) * 1e3))
-                        .collect::<Vec<_>>(),
-                    plot::MAX_POINTS,
-                ),
-            }
-        })
-        .collect();
-    let panel = plot::Panel {
-        title: if measured {
-            "RCM error (measured on the twin)".into()
-        } else {
-            "RCM error (controller model)".into()
-        },
-        y_label: "offset (mm)".into(),
-        lines,
-    };
-    let name = &scene.name;
-    plot::save(
-        &dir.join("sweep_rcm_error"),
-        &format!("{name}: RCM error per value"),
-        &[panel],
-        1,
-        (1000, 450),
-    )
-    .map_err(|e| CliError::Run(e.to_string()))
+    let not_run: Vec<String> = not_run.iter().filter_map(|(l, _)| l.clone()).collect();
+    pivot_twin::sweep::write_sweep(dir, &scene.name, results, &not_run)
+        .map_err(|e| CliError::Run(e.to_string()))
 }
 
 pub fn check(args: CheckArgs) -> Result<(), CliError> {

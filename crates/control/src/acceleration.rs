@@ -19,9 +19,7 @@ const MAX_LAG_S: f64 = 1e3;
 const RUNAWAY_SLACK_M_S: f64 = 0.01;
 
 use crate::braking::{abandoned, on_path_stop_box};
-use crate::controller::{
-    check_config, check_finite, check_inputs, shape_insertion, start_within, TipInfeasible,
-};
+use crate::controller::{check_finite, check_inputs, shape_insertion, start_within, TipInfeasible};
 use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
 use crate::{ControllerError, InsertionRange};
 
@@ -139,7 +137,7 @@ impl AccelerationController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         crate::controller::check_limits(&chain, &limits)?;
-        check_config(config.period_s, config.insertion.as_ref())?;
+        config.validate()?;
         let frames = Frames {
             shaft_start: &config.shaft_start,
             shaft_end: &config.shaft_end,

@@ -92,7 +92,7 @@ pub enum ControllerError {
         value: f64,
     },
     #[error("{0}")]
-    Config(String),
+    Config(#[from] crate::ConfigError),
 }
 
 impl ControllerError {
@@ -137,22 +137,6 @@ pub(crate) fn check_inputs(
     check_finite("dq_measured", dq_measured.iter().copied())?;
     check_finite("trocar", trocar.iter().copied())?;
     check_finite("input_twist", input_twist.iter().copied())
-}
-
-/// The settings both levels share: a positive finite period and a valid insertion range.
-pub(crate) fn check_config(
-    period_s: f64,
-    insertion: Option<&InsertionRange>,
-) -> Result<(), ControllerError> {
-    if !(period_s.is_finite() && period_s > 0.0) {
-        return Err(ControllerError::Config(format!(
-            "control period {period_s} s must be positive and finite"
-        )));
-    }
-    if let Some(r) = insertion {
-        r.validate().map_err(ControllerError::Config)?;
-    }
-    Ok(())
 }
 
 /// Starts a command inside the position limits: a reading a little past a bound (an
@@ -257,7 +241,7 @@ impl VelocityController {
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
         check_limits(&chain, &limits)?;
-        check_config(config.period_s, config.insertion.as_ref())?;
+        config.validate()?;
         let frames = Frames {
             shaft_start: &config.shaft_start,
             shaft_end: &config.shaft_end,

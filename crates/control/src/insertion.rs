@@ -18,24 +18,6 @@ pub struct InsertionRange {
 const RETURN_RATE_PER_S: f64 = 10.0;
 
 impl InsertionRange {
-    /// The range is an interval of non-negative depths and the deceleration is positive.
-    pub fn validate(&self) -> Result<(), String> {
-        let Self {
-            min_m,
-            max_m,
-            deceleration_m_s2: a,
-        } = *self;
-        if !(min_m.is_finite() && max_m.is_finite() && 0.0 <= min_m && min_m < max_m) {
-            return Err(format!(
-                "insertion range [{min_m}, {max_m}] m must be finite with 0 ≤ min < max"
-            ));
-        }
-        if !(a.is_finite() && a > 0.0) {
-            return Err(format!("insertion deceleration {a} m/s² must be positive"));
-        }
-        Ok(())
-    }
-
     /// The allowed insertion rate ḋ (m/s) at depth `depth_m`: the braking envelope of
     /// each bound, and a return towards the range from outside it.
     pub fn rate_bounds(&self, depth_m: f64, period_s: f64) -> (f64, f64) {

@@ -11,6 +11,7 @@
 
 mod acceleration;
 mod braking;
+mod config_rules;
 mod controller;
 mod insertion;
 mod stack;
@@ -18,6 +19,7 @@ mod stack;
 pub use acceleration::{
     AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind,
 };
+pub use config_rules::{check_period, ConfigError, Rule, MAX_LOOK_AHEAD, MAX_SCALE_GAIN};
 pub use controller::{
     ControllerConfig, ControllerError, StepReport, TipInfeasible, VelocityController,
 };

@@ -24,6 +24,7 @@ mod run_tally;
 pub mod safety_summary;
 pub mod scene;
 pub mod summary;
+pub mod sweep;
 pub mod tally;
 pub mod teleop;
 pub mod text;

@@ -3,7 +3,6 @@
 //! take; where an array of the wrong length is; and numbers printed as a person writes them.
 
 use super::locate::Locator;
-use super::schema::{ControllerSection, Level};
 use super::SceneError;
 
 /// Keys whose values are fixed-size arrays, and their sizes.
@@ -59,8 +58,6 @@ pub(super) fn wrong_length_array(table: &toml::Table, message: &str) -> Option<S
 /// period for the 9-joint robot on the physics plant), so 10 million periods (2.8 h at
 /// 1 ms) is about 10 GB.
 pub const MAX_PERIODS: usize = 10_000_000;
-/// The look-ahead simulates this many periods per period at most.
-pub const MAX_LOOK_AHEAD: usize = 1_000;
 /// Rapier solver iterations per physics step.
 pub const MAX_SOLVER_ITERATIONS: usize = 100;
 /// Capsules per cannula ring (each is a collider the physics step tests).
@@ -140,61 +137,6 @@ pub(super) fn task_rows(
     }
     Ok(())
 }
-
-/// Gains a controller can run with: a feedback gain K (1/s) with K·T ≤ 1 (a correction
-/// larger than the whole error in one period overshoots, and 1e308 overflows the first
-/// period), K·T² ≤ 1 for the RCM's acceleration-level stiffness, and at most
-/// [`MAX_SCALE_GAIN`] for the dimensionless ones.
-pub(super) fn check_gains(
-    c: &ControllerSection,
-    period: f64,
-    at: &Locator,
-) -> Result<(), SceneError> {
-    // The gains of the level that runs (the other level's defaults do not matter).
-    let per_period = match c.level {
-        Level::Velocity => vec![("controller.rcm_kp", c.rcm_kp * period, "K·T")],
-        Level::Acceleration => vec![
-            ("controller.rcm_accel_kd", c.rcm_accel_kd * period, "K·T"),
-            (
-                "controller.tip_accel_gain",
-                c.tip_accel_gain * period,
-                "K·T",
-            ),
-            (
-                "controller.rcm_accel_kp",
-                c.rcm_accel_kp * period * period,
-                "K·T²",
-            ),
-        ],
-    };
-    for (key, product, name) in per_period {
-        if product > 1.0 {
-            return Err(at.error(
-                key,
-                format!(
-                    "with a period of {} s, {name} = {} must be ≤ 1: a correction larger than the error in one period overshoots",
-                    readable(period),
-                    readable(product)
-                ),
-            ));
-        }
-    }
-    for (key, k) in [
-        ("controller.rcm_kv", c.rcm_kv),
-        ("controller.tip_gain", c.tip_gain),
-    ] {
-        if k > MAX_SCALE_GAIN {
-            return Err(at.error(
-                key,
-                format!("{} must be at most {MAX_SCALE_GAIN}", readable(k)),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// The largest dimensionless gain (motion scaling, velocity feedback) a scene may ask for.
-const MAX_SCALE_GAIN: f64 = 1e3;
 
 /// Each value must be at most `max` (in the key's unit); `what` says what the bound
 /// keeps out (a value that would overflow the first period, or no robot's).

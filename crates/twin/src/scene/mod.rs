@@ -3,6 +3,7 @@
 
 mod asserts;
 mod checks;
+mod controller;
 mod error;
 mod limits;
 mod locate;
@@ -15,10 +16,11 @@ pub mod schema;
 pub mod source;
 mod video;
 
-pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_LOOK_AHEAD, MAX_NAME_BYTES, MAX_PERIODS};
+pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_NAME_BYTES, MAX_PERIODS};
 pub use error::SceneError;
 pub use limits::DEFAULT_ACCELERATION;
 pub use physics::PhysicsSetup;
+pub use pivot_control::MAX_LOOK_AHEAD;
 pub use resolve::Scene;
 pub use safety::{DEFAULT_INSERTION_DECELERATION_M_S2, DEFAULT_INSERTION_MARGIN_M};
 pub use video::{CameraSettings, VideoSettings};

@@ -7,19 +7,16 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point3, Vector3};
 use pivot_control::{AccelerationConfig, ControllerConfig};
 use pivot_kinematics::{Chain, RobotDescription};
-use pivot_sns::AccelerationBoxKind;
-use pivot_sns::{JointLimits, SolverConfig};
-use pivot_tasks::RcmAccelerationGains;
+use pivot_sns::JointLimits;
 use serde::Deserialize;
 
-use super::checks::{
-    check_gains, periods, readable, wrong_length_array, MAX_JOINTS, MAX_LOOK_AHEAD, MAX_NAME_BYTES,
-};
+use super::checks::{periods, readable, wrong_length_array, MAX_JOINTS, MAX_NAME_BYTES};
+use super::controller::controller_configs;
 use super::limits::joint_limits;
 use super::locate::{finite3, Locator};
 use super::motion::input;
 use super::physics::{physics_setup, PhysicsSetup};
-use super::schema::{Level, PlantKind, SceneFile};
+use super::schema::{PlantKind, SceneFile};
 use super::source::{KeyPath, Seg, SourceMap};
 use super::video::{video_settings, VideoSettings};
 use super::SceneError;
@@ -152,34 +149,10 @@ fn apply_override(table: &mut toml::Table, arg: &str) -> Result<KeyPath, String>
 fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let c = &file.controller;
-    at.positive(&[
-        ("duration_s", file.duration_s),
-        ("controller.period_s", c.period_s),
-    ])?;
+    at.positive(&[("duration_s", file.duration_s)])?;
     let period = c.period_s;
+    pivot_control::check_period(period).map_err(|e| super::controller::located(&e, at))?;
     let steps = periods(file.duration_s, period, at)?;
-    at.non_negative(&[
-        ("controller.rcm_kp", c.rcm_kp),
-        ("controller.rcm_kv", c.rcm_kv),
-        ("controller.tip_gain", c.tip_gain),
-        ("controller.damping_max", c.damping_max),
-        ("controller.damping_threshold", c.damping_threshold),
-        ("controller.rcm_accel_kp", c.rcm_accel_kp),
-        ("controller.rcm_accel_kd", c.rcm_accel_kd),
-        ("controller.tip_accel_gain", c.tip_accel_gain),
-    ])?;
-    check_gains(c, period, at)?;
-
-    if c.look_ahead > MAX_LOOK_AHEAD {
-        return Err(at.error(
-            "controller.look_ahead",
-            format!(
-                "{} periods: each period would simulate that many ahead; at most {MAX_LOOK_AHEAD}",
-                c.look_ahead
-            ),
-        ));
-    }
-
     let urdf = dir.join(&file.robot.urdf);
     let r = &file.robot;
     // The URDF's one reading: the chain, and the links' inertia, collisions and visuals
@@ -340,50 +313,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         .collect();
     framed.push(trocar);
     let video = video_settings(&file.video, period, &framed, &trocar, at)?;
-    let controller = ControllerConfig {
-        period_s: period,
-        rcm_kp: c.rcm_kp,
-        rcm_kv: c.rcm_kv,
-        tip_gain: c.tip_gain,
-        translation_only: c.translation_only,
-        braking: c.braking,
-        acceleration_window: c.acceleration_window,
-        synchronized_stop: c.synchronized_stop,
-        tip_infeasible: c.tip_infeasible.into(),
-        solver: SolverConfig {
-            damping_threshold: c.damping_threshold,
-            damping_max: c.damping_max,
-            exact_scale: c.exact_scale,
-            ..SolverConfig::default()
-        },
-        insertion: Some(insertion),
-        shaft_start: r.shaft_start.clone(),
-        shaft_end: r.shaft_end.clone(),
-        tip: r.tip.clone(),
-    };
-    let acceleration = (c.level == Level::Acceleration).then(|| AccelerationConfig {
-        period_s: period,
-        rcm: RcmAccelerationGains {
-            kp: c.rcm_accel_kp,
-            kd: c.rcm_accel_kd,
-        },
-        tip_gain: c.tip_gain,
-        tip_accel_gain: c.tip_accel_gain,
-        translation_only: c.translation_only,
-        look_ahead: c.look_ahead,
-        estop: c.estop.into(),
-        synchronized_stop: c.synchronized_stop,
-        tip_infeasible: c.tip_infeasible.into(),
-        box_kind: match c.acceleration_box {
-            super::schema::AccelerationBox::Extended => AccelerationBoxKind::Extended,
-            super::schema::AccelerationBox::Original => AccelerationBoxKind::Original,
-        },
-        solver: controller.solver,
-        insertion: Some(insertion),
-        shaft_start: r.shaft_start.clone(),
-        shaft_end: r.shaft_end.clone(),
-        tip: r.tip.clone(),
-    });
+    let (controller, acceleration) = controller_configs(c, period, r, insertion, at)?;
     Ok(Scene {
         acceleration,
         name,

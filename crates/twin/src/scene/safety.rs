@@ -25,7 +25,6 @@ pub(super) fn insertion_range(
     let deceleration_m_s2 = t
         .insertion_deceleration_m_s2
         .unwrap_or(DEFAULT_INSERTION_DECELERATION_M_S2);
-    at.positive(&[("trocar.insertion_deceleration_m_s2", deceleration_m_s2)])?;
     let key = "trocar.insertion_range_m";
     let range = match t.insertion_range_m {
         Some([min_m, max_m]) => {
@@ -34,7 +33,9 @@ pub(super) fn insertion_range(
                 max_m,
                 deceleration_m_s2,
             };
-            range.validate().map_err(|m| at.error(key, m))?;
+            range
+                .check()
+                .map_err(|e| super::controller::located(&e, at))?;
             if max_m > shaft_m {
                 return Err(at.error(
                     key,

@@ -1,0 +1,200 @@
+//! The rules a controller's settings must meet, written once. Both controllers refuse a
+//! config that breaks one with a [`ConfigError`] naming the setting by its field path
+//! (`rcm_kp`, `solver.damping_max`, `rcm.kp`, `insertion.max_m`); the scene layer only
+//! turns that path into the scene key and its line.
+
+use pivot_sns::{readable, SolverConfig};
+
+use crate::{AccelerationConfig, ControllerConfig, InsertionRange};
+
+/// The largest dimensionless gain (motion scaling, velocity feedback) a controller takes:
+/// beyond it, one period's correction of any error a robot meets overflows.
+pub const MAX_SCALE_GAIN: f64 = 1e3;
+/// The most periods the acceleration level's look-ahead may simulate each period.
+pub const MAX_LOOK_AHEAD: usize = 1_000;
+
+/// What a setting must be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rule {
+    /// Finite and > 0.
+    Positive,
+    /// Finite and ≥ 0.
+    NonNegative,
+    /// At most `max`, in the setting's unit; `unit` follows the number in the message.
+    AtMost { max: f64, unit: &'static str },
+    /// A feedback gain K whose correction in one period, K·T^power, must be ≤ 1: a
+    /// larger correction than the error overshoots.
+    PerPeriod { period_s: f64, power: i32 },
+    /// The insertion range: finite, 0 ≤ min < max.
+    InsertionRange { min_m: f64, max_m: f64 },
+}
+
+/// A setting that breaks its rule.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("{setting}: {}", self.message())]
+pub struct ConfigError {
+    /// The setting's field path in the config.
+    pub setting: &'static str,
+    pub value: f64,
+    pub rule: Rule,
+}
+
+impl ConfigError {
+    /// What is wrong, without the setting's name (the scene puts its key in front).
+    pub fn message(&self) -> String {
+        let v = readable(self.value);
+        match self.rule {
+            Rule::Positive => format!("{v} must be a positive number"),
+            Rule::NonNegative => format!("{v} must be a finite number ≥ 0"),
+            Rule::AtMost { max, unit } => {
+                format!("{v}{unit} must be at most {}{unit}", readable(max))
+            }
+            Rule::PerPeriod { period_s, power } => {
+                let product = self.value * period_s.powi(power);
+                let name = if power == 1 { "K·T" } else { "K·T²" };
+                format!(
+                    "with a period of {} s, {name} = {} must be ≤ 1: a correction larger than the error in one period overshoots",
+                    readable(period_s),
+                    readable(product)
+                )
+            }
+            Rule::InsertionRange { min_m, max_m } => format!(
+                "insertion range [{}, {}] m must be finite with 0 ≤ min < max",
+                readable(min_m),
+                readable(max_m)
+            ),
+        }
+    }
+}
+
+fn check(setting: &'static str, value: f64, rule: Rule) -> Result<(), ConfigError> {
+    let ok = match rule {
+        Rule::Positive => value.is_finite() && value > 0.0,
+        Rule::NonNegative => value.is_finite() && value >= 0.0,
+        Rule::AtMost { max, .. } => value <= max,
+        Rule::PerPeriod { period_s, power } => value * period_s.powi(power) <= 1.0,
+        Rule::InsertionRange { min_m, max_m } => {
+            min_m.is_finite() && max_m.is_finite() && 0.0 <= min_m && min_m < max_m
+        }
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError {
+            setting,
+            value,
+            rule,
+        })
+    }
+}
+
+/// Each of `values` meets `rule`, in order (the first that breaks it is named).
+fn each(values: &[(&'static str, f64)], rule: Rule) -> Result<(), ConfigError> {
+    values.iter().try_for_each(|&(s, v)| check(s, v, rule))
+}
+
+fn gain_cap() -> Rule {
+    Rule::AtMost {
+        max: MAX_SCALE_GAIN,
+        unit: "",
+    }
+}
+
+/// The control period: finite and > 0 (checked on its own where the number of periods is
+/// computed before any config exists).
+pub fn check_period(period_s: f64) -> Result<(), ConfigError> {
+    check("period_s", period_s, Rule::Positive)
+}
+
+/// The solver settings a scene can set.
+pub fn check_solver(solver: &SolverConfig) -> Result<(), ConfigError> {
+    each(
+        &[
+            ("solver.damping_threshold", solver.damping_threshold),
+            ("solver.damping_max", solver.damping_max),
+        ],
+        Rule::NonNegative,
+    )
+}
+
+impl InsertionRange {
+    /// A finite range 0 ≤ min < max and a positive deceleration.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        let range = Rule::InsertionRange {
+            min_m: self.min_m,
+            max_m: self.max_m,
+        };
+        check("insertion.max_m", self.max_m, range)?;
+        check(
+            "insertion.deceleration_m_s2",
+            self.deceleration_m_s2,
+            Rule::Positive,
+        )
+    }
+}
+
+fn check_insertion(range: Option<&InsertionRange>) -> Result<(), ConfigError> {
+    range.map_or(Ok(()), InsertionRange::check)
+}
+
+impl ControllerConfig {
+    /// Every rule of the velocity level's settings.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let t = self.period_s;
+        check_period(t)?;
+        each(
+            &[
+                ("rcm_kp", self.rcm_kp),
+                ("rcm_kv", self.rcm_kv),
+                ("tip_gain", self.tip_gain),
+            ],
+            Rule::NonNegative,
+        )?;
+        check_solver(&self.solver)?;
+        check(
+            "rcm_kp",
+            self.rcm_kp,
+            Rule::PerPeriod {
+                period_s: t,
+                power: 1,
+            },
+        )?;
+        each(
+            &[("rcm_kv", self.rcm_kv), ("tip_gain", self.tip_gain)],
+            gain_cap(),
+        )?;
+        check_insertion(self.insertion.as_ref())
+    }
+}
+
+impl AccelerationConfig {
+    /// Every rule of the acceleration level's settings.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let t = self.period_s;
+        check_period(t)?;
+        each(
+            &[
+                ("rcm.kp", self.rcm.kp),
+                ("rcm.kd", self.rcm.kd),
+                ("tip_gain", self.tip_gain),
+                ("tip_accel_gain", self.tip_accel_gain),
+            ],
+            Rule::NonNegative,
+        )?;
+        check_solver(&self.solver)?;
+        let per_period = |power| Rule::PerPeriod { period_s: t, power };
+        check("rcm.kd", self.rcm.kd, per_period(1))?;
+        check("tip_accel_gain", self.tip_accel_gain, per_period(1))?;
+        check("rcm.kp", self.rcm.kp, per_period(2))?;
+        check("tip_gain", self.tip_gain, gain_cap())?;
+        check(
+            "look_ahead",
+            self.look_ahead as f64,
+            Rule::AtMost {
+                max: MAX_LOOK_AHEAD as f64,
+                unit: " periods",
+            },
+        )?;
+        check_insertion(self.insertion.as_ref())
+    }
+}

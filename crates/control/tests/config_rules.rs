@@ -1,0 +1,147 @@
+//! One rule set for the controllers' settings: seeded random valid configs pass, and a
+//! config with one setting broken is refused — by `validate` and by the controller's
+//! constructor — naming exactly that setting, whichever other settings are valid.
+
+mod common;
+
+use common::{acceleration_config, chain, config, urdf_limits, T};
+use pivot_control::{
+    AccelerationConfig, AccelerationController, ControllerConfig, ControllerError, InsertionRange,
+    VelocityController, MAX_LOOK_AHEAD,
+};
+use pivot_sns::AccelerationBoxKind;
+use pivot_testkit::Rng;
+
+/// A valid velocity-level config: every gain inside its rule, with a random period.
+fn valid_velocity(rng: &mut Rng) -> ControllerConfig {
+    let t = 10f64.powf(rng.uniform(-4.0, -2.0));
+    let mut c = config(rng.uniform(0.0, 100.0));
+    c.period_s = t;
+    c.rcm_kp = rng.uniform(0.0, 1.0) / t;
+    c.tip_gain = rng.uniform(0.0, 1000.0);
+    c.solver.damping_max = rng.uniform(0.0, 1.0);
+    c.solver.damping_threshold = rng.uniform(0.0, 1.0);
+    c.insertion = Some(InsertionRange {
+        min_m: rng.uniform(0.0, 0.1),
+        max_m: rng.uniform(0.2, 0.4),
+        deceleration_m_s2: rng.uniform(0.01, 10.0),
+    });
+    c
+}
+
+fn valid_acceleration(rng: &mut Rng) -> AccelerationConfig {
+    let t = 10f64.powf(rng.uniform(-4.0, -2.0));
+    let mut c = acceleration_config(AccelerationBoxKind::Extended, rng.below(MAX_LOOK_AHEAD + 1));
+    c.period_s = t;
+    c.rcm.kp = rng.uniform(0.0, 1.0) / (t * t);
+    c.rcm.kd = rng.uniform(0.0, 1.0) / t;
+    c.tip_accel_gain = rng.uniform(0.0, 1.0) / t;
+    c.tip_gain = rng.uniform(0.0, 1000.0);
+    c
+}
+
+/// The same error (a NaN value is not equal to itself).
+fn same(a: &pivot_control::ConfigError, b: &pivot_control::ConfigError) -> bool {
+    (a.setting, a.rule, a.value.to_bits()) == (b.setting, b.rule, b.value.to_bits())
+}
+
+/// Values that break every rule a setting can have (sign, finiteness, a bound).
+fn breaking(rng: &mut Rng, upper: f64) -> f64 {
+    match rng.below(4) {
+        0 => -rng.uniform(1e-9, 10.0),
+        1 => f64::NAN,
+        2 => f64::INFINITY,
+        _ => upper * rng.uniform(1.0001, 1e6),
+    }
+}
+
+#[test]
+fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
+    let mut rng = Rng::seeded(61);
+    let (chain, limits) = (chain(), urdf_limits(&chain()));
+    for case in 0..400 {
+        let mut c = valid_velocity(&mut rng);
+        assert_eq!(c.validate(), Ok(()), "case {case}: {c:?}");
+        let t = c.period_s;
+        let setting = match rng.below(5) {
+            0 => {
+                c.rcm_kp = breaking(&mut rng, 1.0 / t);
+                "rcm_kp"
+            }
+            1 => {
+                c.rcm_kv = breaking(&mut rng, 1e3);
+                "rcm_kv"
+            }
+            2 => {
+                c.tip_gain = breaking(&mut rng, 1e3);
+                "tip_gain"
+            }
+            3 => {
+                c.solver.damping_max = -rng.uniform(1e-9, 1.0);
+                "solver.damping_max"
+            }
+            _ => {
+                c.period_s = [0.0, -t, f64::NAN][rng.below(3)];
+                "period_s"
+            }
+        };
+        let err = c.validate().unwrap_err();
+        assert_eq!(err.setting, setting, "case {case}: {err}");
+        match VelocityController::new(chain.clone(), limits.clone(), c) {
+            Err(ControllerError::Config(e)) => assert!(same(&e, &err), "{e:?} vs {err:?}"),
+            other => panic!("case {case}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
+    let mut rng = Rng::seeded(67);
+    let (chain, limits) = (chain(), urdf_limits(&chain()));
+    for case in 0..400 {
+        let mut c = valid_acceleration(&mut rng);
+        assert_eq!(c.validate(), Ok(()), "case {case}: {c:?}");
+        let t = c.period_s;
+        let setting = match rng.below(5) {
+            0 => {
+                c.rcm.kp = breaking(&mut rng, 1.0 / (t * t));
+                "rcm.kp"
+            }
+            1 => {
+                c.rcm.kd = breaking(&mut rng, 1.0 / t);
+                "rcm.kd"
+            }
+            2 => {
+                c.tip_accel_gain = breaking(&mut rng, 1.0 / t);
+                "tip_accel_gain"
+            }
+            3 => {
+                c.tip_gain = breaking(&mut rng, 1e3);
+                "tip_gain"
+            }
+            _ => {
+                c.look_ahead = MAX_LOOK_AHEAD + 1 + rng.below(1000);
+                "look_ahead"
+            }
+        };
+        let err = c.validate().unwrap_err();
+        assert_eq!(err.setting, setting, "case {case}: {err}");
+        match AccelerationController::new(chain.clone(), limits.clone(), c) {
+            Err(ControllerError::Config(e)) => assert!(same(&e, &err), "{e:?} vs {err:?}"),
+            other => panic!("case {case}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn the_per_period_rule_is_at_one_correction_per_period() {
+    // K·T = 1 exactly is allowed; the next number above is not.
+    let mut c = config(0.0);
+    c.period_s = T;
+    c.rcm_kp = 1.0 / T;
+    assert_eq!(c.validate(), Ok(()));
+    c.rcm_kp = f64::from_bits((1.0 / T).to_bits() + 4);
+    let err = c.validate().unwrap_err();
+    assert_eq!(err.setting, "rcm_kp");
+    assert!(err.message().contains("K·T"), "{err}");
+}

@@ -1,0 +1,103 @@
+//! The `[controller]` section's library configs: both levels' settings built from the
+//! section, the running level's checked by the library's own rules
+//! (`ControllerConfig::validate`, `AccelerationConfig::validate`), and a broken rule
+//! located at the scene key that sets it.
+
+use pivot_control::{AccelerationConfig, ConfigError, ControllerConfig, InsertionRange};
+use pivot_sns::{AccelerationBoxKind, SolverConfig};
+use pivot_tasks::RcmAccelerationGains;
+
+use super::locate::Locator;
+use super::schema::{AccelerationBox, ControllerSection, Level, RobotSection};
+use super::SceneError;
+
+/// The scene key of each library setting a rule names.
+const SCENE_KEYS: &[(&str, &str)] = &[
+    ("period_s", "controller.period_s"),
+    ("rcm_kp", "controller.rcm_kp"),
+    ("rcm_kv", "controller.rcm_kv"),
+    ("tip_gain", "controller.tip_gain"),
+    ("tip_accel_gain", "controller.tip_accel_gain"),
+    ("rcm.kp", "controller.rcm_accel_kp"),
+    ("rcm.kd", "controller.rcm_accel_kd"),
+    ("solver.damping_threshold", "controller.damping_threshold"),
+    ("solver.damping_max", "controller.damping_max"),
+    ("look_ahead", "controller.look_ahead"),
+    ("insertion.max_m", "trocar.insertion_range_m"),
+    (
+        "insertion.deceleration_m_s2",
+        "trocar.insertion_deceleration_m_s2",
+    ),
+];
+
+/// A library rule broken, at the scene key that sets the value.
+pub(super) fn located(e: &ConfigError, at: &Locator) -> SceneError {
+    let key = SCENE_KEYS
+        .iter()
+        .find(|(setting, _)| *setting == e.setting)
+        .map_or(e.setting, |(_, key)| key);
+    at.error(key, e.message())
+}
+
+/// The velocity level's config (the scene keeps it at both levels: its insertion range
+/// and tip settings are read by the loop and the summary) and, at acceleration level, the
+/// acceleration level's. Only the running level's settings are checked: the other level's
+/// are not used.
+pub(super) fn controller_configs(
+    c: &ControllerSection,
+    period: f64,
+    r: &RobotSection,
+    insertion: InsertionRange,
+    at: &Locator,
+) -> Result<(ControllerConfig, Option<AccelerationConfig>), SceneError> {
+    let controller = ControllerConfig {
+        period_s: period,
+        rcm_kp: c.rcm_kp,
+        rcm_kv: c.rcm_kv,
+        tip_gain: c.tip_gain,
+        translation_only: c.translation_only,
+        braking: c.braking,
+        acceleration_window: c.acceleration_window,
+        synchronized_stop: c.synchronized_stop,
+        tip_infeasible: c.tip_infeasible.into(),
+        solver: SolverConfig {
+            damping_threshold: c.damping_threshold,
+            damping_max: c.damping_max,
+            exact_scale: c.exact_scale,
+            ..SolverConfig::default()
+        },
+        insertion: Some(insertion),
+        shaft_start: r.shaft_start.clone(),
+        shaft_end: r.shaft_end.clone(),
+        tip: r.tip.clone(),
+    };
+    let acceleration = (c.level == Level::Acceleration).then(|| AccelerationConfig {
+        period_s: period,
+        rcm: RcmAccelerationGains {
+            kp: c.rcm_accel_kp,
+            kd: c.rcm_accel_kd,
+        },
+        tip_gain: c.tip_gain,
+        tip_accel_gain: c.tip_accel_gain,
+        translation_only: c.translation_only,
+        look_ahead: c.look_ahead,
+        estop: c.estop.into(),
+        synchronized_stop: c.synchronized_stop,
+        tip_infeasible: c.tip_infeasible.into(),
+        box_kind: match c.acceleration_box {
+            AccelerationBox::Extended => AccelerationBoxKind::Extended,
+            AccelerationBox::Original => AccelerationBoxKind::Original,
+        },
+        solver: controller.solver,
+        insertion: Some(insertion),
+        shaft_start: r.shaft_start.clone(),
+        shaft_end: r.shaft_end.clone(),
+        tip: r.tip.clone(),
+    });
+    let checked = match &acceleration {
+        Some(a) => a.validate(),
+        None => controller.validate(),
+    };
+    checked.map_err(|e| located(&e, at))?;
+    Ok((controller, acceleration))
+}
