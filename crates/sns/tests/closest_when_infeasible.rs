@@ -270,3 +270,74 @@ fn the_closest_command_is_optimal_in_narrow_windows() {
     }
     assert!(checked >= 10, "{checked}");
 }
+
+/// Row weights measure "closest" in the task's own units: the weighted command is the
+/// enumeration's optimum of |W (J₂ q̇ − s ẋ₂)|² (not the unweighted one), and a task that is
+/// met or scaled gets the same answer, bit for bit, whatever its weights.
+#[test]
+fn row_weights_measure_the_closest_command_and_nothing_else() {
+    let mut rng = Rng::seeded(1316);
+    let mut solver = Solver::default();
+    let mut plain = Solver::default();
+    let (mut weighed_cases, mut untouched, mut differ) = (0, 0, 0);
+    for case in 0..1200 {
+        let mut c = draw(&mut rng);
+        if case % 2 == 1 {
+            // Boxes around rest: the task is met or scaled.
+            for i in 0..c.lo.len() {
+                (c.lo[i], c.hi[i]) = (c.lo[i].min(-0.05), c.hi[i].max(0.05));
+            }
+        }
+        let m2 = c.j2.nrows();
+        let w = DVector::from_fn(m2, |_, _| 10f64.powf(rng.uniform(-2.0, 1.0)));
+        let tasks = [Task::new(&c.j1, &c.x1), Task::new(&c.j2, &c.x2).weighed(&w)];
+        let sol = solver.solve(&tasks, &c.lo, &c.hi).unwrap().clone();
+        let unweighted = plain
+            .solve(
+                &[Task::new(&c.j1, &c.x1), Task::new(&c.j2, &c.x2)],
+                &c.lo,
+                &c.hi,
+            )
+            .unwrap()
+            .clone();
+        if sol.tasks[0].status == TaskStatus::Infeasible {
+            continue;
+        }
+        if sol.tasks[1].status != TaskStatus::Infeasible {
+            assert_eq!(
+                sol.dq, unweighted.dq,
+                "case {case}: weights changed a met task"
+            );
+            untouched += 1;
+            continue;
+        }
+        let dq = &sol.dq;
+        let s = sol.tasks[1].scale;
+        let value = (&c.j2 * dq - &c.x2 * s).component_mul(&w).norm_squared();
+        let j_ext = DMatrix::from_fn(m2, 6, |r, k| {
+            w[r] * if k < 5 { c.j2[(r, k)] } else { -c.x2[r] }
+        });
+        let e_ext = DMatrix::from_fn(2, 6, |r, k| if k < 5 { c.j1[(r, k)] } else { 0.0 });
+        let (mut lo, mut hi) = (c.lo.clone(), c.hi.clone());
+        lo.push(0.0);
+        hi.push(1.0);
+        let first = &c.j1 * dq;
+        let best = reference_min(&j_ext, &DVector::zeros(m2), &e_ext, &first, &lo, &hi);
+        assert!(
+            value <= best * (1.0 + 1e-6) + 1e-12,
+            "case {case}: |W(J₂ q̇ − s ẋ₂)|² = {value}, the optimum is {best}"
+        );
+        differ += usize::from((&sol.dq - &unweighted.dq).amax() > 1e-6);
+        weighed_cases += 1;
+    }
+    assert!(
+        weighed_cases >= 30 && untouched >= 30,
+        "{weighed_cases} / {untouched}"
+    );
+    // The weights must matter where they should (an unweighted answer would pass above
+    // only if they did nothing).
+    assert!(
+        differ * 2 >= weighed_cases,
+        "{differ} of {weighed_cases} moved"
+    );
+}

@@ -29,12 +29,14 @@ impl Workspace {
                 ls.z[(i, c)] = self.basis[(i, self.locked + c)];
             }
         }
+        // Row l measured in the task's weight w_l (`Task::row_weights`).
         for l in 0..m {
+            let w = self.weight[l];
             for c in 0..r {
-                ls.a[(l, c)] = (0..n).map(|i| self.jac[(l, i)] * ls.z[(i, c)]).sum();
+                ls.a[(l, c)] = w * (0..n).map(|i| self.jac[(l, i)] * ls.z[(i, c)]).sum::<f64>();
             }
             let target = if full { self.dx[l] } else { 0.0 };
-            ls.c[l] = target + self.bias[l] - dot(self.jac.row(l), &self.dq[..n]);
+            ls.c[l] = w * (target + self.bias[l] - dot(self.jac.row(l), &self.dq[..n]));
         }
         let (x0, elo, ehi, etol) = (
             &mut self.ext_x0,
@@ -49,7 +51,7 @@ impl Workspace {
         if !full {
             ls.z[(n, r)] = 1.0;
             for l in 0..m {
-                ls.a[(l, r)] = -self.dx[l];
+                ls.a[(l, r)] = -self.weight[l] * self.dx[l];
             }
             (x0[n], elo[n], ehi[n], etol[n]) = (0.0, 0.0, 1.0, SCALE_TOLERANCE);
         }

@@ -82,6 +82,7 @@ impl Workspace {
             }
             self.dx[l] = task.target[l];
             self.bias[l] = task.bias(l);
+            self.weight[l] = task.row_weight(l);
         }
         // The primary task's working basis is the identity, and saturations keep it a
         // permutation (a saturated joint's column is swapped to the front instead of

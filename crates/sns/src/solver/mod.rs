@@ -45,6 +45,11 @@ pub struct Task<'a> {
     /// target (inside the box and the tasks above) instead of scaling it down: the task
     /// slides along what the limits allow rather than freezing. Off by default.
     pub slide: bool,
+    /// Weights of the rows in the closest command's least squares (one per row; `None`:
+    /// all 1): the units in which "closest" is measured when a task fits at no scale or
+    /// slides, e.g. a tip's angular rows times a length to compare them with its linear
+    /// rows in m/s. Met or scaled answers never read them.
+    pub row_weights: Option<DVectorView<'a, f64>>,
 }
 
 impl<'a> Task<'a> {
@@ -54,12 +59,22 @@ impl<'a> Task<'a> {
             target: target.as_view(),
             bias: None,
             slide: false,
+            row_weights: None,
         }
     }
 
     /// The same task, sliding when it cannot be met (see [`Task::slide`]).
     pub fn sliding(self, slide: bool) -> Self {
         Self { slide, ..self }
+    }
+
+    /// The same task, its rows weighed by `weights` in the closest command (see
+    /// [`Task::row_weights`]).
+    pub fn weighed(self, weights: &'a DVector<f64>) -> Self {
+        Self {
+            row_weights: Some(weights.as_view()),
+            ..self
+        }
     }
 
     /// J x = s·target + bias, with the bias never scaled.
@@ -76,6 +91,10 @@ impl<'a> Task<'a> {
 
     fn bias(&self, row: usize) -> f64 {
         self.bias.as_ref().map_or(0.0, |b| b[row])
+    }
+
+    fn row_weight(&self, row: usize) -> f64 {
+        self.row_weights.as_ref().map_or(1.0, |w| w[row])
     }
 }
 

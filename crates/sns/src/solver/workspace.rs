@@ -33,6 +33,8 @@ pub(super) struct Workspace {
     /// The task's target ẋ (m) and its unscaled bias (m; zero without one).
     pub dx: Vec<f64>,
     pub bias: Vec<f64>,
+    /// The task's row weights in the closest command (m; 1 without).
+    pub weight: Vec<f64>,
     /// Z: the level's working basis of the free space (n×r), reflected as joints saturate
     /// (unused for the primary task, whose basis stays a permutation of the identity).
     pub z: Mat,
@@ -118,6 +120,7 @@ impl Workspace {
             jac: Mat::default(),
             dx: Vec::new(),
             bias: Vec::new(),
+            weight: Vec::new(),
             z: Mat::default(),
             a: Mat::default(),
             a0: Mat::default(),
@@ -186,7 +189,13 @@ impl Workspace {
         ] {
             ensure_len(v, n);
         }
-        for v in [&mut self.dx, &mut self.bias, &mut self.t0, &mut self.c] {
+        for v in [
+            &mut self.dx,
+            &mut self.bias,
+            &mut self.weight,
+            &mut self.t0,
+            &mut self.c,
+        ] {
             ensure_len(v, rows);
         }
         self.lsq.reserve(rows, n);
