@@ -36,6 +36,8 @@ pub struct AccelerationConfig {
     /// twist gap K'_p input − J q̇.
     pub tip_accel_gain: f64,
     pub translation_only: bool,
+    /// See [`crate::ControllerConfig::tip_angular_weight_m`].
+    pub tip_angular_weight_m: f64,
     pub box_kind: AccelerationBoxKind,
     /// Look-ahead window m (periods; 0 = off): before a period's command is accepted, the
     /// controller is run m periods ahead on a copy of its state with the input held; if
@@ -152,6 +154,7 @@ impl AccelerationController {
             (0.0, 0.0),
             config.translation_only,
             config.tip_gain,
+            config.tip_angular_weight_m,
             solver,
         )?;
         let triggers = limits
@@ -261,6 +264,15 @@ impl AccelerationController {
         let mut runaway = false;
         let insertion_limited = match self.config.insertion {
             Some(range) => {
+                // With the synchronized stop, shaped at the deceleration the joints can
+                // give together (the runaway below is judged against the range's own
+                // envelope).
+                let shaping = if self.config.synchronized_stop {
+                    let rate = st.rcm.insertion_rate(&rcm.axis, &self.dq);
+                    range.within_joint_braking(rate, &self.dq, &self.limits)
+                } else {
+                    range
+                };
                 // The tip follows its command with the lag 1/K_a: what it will still travel
                 // along the shaft is counted as travelled, so it stops at the bound, not
                 // beyond it. (A lag beyond any run, from a near-zero K_a, is capped so the
@@ -285,7 +297,7 @@ impl AccelerationController {
                 };
                 let along = self.config.tip_infeasible == TipInfeasible::Stop;
                 let limited =
-                    shape_insertion(&range, &ahead, self.config.tip_gain, t, along, &mut input);
+                    shape_insertion(&shaping, &ahead, self.config.tip_gain, t, along, &mut input);
                 // The target is K_a (K'_p input − J q̇): linear in the input.
                 for r in 0..st.x_tip.len() {
                     st.x_tip[r] += gain * self.config.tip_gain * (input[r] - input_twist[r]);
@@ -329,7 +341,9 @@ impl AccelerationController {
         }
         let tasks = [
             Task::with_bias(&st.j_rcm, &st.x_rcm, &st.b_rcm),
-            Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip).sliding(self.slide),
+            Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip)
+                .weighed(&st.w_tip)
+                .sliding(self.slide),
         ];
         let (limits, q, dq) = (&self.limits, &self.q, &self.dq);
         let solution = solve_narrowed(

@@ -27,6 +27,9 @@ pub enum Rule {
     PerPeriod { period_s: f64, power: i32 },
     /// The insertion range: finite, 0 ≤ min < max.
     InsertionRange { min_m: f64, max_m: f64 },
+    /// A filter time constant τ on an error fed back at gain K: τ·K ≤ 1/4 keeps the
+    /// filtered loop (τ s² + s + K) overdamped; a slower filter makes it ring.
+    Overdamped { gain: f64 },
 }
 
 /// A setting that breaks its rule.
@@ -58,6 +61,11 @@ impl ConfigError {
                     readable(product)
                 )
             }
+            Rule::Overdamped { gain } => format!(
+                "with a gain of {} 1/s, τ·K = {} must be ≤ 0.25: a slower filter makes the correction ring",
+                readable(gain),
+                readable(self.value * gain)
+            ),
             Rule::InsertionRange { min_m, max_m } => format!(
                 "insertion range [{}, {}] m must be finite with 0 ≤ min < max",
                 readable(min_m),
@@ -73,6 +81,7 @@ fn check(setting: &'static str, value: f64, rule: Rule) -> Result<(), ConfigErro
         Rule::NonNegative => value.is_finite() && value >= 0.0,
         Rule::AtMost { max, .. } => value <= max,
         Rule::PerPeriod { period_s, power } => value * period_s.powi(power) <= 1.0,
+        Rule::Overdamped { gain } => value * gain <= 0.25,
         Rule::InsertionRange { min_m, max_m } => {
             min_m.is_finite() && max_m.is_finite() && 0.0 <= min_m && min_m < max_m
         }
@@ -133,6 +142,22 @@ impl InsertionRange {
     }
 }
 
+/// The largest length the tip's angular rows are weighed by (m): beyond it the linear
+/// rows no longer count in the closest command.
+pub const MAX_ANGULAR_WEIGHT_M: f64 = 10.0;
+
+fn check_tip_weight(weight_m: f64) -> Result<(), ConfigError> {
+    check("tip_angular_weight_m", weight_m, Rule::Positive)?;
+    check(
+        "tip_angular_weight_m",
+        weight_m,
+        Rule::AtMost {
+            max: MAX_ANGULAR_WEIGHT_M,
+            unit: " m",
+        },
+    )
+}
+
 fn check_insertion(range: Option<&InsertionRange>) -> Result<(), ConfigError> {
     range.map_or(Ok(()), InsertionRange::check)
 }
@@ -146,6 +171,7 @@ impl ControllerConfig {
             &[
                 ("rcm_kp", self.rcm_kp),
                 ("rcm_kv", self.rcm_kv),
+                ("rcm_error_filter_s", self.rcm_error_filter_s),
                 ("tip_gain", self.tip_gain),
             ],
             Rule::NonNegative,
@@ -163,6 +189,12 @@ impl ControllerConfig {
             &[("rcm_kv", self.rcm_kv), ("tip_gain", self.tip_gain)],
             gain_cap(),
         )?;
+        check(
+            "rcm_error_filter_s",
+            self.rcm_error_filter_s,
+            Rule::Overdamped { gain: self.rcm_kp },
+        )?;
+        check_tip_weight(self.tip_angular_weight_m)?;
         check_insertion(self.insertion.as_ref())
     }
 }
@@ -195,6 +227,7 @@ impl AccelerationConfig {
                 unit: " periods",
             },
         )?;
+        check_tip_weight(self.tip_angular_weight_m)?;
         check_insertion(self.insertion.as_ref())
     }
 }

@@ -45,10 +45,20 @@ pub struct ControllerConfig {
     /// RCM gains K_p (1/s) and K_v (1), paper eq. (2).
     pub rcm_kp: f64,
     pub rcm_kv: f64,
+    /// Time constant (s) of a first-order filter on the RCM error the K_p term feeds back
+    /// (0: none, the paper's). Encoder noise enters the task through that error alone; at
+    /// K_p = 10/s a 1e-4 rad noise asks the joints for a new correction every period,
+    /// more than a small acceleration window can give (issue 13).
+    pub rcm_error_filter_s: f64,
     /// K'_p: input twist to tip twist, eq. (4).
     pub tip_gain: f64,
     /// Track only the linear part of the input.
     pub translation_only: bool,
+    /// Length (m) by which the tip's angular rows are weighed when the command closest to
+    /// an unrealizable tip task is chosen: 1 rad/s of angular error counts as this many
+    /// m/s of linear error. In plain rad/s a 0.3 rad/s turn outweighs a 20 mm/s motion
+    /// and the tip leaves its direction to keep turning (issue 13).
+    pub tip_angular_weight_m: f64,
     /// Braking terms in the velocity box (SNS.md §1).
     pub braking: bool,
     /// Also keep each joint's commanded acceleration within its limit (SNS.md §1, the
@@ -228,6 +238,8 @@ pub struct VelocityController {
     q_command: Vec<f64>,
     dq_command: Vec<f64>,
     started: bool,
+    /// The RCM error the K_p term feeds back, filtered (`rcm_error_filter_s`; base frame).
+    rcm_error_filtered: Option<nalgebra::Vector3<f64>>,
     /// The tip task slides when it cannot be met ([`TipInfeasible::Closest`]).
     slide: bool,
 }
@@ -254,6 +266,7 @@ impl VelocityController {
             (config.rcm_kp, config.rcm_kv),
             config.translation_only,
             config.tip_gain,
+            config.tip_angular_weight_m,
             solver,
         )?;
         Ok(Self {
@@ -262,6 +275,7 @@ impl VelocityController {
             q_command: vec![0.0; n],
             dq_command: vec![0.0; n],
             started: false,
+            rcm_error_filtered: None,
             limits,
             config,
         })
@@ -278,6 +292,7 @@ impl VelocityController {
         start_within(&self.limits, q, &mut self.q_command);
         self.dq_command.fill(0.0);
         self.started = true;
+        self.rcm_error_filtered = None;
     }
 
     /// One control period: joint readings in, command out. Without a [`reset`](Self::reset)
@@ -305,8 +320,29 @@ impl VelocityController {
             &mut st.j_rcm,
             &mut st.x_rcm,
         );
+        if self.config.rcm_error_filter_s > 0.0 {
+            let t = self.config.period_s;
+            let alpha = t / (self.config.rcm_error_filter_s + t);
+            let e = self.rcm_error_filtered.get_or_insert(rcm.error);
+            *e += (rcm.error - *e) * alpha;
+            // The K_p term on the filtered error; the K_v term is unchanged.
+            for (row, dir) in [rcm.i, rcm.m].iter().enumerate() {
+                st.x_rcm[row] += self.config.rcm_kp * dir.dot(&(*e - rcm.error));
+            }
+        }
         let mut input = *input_twist;
+        // The synchronized stop needs the window (it bounds how the stop time can grow).
+        let sync =
+            self.config.synchronized_stop && self.config.braking && self.config.acceleration_window;
         let insertion_limited = self.config.insertion.is_some_and(|r| {
+            // With the synchronized stop, the insertion bound is one more limit the motion
+            // stops before, braking no harder than the joints can together.
+            let r = if sync {
+                let rate = st.rcm.insertion_rate(&rcm.axis, &self.dq_command);
+                r.within_joint_braking(rate, &self.dq_command, &self.limits)
+            } else {
+                r
+            };
             shape_insertion(
                 &r,
                 &rcm,
@@ -338,11 +374,10 @@ impl VelocityController {
         }
         let tasks = [
             Task::new(&st.j_rcm, &st.x_rcm),
-            Task::new(&st.j_tip, &st.x_tip).sliding(self.slide),
+            Task::new(&st.j_tip, &st.x_tip)
+                .weighed(&st.w_tip)
+                .sliding(self.slide),
         ];
-        // The synchronized stop needs the window (it bounds how the stop time can grow).
-        let sync =
-            self.config.synchronized_stop && self.config.braking && box_cfg.acceleration_aware;
         let (limits, q, dq) = (&self.limits, &self.q_command, &self.dq_command);
         let period = self.config.period_s;
         let solution = solve_narrowed(

@@ -4,7 +4,7 @@
 //! envelope, so it slows and stops within `deceleration_m_s2`; lateral motion stays free.
 
 use nalgebra::{Vector3, Vector6};
-use pivot_sns::braking_speed;
+use pivot_sns::{braking_speed, JointLimits};
 
 /// Limits on the insertion depth (m) and the deceleration (m/s²) used to stop at them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,6 +18,35 @@ pub struct InsertionRange {
 const RETURN_RATE_PER_S: f64 = 10.0;
 
 impl InsertionRange {
+    /// The range braked no harder than the joints can brake together along their motion.
+    /// A synchronized stop from joint velocities `dq` (every joint slowed at the same
+    /// fraction, at rest after T_s = maxᵢ |q̇ᵢ| / Aᵢ) slows the insertion rate ḋ at
+    /// |ḋ| / T_s, a property of the motion's direction alone. An envelope steeper than
+    /// that asks acceleration-limited joints for more than they have near the bound, and
+    /// the tip leaves its command (issue 13, random case 284: 30 mm sideways). At rest
+    /// (no direction yet) the range's own deceleration stands.
+    pub fn within_joint_braking(
+        &self,
+        insertion_rate_m_s: f64,
+        dq: &[f64],
+        limits: &[JointLimits],
+    ) -> Self {
+        let stop_s = dq
+            .iter()
+            .zip(limits)
+            .map(|(v, l)| v.abs() / l.acceleration_max)
+            .fold(0.0, f64::max);
+        let joints_m_s2 = insertion_rate_m_s.abs() / stop_s;
+        if stop_s > 0.0 && joints_m_s2 > 0.0 && joints_m_s2 < self.deceleration_m_s2 {
+            Self {
+                deceleration_m_s2: joints_m_s2,
+                ..*self
+            }
+        } else {
+            *self
+        }
+    }
+
     /// The allowed insertion rate ḋ (m/s) at depth `depth_m`: the braking envelope of
     /// each bound, and a return towards the range from outside it.
     pub fn rate_bounds(&self, depth_m: f64, period_s: f64) -> (f64, f64) {

@@ -19,7 +19,9 @@ mod stack;
 pub use acceleration::{
     AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind,
 };
-pub use config_rules::{check_period, ConfigError, Rule, MAX_LOOK_AHEAD, MAX_SCALE_GAIN};
+pub use config_rules::{
+    check_period, ConfigError, Rule, MAX_ANGULAR_WEIGHT_M, MAX_LOOK_AHEAD, MAX_SCALE_GAIN,
+};
 pub use controller::{
     ControllerConfig, ControllerError, StepReport, TipInfeasible, VelocityController,
 };

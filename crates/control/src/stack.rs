@@ -29,6 +29,9 @@ pub(crate) struct TaskStack {
     pub j_tip: DMatrix<f64>,
     pub x_tip: DVector<f64>,
     pub b_tip: DVector<f64>,
+    /// The tip rows' weights in the closest command: 1 for linear, the angular weight
+    /// (m) for angular rows (`ControllerConfig::tip_angular_weight_m`).
+    pub w_tip: DVector<f64>,
     pub boxes: PeriodBox,
 }
 
@@ -40,6 +43,7 @@ impl TaskStack {
         rcm_gains: (f64, f64),
         translation_only: bool,
         tip_gain: f64,
+        angular_weight_m: f64,
         solver: SolverConfig,
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
@@ -62,6 +66,7 @@ impl TaskStack {
             j_tip: DMatrix::zeros(rows, n),
             x_tip: DVector::zeros(rows),
             b_tip: DVector::zeros(rows),
+            w_tip: DVector::from_fn(rows, |l, _| if l < 3 { 1.0 } else { angular_weight_m }),
             boxes: PeriodBox {
                 lo: vec![0.0; n],
                 hi: vec![0.0; n],

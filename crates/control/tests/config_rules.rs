@@ -18,7 +18,10 @@ fn valid_velocity(rng: &mut Rng) -> ControllerConfig {
     let mut c = config(rng.uniform(0.0, 100.0));
     c.period_s = t;
     c.rcm_kp = rng.uniform(0.0, 1.0) / t;
+    // The filter inside its overdamped rule τ·K_p ≤ 1/4.
+    c.rcm_error_filter_s = (rng.uniform(0.0, 0.25) / c.rcm_kp).min(1.0);
     c.tip_gain = rng.uniform(0.0, 1000.0);
+    c.tip_angular_weight_m = 10f64.powf(rng.uniform(-4.0, 1.0));
     c.solver.damping_max = rng.uniform(0.0, 1.0);
     c.solver.damping_threshold = rng.uniform(0.0, 1.0);
     c.insertion = Some(InsertionRange {
@@ -37,7 +40,17 @@ fn valid_acceleration(rng: &mut Rng) -> AccelerationConfig {
     c.rcm.kd = rng.uniform(0.0, 1.0) / t;
     c.tip_accel_gain = rng.uniform(0.0, 1.0) / t;
     c.tip_gain = rng.uniform(0.0, 1000.0);
+    c.tip_angular_weight_m = 10f64.powf(rng.uniform(-4.0, 1.0));
     c
+}
+
+/// A tip angular weight that breaks its rule: not positive, not finite, or beyond 10 m.
+fn breaking_weight(rng: &mut Rng) -> f64 {
+    match rng.below(3) {
+        0 => [0.0, -rng.uniform(1e-9, 1.0)][rng.below(2)],
+        1 => [f64::NAN, f64::INFINITY][rng.below(2)],
+        _ => pivot_control::MAX_ANGULAR_WEIGHT_M * rng.uniform(1.0001, 1e3),
+    }
 }
 
 /// The same error (a NaN value is not equal to itself).
@@ -63,10 +76,23 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
         let mut c = valid_velocity(&mut rng);
         assert_eq!(c.validate(), Ok(()), "case {case}: {c:?}");
         let t = c.period_s;
-        let setting = match rng.below(5) {
+        let setting = match rng.below(7) {
             0 => {
                 c.rcm_kp = breaking(&mut rng, 1.0 / t);
                 "rcm_kp"
+            }
+            5 => {
+                // Past the overdamped bound (with a gain), or not a time at all.
+                c.rcm_error_filter_s = if c.rcm_kp > 1e-6 && rng.below(2) == 0 {
+                    0.25 / c.rcm_kp * rng.uniform(1.0001, 100.0)
+                } else {
+                    [-rng.uniform(1e-9, 1.0), f64::NAN][rng.below(2)]
+                };
+                "rcm_error_filter_s"
+            }
+            6 => {
+                c.tip_angular_weight_m = breaking_weight(&mut rng);
+                "tip_angular_weight_m"
             }
             1 => {
                 c.rcm_kv = breaking(&mut rng, 1e3);
@@ -102,10 +128,14 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
         let mut c = valid_acceleration(&mut rng);
         assert_eq!(c.validate(), Ok(()), "case {case}: {c:?}");
         let t = c.period_s;
-        let setting = match rng.below(5) {
+        let setting = match rng.below(6) {
             0 => {
                 c.rcm.kp = breaking(&mut rng, 1.0 / (t * t));
                 "rcm.kp"
+            }
+            5 => {
+                c.tip_angular_weight_m = breaking_weight(&mut rng);
+                "tip_angular_weight_m"
             }
             1 => {
                 c.rcm.kd = breaking(&mut rng, 1.0 / t);
@@ -131,6 +161,19 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
             other => panic!("case {case}: {other:?}"),
         }
     }
+}
+
+#[test]
+fn the_rcm_filter_rule_is_at_critical_damping() {
+    // τ·K_p = 1/4 (the filtered loop τ s² + s + K_p critically damped) passes; above fails.
+    let mut c = config(0.0);
+    c.rcm_kp = 10.0;
+    c.rcm_error_filter_s = 0.025;
+    assert_eq!(c.validate(), Ok(()));
+    c.rcm_error_filter_s = f64::from_bits(0.025f64.to_bits() + 4);
+    let err = c.validate().unwrap_err();
+    assert_eq!(err.setting, "rcm_error_filter_s");
+    assert!(err.message().contains("τ·K"), "{err}");
 }
 
 #[test]

@@ -126,6 +126,24 @@ impl RcmTask {
     }
 }
 
+impl RcmTask {
+    /// The insertion rate ḋ (m/s) at joint velocity `dq`: the shaft end's speed along the
+    /// unit shaft `axis`, from the Jacobian of the last [`evaluate`](Self::evaluate) (or
+    /// its acceleration form). The axis turning adds −e·ȧxis, second order in the RCM
+    /// error, and is left out.
+    pub fn insertion_rate(&self, axis: &Vector3<f64>, dq: &[f64]) -> f64 {
+        (0..3)
+            .map(|k| {
+                axis[k]
+                    * dq.iter()
+                        .enumerate()
+                        .map(|(c, v)| self.jac_end[(k, c)] * v)
+                        .sum::<f64>()
+            })
+            .sum()
+    }
+}
+
 /// Gains of the acceleration-level RCM task: ẍ = K_p [i m]ᵀ e − K_d J q̇ (a PD on the
 /// lateral error, ė = −J q̇ for a still trocar).
 #[derive(Clone, Copy, Debug, PartialEq)]

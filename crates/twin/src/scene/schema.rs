@@ -241,10 +241,16 @@ pub struct ControllerSection {
     /// RCM task gains, paper eq. (2): K_p (1/s), K_v (1).
     pub rcm_kp: f64,
     pub rcm_kv: f64,
+    /// Velocity level: time constant (s) of the filter on the RCM error K_p feeds back
+    /// (0: none).
+    pub rcm_error_filter_s: f64,
     /// K'_p, paper eq. (4).
     pub tip_gain: f64,
     /// Track only the linear part of the input twist (3 task rows).
     pub translation_only: bool,
+    /// The tip's angular rows weigh this length (m) in the command closest to an
+    /// unrealizable tip task.
+    pub tip_angular_weight_m: f64,
     /// Braking terms in the velocity box (SNS.md §1).
     pub braking: bool,
     /// Keep commanded accelerations within limits at velocity level.
@@ -297,8 +303,10 @@ impl Default for ControllerSection {
             period_s: 1e-3,
             rcm_kp: 10.0,
             rcm_kv: 0.0,
+            rcm_error_filter_s: 0.01,
             tip_gain: 1.0,
             translation_only: false,
+            tip_angular_weight_m: 0.01,
             braking: true,
             acceleration_window: true,
             damping_threshold: 1e-3,
