@@ -816,6 +816,21 @@ fn controller_settings_are_refused_by_the_library_rule_at_their_scene_key() {
         ("paper-velocity.toml", "controller.tip_gain=-0.5", "≥ 0"),
         (
             "paper-velocity.toml",
+            "controller.rcm_error_filter_s=0.05",
+            "τ·K = 0.5",
+        ),
+        (
+            "paper-velocity.toml",
+            "controller.tip_angular_weight_m=0",
+            "positive",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.tip_angular_weight_m=20",
+            "at most 10 m",
+        ),
+        (
+            "paper-velocity.toml",
             "controller.damping_threshold=-1",
             "≥ 0",
         ),
