@@ -2,9 +2,10 @@
 //! plant interface, the control loop, and what a run leaves behind (trace, log.csv,
 //! summary.json with assertion verdicts, figures).
 //!
-//! The SNS solver, the tasks and the controllers stay IO-free in their own crates; the
-//! kinematics crate reads the URDF (its only file); every other file read or written —
-//! scenes, inputs, specs, logs, summaries, figures — is here.
+//! The SNS solver, the tasks and the controllers stay IO-free in their own crates. The
+//! kinematics crate reads the URDF; the render crate writes frames and videos; the CLI
+//! only makes the directories they go in. The rest of a run's files — scenes, inputs,
+//! campaign specs, logs, summaries, figures, recordings — are read and written here.
 
 pub mod assertions;
 pub mod campaign;

@@ -7,6 +7,10 @@
 //!   command counting as 180°), over the family;
 //! - in every case that runs to the end, no off-direction episode drifting far sideways
 //!   (cases stopped on an RCM loss command zero and brake; they are counted, not bounded);
+//! - in every case that runs to the end with the RCM held, no episode drifting further than
+//!   the larger of 1 mm and the distance the tip needed to stop along its path when the
+//!   episode began (every joint braking at the same fraction, at its acceleration limit):
+//!   the tip leaves its direction only as far as the limits force it to;
 //! - no commanded limit crossed.
 
 use nalgebra::Vector3;
@@ -45,16 +49,51 @@ struct Tip {
     /// Moving periods, and those off direction, while more than 1 mm/s is commanded.
     moving_commanded: usize,
     off_commanded: usize,
+    /// Episodes that drift further sideways than the larger of 1 mm and the distance the
+    /// tip needed to stop along its path when the episode began.
+    beyond_braking: usize,
+    /// The largest drift of an episode over that allowance (m).
+    worst_beyond_m: f64,
 }
 
-fn recompute(cmd: &[nalgebra::Vector6<f64>], ach: &[nalgebra::Vector6<f64>], t: f64) -> Tip {
+/// The joint motion of each period and the acceleration limits, for the distance the tip
+/// needs to stop along its path: every joint slowed at the same fraction (the synchronized
+/// stop) is at rest after T_s = maxᵢ |q̇ᵢ| / Aᵢ, the tip having travelled |v| T_s / 2.
+struct Braking<'a> {
+    dq: &'a [f64],
+    acceleration_max: Vec<f64>,
+}
+
+impl Braking<'_> {
+    fn distance_m(&self, k: usize, tip_speed: f64) -> f64 {
+        let n = self.acceleration_max.len();
+        let stop_s = (0..n)
+            .map(|i| self.dq[k * n + i].abs() / self.acceleration_max[i])
+            .fold(0.0, f64::max);
+        tip_speed * stop_s / 2.0
+    }
+}
+
+/// The smallest allowance of an episode (m): the issue's goal.
+const GOAL_EPISODE_M: f64 = 1e-3;
+
+fn recompute(
+    cmd: &[nalgebra::Vector6<f64>],
+    ach: &[nalgebra::Vector6<f64>],
+    t: f64,
+    braking: &Braking,
+) -> Tip {
     let mut tip = Tip::default();
-    let mut episode = 0.0f64;
-    for (c, a) in cmd.iter().zip(ach) {
+    let (mut episode, mut allowance, mut beyond) = (0.0f64, 0.0f64, false);
+    // The stopping distance along the path one period before (m).
+    let mut stop_before = 0.0;
+    for (k, (c, a)) in cmd.iter().zip(ach).enumerate() {
         let c = Vector3::new(c[0], c[1], c[2]);
         let a = Vector3::new(a[0], a[1], a[2]);
+        let stop_now = braking.distance_m(k, a.norm());
         if a.norm() <= 1e-3 {
-            episode = 0.0;
+            (episode, beyond) = (0.0, false);
+            stop_before = stop_now;
             continue;
         }
         tip.moving += 1;
@@ -67,6 +106,9 @@ fn recompute(cmd: &[nalgebra::Vector6<f64>], ach: &[nalgebra::Vector6<f64>], t: 
             a.angle(&c).to_degrees()
         };
         if angle > 10.0 {
+            if episode == 0.0 {
+                allowance = GOAL_EPISODE_M.max(stop_before);
+            }
             tip.off += 1;
             tip.off_commanded += usize::from(commanded);
             let sideways = if zero {
@@ -77,9 +119,15 @@ fn recompute(cmd: &[nalgebra::Vector6<f64>], ach: &[nalgebra::Vector6<f64>], t: 
             };
             episode += sideways * t;
             tip.worst_episode_m = tip.worst_episode_m.max(episode);
+            if episode > allowance {
+                tip.beyond_braking += usize::from(!beyond);
+                beyond = true;
+                tip.worst_beyond_m = tip.worst_beyond_m.max(episode - allowance);
+            }
         } else {
-            episode = 0.0;
+            (episode, beyond) = (0.0, false);
         }
+        stop_before = stop_now;
     }
     tip
 }
@@ -97,6 +145,8 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, max_episode_m
     let (mut moving_cmd, mut off_cmd, mut worst_held) = (0, 0, 0.0f64);
     // Cases that ran to the end with an episode over the issue's 1 mm goal.
     let mut over_goal: Vec<String> = Vec::new();
+    // Cases that ran to the end with an episode beyond its allowance (`Tip::beyond_braking`).
+    let mut beyond: Vec<String> = Vec::new();
     for i in range {
         let mut c = case_with(&bases, seed, i, duration_s, OPTIONS);
         if let Ok(only) = std::env::var("PIVOT_RANDOM_ONLY") {
@@ -141,7 +191,12 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, max_episode_m
             continue;
         }
         let period = scene.period_s;
-        let tip = recompute(&out.trace.twist_cmd, &out.trace.twist_ach, period);
+        let tip = recompute(
+            &out.trace.twist_cmd,
+            &out.trace.twist_ach,
+            period,
+            &braking_of(&scene, &out.trace),
+        );
         let p = out.summary.tip.path;
         // The summary counts the same periods (an angle within rounding of 10° may differ).
         assert!(
@@ -168,8 +223,26 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, max_episode_m
         off_cmd += tip.off_commanded;
         if out.summary.stop_kind.is_none() {
             worst_held = worst_held.max(tip.worst_episode_m);
-            if tip.worst_episode_m > 1e-3 {
+            if tip.worst_episode_m > GOAL_EPISODE_M {
                 over_goal.push(format!("{i} ({:.2} mm)", tip.worst_episode_m * 1e3));
+            }
+            // The tip is the second task: while the RCM is lost (`on_rcm_lost = "warn"`
+            // runs on) it is not what the stopping distance bounds.
+            if tip.beyond_braking > 0 && out.summary.rcm.lost.is_empty() {
+                beyond.push(format!(
+                    "{i} ({} episodes, {:.3} mm over)",
+                    tip.beyond_braking,
+                    tip.worst_beyond_m * 1e3
+                ));
+                if !paper {
+                    failures.push(format!(
+                        "case {i}: {} episode(s) drift up to {:.3} mm further than 1 mm or the \
+                         tip's stopping distance along its path\n  {}",
+                        tip.beyond_braking,
+                        tip.worst_beyond_m * 1e3,
+                        reproduce()
+                    ));
+                }
             }
         }
         if out.summary.stop_kind == Some(StopKind::RcmLost) {
@@ -207,6 +280,11 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, max_episode_m
         "cases that ran to the end with an episode over 1 mm: {} [{}]",
         over_goal.len(),
         over_goal.join(", ")
+    );
+    println!(
+        "cases with an episode beyond max(1 mm, the stopping distance along the path): {} [{}]",
+        beyond.len(),
+        beyond.join(", ")
     );
     assert!(
         failures.is_empty(),
@@ -250,7 +328,19 @@ fn one_case(seed: u64, i: u64, duration_s: f64, extra: &[&str]) -> Tip {
     let out = run(&scene, RunOptions::default()).expect("the run");
     assert!(out.summary.stop_kind.is_none(), "case {i} stopped");
     assert!(common::first_crossing(&scene, &out.trace).is_none());
-    recompute(&out.trace.twist_cmd, &out.trace.twist_ach, scene.period_s)
+    recompute(
+        &out.trace.twist_cmd,
+        &out.trace.twist_ach,
+        scene.period_s,
+        &braking_of(&scene, &out.trace),
+    )
+}
+
+fn braking_of<'a>(scene: &Scene, trace: &'a pivot_twin::trace::Trace) -> Braking<'a> {
+    Braking {
+        dq: &trace.dq_cmd,
+        acceleration_max: scene.limits.iter().map(|l| l.acceleration_max).collect(),
+    }
 }
 
 /// Case 17 of the first half (a helix turning the tip at 0.3 rad/s, a 6-row tip task
