@@ -3,8 +3,8 @@
 
 use super::workspace::Workspace;
 use super::{
-    Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE, SCALE_TOLERANCE,
-    STILL_DIRECTION,
+    Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE, ROUNDING_BEFORE_CLAMP,
+    SCALE_TOLERANCE, STILL_DIRECTION,
 };
 use crate::dense::{dot, make_householder, reflect_columns};
 use crate::lsq::Damping;
@@ -374,7 +374,9 @@ impl Workspace {
             for i in 0..n {
                 let clamped = self.trial[i].clamp(lo[i], hi[i]);
                 debug_assert!(
-                    !self.trial[i].is_finite() || (clamped - self.trial[i]).abs() <= self.tol[i],
+                    !self.trial[i].is_finite()
+                        || (clamped - self.trial[i]).abs()
+                            <= ROUNDING_BEFORE_CLAMP * (hi[i] - lo[i]).abs().max(1.0),
                     "level answer for joint {i}: {} outside [{}, {}] (scale {s})",
                     self.trial[i],
                     lo[i],

@@ -112,6 +112,11 @@ pub(super) const KKT_TOLERANCE: f64 = 1e-9;
 pub(super) const POLISH_RANK_TOLERANCE: f64 = 1e-12;
 /// Rank of a level's Jacobian, relative to its largest singular value.
 pub(super) const LEVEL_RANK_TOLERANCE: f64 = 1e-10;
+/// How far an answer may stray outside the box by rounding before its clamp, relative to
+/// the box's size (at least 1 rad/s or m/s). Checked in debug builds only. A level's
+/// least squares in a saturated null space leave up to about 5e-10 on random scenes (more
+/// than `BOX_TOLERANCE`, which decides saturation, not rounding); beyond this it is a bug.
+pub(super) const ROUNDING_BEFORE_CLAMP: f64 = 1e-8;
 /// Below this a reflection cannot move a joint: the free space is blind to it.
 pub(super) const PIVOT_TOLERANCE: f64 = 1e-12;
 /// A scaled direction whose component is below this does not move the joint.
@@ -244,12 +249,13 @@ impl Solver {
         for i in 0..n {
             let clamped = self.ws.dq[i].clamp(lo[i], hi[i]);
             debug_assert!(
-                !self.ws.dq[i].is_finite() || (clamped - self.ws.dq[i]).abs() <= self.ws.tol[i],
-                "joint {i}: answer {} outside [{}, {}] by more than {}",
+                !self.ws.dq[i].is_finite()
+                    || (clamped - self.ws.dq[i]).abs()
+                        <= ROUNDING_BEFORE_CLAMP * (hi[i] - lo[i]).abs().max(1.0),
+                "joint {i}: answer {} outside [{}, {}] by more than rounding",
                 self.ws.dq[i],
                 lo[i],
                 hi[i],
-                self.ws.tol[i]
             );
             self.ws.dq[i] = clamped;
             self.ws.solution.dq[i] = self.ws.dq[i];
