@@ -163,6 +163,34 @@ fn no_file_imports_from_a_file_that_imports_from_it() {
     assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
 }
 
+/// In the twin, the scene layer (files → `Scene`) sits on top: the simulation (inputs,
+/// plants, the loop's pieces) and the reports (trace, summary, metrics, figures) take
+/// their settings as plain values and never read the scene's types. Only what runs a
+/// whole scene — the run, a sweep, a campaign — imports `scene`.
+#[test]
+fn only_what_runs_a_whole_scene_imports_the_scene_layer() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/twin/src");
+    let graph = import_graph(&src);
+    let runs_scenes =
+        |m: &str| m == "run" || m == "sweep" || m == "campaign" || m.starts_with("campaign::");
+    let offenders: Vec<String> = graph
+        .iter()
+        .filter(|(m, _)| !m.is_empty() && !m.starts_with("scene") && !runs_scenes(m))
+        .filter(|(_, deps)| {
+            deps.iter()
+                .any(|d| d == "scene" || d.starts_with("scene::"))
+        })
+        .map(|(m, deps)| format!("{m} imports {deps:?}"))
+        .collect();
+    assert!(offenders.is_empty(), "{}", offenders.join("\n"));
+    // The check sees the imports it should: the run does read the scene.
+    assert!(
+        graph["run"].iter().any(|d| d.starts_with("scene")),
+        "{:?}",
+        graph["run"]
+    );
+}
+
 /// The checker sees a cycle where there is one: two files naming each other, directly and
 /// through a brace group, and `super::` from a nested module.
 #[test]

@@ -7,8 +7,6 @@ use std::f64::consts::TAU;
 
 use nalgebra::{Rotation3, Vector3, Vector6};
 
-use crate::scene::SceneError;
-
 /// Analytic path shapes, all starting at the tip's initial position.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
@@ -163,91 +161,14 @@ impl Playback {
 pub const CSV_COLUMNS: [&str; 7] = ["t_s", "vx", "vy", "vz", "wx", "wy", "wz"];
 
 impl RecordedTwists {
-    /// Parses the CSV text of `file`; every fault names the file, line and column.
-    pub fn parse(file: &str, text: &str) -> Result<Self, SceneError> {
-        let err = |line: usize, col: Option<&str>, msg: String| {
-            let e = SceneError::new(file, msg).at_line(Some(line));
-            match col {
-                Some(c) => e.key(format!("column {c}")),
-                None => e,
-            }
-        };
-        let mut lines = text.lines().enumerate();
-        let header = loop {
-            match lines.next() {
-                Some((_, l)) if l.trim().is_empty() || l.trim_start().starts_with('#') => {}
-                Some((i, l)) => break (i + 1, l),
-                None => {
-                    return Err(
-                        SceneError::new(file, "empty file: expected a header").at_line(Some(1))
-                    )
-                }
-            }
-        };
-        let names: Vec<&str> = header.1.split(',').map(str::trim).collect();
-        if names != CSV_COLUMNS {
-            return Err(err(
-                header.0,
-                None,
-                format!(
-                    "header is \"{}\", expected \"{}\"",
-                    header.1.trim(),
-                    CSV_COLUMNS.join(",")
-                ),
-            ));
-        }
-        let (mut times_s, mut twists) = (Vec::new(), Vec::new());
-        for (i, l) in lines {
-            let line = i + 1;
-            if l.trim().is_empty() || l.trim_start().starts_with('#') {
-                continue;
-            }
-            let cells: Vec<&str> = l.split(',').map(str::trim).collect();
-            if cells.len() != CSV_COLUMNS.len() {
-                return Err(err(
-                    line,
-                    None,
-                    format!("{} values, expected {}", cells.len(), CSV_COLUMNS.len()),
-                ));
-            }
-            let mut row = [0.0; 7];
-            for (k, cell) in cells.iter().enumerate() {
-                let v: f64 = cell.parse().map_err(|_| {
-                    err(
-                        line,
-                        Some(CSV_COLUMNS[k]),
-                        format!("\"{cell}\" is not a number"),
-                    )
-                })?;
-                if !v.is_finite() {
-                    return Err(err(
-                        line,
-                        Some(CSV_COLUMNS[k]),
-                        format!("{cell} is not a finite number"),
-                    ));
-                }
-                row[k] = v;
-            }
-            if let Some(&last) = times_s.last() {
-                if row[0] <= last {
-                    return Err(err(
-                        line,
-                        Some("t_s"),
-                        format!("time {} does not increase (previous {last})", row[0]),
-                    ));
-                }
-            }
-            times_s.push(row[0]);
-            twists.push(Vector6::from_column_slice(&row[1..]));
-        }
-        if times_s.is_empty() {
-            return Err(err(header.0, None, "no samples after the header".into()));
-        }
-        Ok(Self {
+    /// Samples (time-increasing, checked by the reader, `scene/twist_csv.rs`) played back
+    /// as recorded.
+    pub fn new(times_s: Vec<f64>, twists: Vec<Vector6<f64>>) -> Self {
+        Self {
             times_s,
             twists,
             playback: Playback::default(),
-        })
+        }
     }
 }
 
@@ -364,14 +285,23 @@ mod tests {
     /// scale · turn · (the recorded displacement over [offset, offset + speed T]).
     #[test]
     fn playback_replays_the_recorded_path_scaled_turned_and_faster() {
-        let mut text = String::from("t_s,vx,vy,vz,wx,wy,wz\n");
-        for k in 0..=400 {
-            let t = k as f64 * 0.01;
-            let (vx, vy, vz) = ((3.0 * t).sin(), (1.7 * t).cos(), 0.2 * t);
-            text += &format!("{t},{vx},{vy},{vz},0,0,{}\n", (2.0 * t).cos());
-        }
-        let plain = Input::Recorded(RecordedTwists::parse("x.csv", &text).unwrap());
-        let mut played = RecordedTwists::parse("x.csv", &text).unwrap();
+        let times: Vec<f64> = (0..=400).map(|k| k as f64 * 0.01).collect();
+        let twists = times
+            .iter()
+            .map(|&t| {
+                Vector6::new(
+                    (3.0 * t).sin(),
+                    (1.7 * t).cos(),
+                    0.2 * t,
+                    0.0,
+                    0.0,
+                    (2.0 * t).cos(),
+                )
+            })
+            .collect();
+        let recording = RecordedTwists::new(times, twists);
+        let plain = Input::Recorded(recording.clone());
+        let mut played = recording;
         let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7);
         played.playback = Playback {
             offset_s: 0.55,
@@ -404,8 +334,13 @@ mod tests {
 
     #[test]
     fn recorded_twists_interpolate_between_samples() {
-        let text = "t_s,vx,vy,vz,wx,wy,wz\n0.1,1,0,0,0,0,0\n0.2,2,0,0,0,0,-4\n";
-        let input = Input::Recorded(RecordedTwists::parse("x.csv", text).unwrap());
+        let input = Input::Recorded(RecordedTwists::new(
+            vec![0.1, 0.2],
+            vec![
+                Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                Vector6::new(2.0, 0.0, 0.0, 0.0, 0.0, -4.0),
+            ],
+        ));
         let mut c = InputCursor::default();
         let got: Vec<(f64, f64)> = [0.0, 0.1, 0.125, 0.15, 0.2, 0.2001, 5.0]
             .iter()
@@ -428,33 +363,6 @@ mod tests {
                 (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12,
                 "{got:?}"
             );
-        }
-    }
-
-    #[test]
-    fn bad_csv_names_file_line_and_column() {
-        let cases = [
-            (
-                "t_s,vx,vy,vz,wx,wy,wz\n0,0,NaN,0,0,0,0\n",
-                "x.csv:2: column vy",
-            ),
-            (
-                "t_s,vx,vy,vz,wx,wy,wz\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n",
-                "x.csv:3: column t_s",
-            ),
-            (
-                "t_s,vx,vy,vz,wx,wy,wz\n0,0,abc,0,0,0,0\n",
-                "x.csv:2: column vy",
-            ),
-            ("t_s,vx,vy,vz,wx,wy,wz\n0,0,0\n", "x.csv:2: 3 values"),
-            ("t,vx\n", "x.csv:1: header"),
-            ("", "x.csv:1: empty"),
-        ];
-        for (text, want) in cases {
-            let e = RecordedTwists::parse("x.csv", text)
-                .unwrap_err()
-                .to_string();
-            assert!(e.starts_with(want), "{e:?} should start with {want:?}");
         }
     }
 }

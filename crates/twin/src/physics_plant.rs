@@ -4,10 +4,28 @@
 
 use nalgebra::Vector3;
 use pivot_kinematics::RobotDescription;
-use pivot_physics::{port_geometry, Encoder, PlantError, PortMeasurement, RobotPlant, Trocar};
+use pivot_physics::{
+    port_geometry, Encoder, EncoderConfig, PlantConfig, PlantError, PortMeasurement, RobotPlant,
+    Trocar, TrocarConfig,
+};
 
 use crate::plant::{Plant, Truth};
-use crate::scene::PhysicsSetup;
+
+/// Everything the physics plant needs (built and checked by the scene, `scene/physics.rs`).
+#[derive(Clone, Debug)]
+pub struct PhysicsSetup {
+    pub plant: PlantConfig,
+    pub encoder: EncoderConfig,
+    pub trocar: TrocarConfig,
+    /// Link indices (in the scene's `RobotDescription`) of the shaft's start and end.
+    pub shaft: (usize, usize),
+    pub push_n: Vector3<f64>,
+    pub push_start_s: f64,
+    pub push_duration_s: f64,
+    /// Tolerances for counting plant joint values beyond limits: rad, fraction of speed.
+    pub position_tolerance_rad: f64,
+    pub velocity_tolerance: f64,
+}
 
 pub struct PhysicsPlant {
     robot: RobotPlant,

@@ -14,12 +14,13 @@ mod resolve;
 mod safety;
 pub mod schema;
 pub mod source;
+mod twist_csv;
 mod video;
 
+pub use crate::physics_plant::PhysicsSetup;
 pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_NAME_BYTES, MAX_PERIODS};
 pub use error::SceneError;
 pub use limits::DEFAULT_ACCELERATION;
-pub use physics::PhysicsSetup;
 pub use pivot_control::MAX_LOOK_AHEAD;
 pub use resolve::Scene;
 pub use safety::{DEFAULT_INSERTION_DECELERATION_M_S2, DEFAULT_INSERTION_MARGIN_M};

@@ -96,7 +96,7 @@ pub(super) fn input(
         let csv = dir.join(name);
         let text =
             crate::text::read_text(&csv).map_err(|e| at.error("input.file", e.to_string()))?;
-        let mut recorded = RecordedTwists::parse(&csv.display().to_string(), &text)
+        let mut recorded = super::twist_csv::read_twists(&csv.display().to_string(), &text)
             .map_err(|e| at.error("input.file", e.to_string()))?;
         recorded.playback = playback(s, &recorded, shaft_axis, at)?;
         return Ok(Input::Recorded(recorded));

@@ -7,6 +7,7 @@ use pivot_kinematics::{JointDescription, RobotDescription, Shape};
 use super::locate::{finite3, Locator};
 use super::schema::SceneFile;
 use super::SceneError;
+use crate::physics_plant::PhysicsSetup;
 
 use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, TrocarConfig};
 
@@ -14,22 +15,6 @@ use super::checks::{
     at_most, readable, MAX_CAPSULES, MAX_ENCODER_ERROR_RAD, MAX_SOLVER_ITERATIONS,
     MAX_TROCAR_SIZE_M, MIN_QUANTUM_RAD,
 };
-
-/// Everything the physics plant needs, checked.
-#[derive(Clone, Debug)]
-pub struct PhysicsSetup {
-    pub plant: PlantConfig,
-    pub encoder: EncoderConfig,
-    pub trocar: TrocarConfig,
-    /// Link indices (in the scene's `RobotDescription`) of the shaft's start and end.
-    pub shaft: (usize, usize),
-    pub push_n: Vector3<f64>,
-    pub push_start_s: f64,
-    pub push_duration_s: f64,
-    /// Tolerances for counting plant joint values beyond limits: rad, fraction of speed.
-    pub position_tolerance_rad: f64,
-    pub velocity_tolerance: f64,
-}
 
 #[allow(clippy::too_many_arguments)]
 pub(super) fn physics_setup(

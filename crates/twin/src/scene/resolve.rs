@@ -15,13 +15,14 @@ use super::controller::controller_configs;
 use super::limits::joint_limits;
 use super::locate::{finite3, Locator};
 use super::motion::input;
-use super::physics::{physics_setup, PhysicsSetup};
+use super::physics::physics_setup;
 use super::schema::{PlantKind, SceneFile};
 use super::source::{KeyPath, Seg, SourceMap};
 use super::video::{video_settings, VideoSettings};
 use super::SceneError;
 use crate::assertions::Assertion;
 use crate::input::Input;
+use crate::physics_plant::PhysicsSetup;
 
 /// A scene ready to run.
 #[derive(Clone, Debug)]
