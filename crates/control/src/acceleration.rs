@@ -267,12 +267,8 @@ impl AccelerationController {
                 // With the synchronized stop, shaped at the deceleration the joints can
                 // give together (the runaway below is judged against the range's own
                 // envelope).
-                let shaping = if self.config.synchronized_stop {
-                    let rate = st.rcm.insertion_rate(&rcm.axis, &self.dq);
-                    range.within_joint_braking(rate, &self.dq, &self.limits)
-                } else {
-                    range
-                };
+                let sync = self.config.synchronized_stop;
+                let shaping = st.insertion_shaping(range, sync, &rcm.axis, &self.dq, &self.limits);
                 // The tip follows its command with the lag 1/K_a: what it will still travel
                 // along the shaft is counted as travelled, so it stops at the bound, not
                 // beyond it. (A lag beyond any run, from a near-zero K_a, is capped so the

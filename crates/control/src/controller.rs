@@ -336,13 +336,8 @@ impl VelocityController {
             self.config.synchronized_stop && self.config.braking && self.config.acceleration_window;
         let insertion_limited = self.config.insertion.is_some_and(|r| {
             // With the synchronized stop, the insertion bound is one more limit the motion
-            // stops before, braking no harder than the joints can together.
-            let r = if sync {
-                let rate = st.rcm.insertion_rate(&rcm.axis, &self.dq_command);
-                r.within_joint_braking(rate, &self.dq_command, &self.limits)
-            } else {
-                r
-            };
+            // stops before.
+            let r = st.insertion_shaping(r, sync, &rcm.axis, &self.dq_command, &self.limits);
             shape_insertion(
                 &r,
                 &rcm,

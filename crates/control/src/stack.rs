@@ -4,10 +4,10 @@
 
 use nalgebra::{DMatrix, DVector, Dim, Dyn, Matrix, StorageMut, Vector3};
 use pivot_kinematics::{Chain, ChainData};
-use pivot_sns::{Solver, SolverConfig};
+use pivot_sns::{JointLimits, Solver, SolverConfig};
 use pivot_tasks::{RcmTask, TipTask};
 
-use crate::ControllerError;
+use crate::{ControllerError, InsertionRange};
 
 /// The link names the tasks use: shaft start, shaft end, tool tip.
 pub(crate) struct Frames<'a> {
@@ -85,6 +85,25 @@ impl TaskStack {
 pub(crate) const INSERTION_WEIGHT: f64 = 100.0;
 
 impl TaskStack {
+    /// The insertion range the tip command is shaped with at joint velocity `dq`: with the
+    /// synchronized stop (`synchronized`), braked no harder than the joints can together
+    /// along their motion ([`InsertionRange::within_joint_braking`]); else as configured.
+    /// Needs the RCM task evaluated this period (its shaft-end Jacobian).
+    pub fn insertion_shaping(
+        &self,
+        range: InsertionRange,
+        synchronized: bool,
+        axis: &Vector3<f64>,
+        dq: &[f64],
+        limits: &[JointLimits],
+    ) -> InsertionRange {
+        if synchronized {
+            range.within_joint_braking(self.rcm.insertion_rate(axis, dq), dq, limits)
+        } else {
+            range
+        }
+    }
+
     /// Weighs the insertion component (along the unit shaft axis `axis`, base frame) of
     /// the tip task's linear rows by `w`: Jacobian, target and bias become W·(J, ẋ, b)
     /// with W = I + (w − 1) a aᵀ. W is invertible, so a tip task that is met or scaled is

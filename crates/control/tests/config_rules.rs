@@ -81,6 +81,18 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
                 c.rcm_kp = breaking(&mut rng, 1.0 / t);
                 "rcm_kp"
             }
+            1 => {
+                c.rcm_kv = breaking(&mut rng, 1e3);
+                "rcm_kv"
+            }
+            2 => {
+                c.tip_gain = breaking(&mut rng, 1e3);
+                "tip_gain"
+            }
+            3 => {
+                c.solver.damping_max = -rng.uniform(1e-9, 1.0);
+                "solver.damping_max"
+            }
             5 => {
                 // Past the overdamped bound (with a gain), or not a time at all.
                 c.rcm_error_filter_s = if c.rcm_kp > 1e-6 && rng.below(2) == 0 {
@@ -93,18 +105,6 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
             6 => {
                 c.tip_angular_weight_m = breaking_weight(&mut rng);
                 "tip_angular_weight_m"
-            }
-            1 => {
-                c.rcm_kv = breaking(&mut rng, 1e3);
-                "rcm_kv"
-            }
-            2 => {
-                c.tip_gain = breaking(&mut rng, 1e3);
-                "tip_gain"
-            }
-            3 => {
-                c.solver.damping_max = -rng.uniform(1e-9, 1.0);
-                "solver.damping_max"
             }
             _ => {
                 c.period_s = [0.0, -t, f64::NAN][rng.below(3)];
@@ -133,10 +133,6 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
                 c.rcm.kp = breaking(&mut rng, 1.0 / (t * t));
                 "rcm.kp"
             }
-            5 => {
-                c.tip_angular_weight_m = breaking_weight(&mut rng);
-                "tip_angular_weight_m"
-            }
             1 => {
                 c.rcm.kd = breaking(&mut rng, 1.0 / t);
                 "rcm.kd"
@@ -148,6 +144,10 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
             3 => {
                 c.tip_gain = breaking(&mut rng, 1e3);
                 "tip_gain"
+            }
+            5 => {
+                c.tip_angular_weight_m = breaking_weight(&mut rng);
+                "tip_angular_weight_m"
             }
             _ => {
                 c.look_ahead = MAX_LOOK_AHEAD + 1 + rng.below(1000);

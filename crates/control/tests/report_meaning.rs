@@ -29,6 +29,15 @@ fn input(k: usize) -> Vector6<f64> {
     Vector6::new(0.01 * t.cos(), 0.005, -0.004 * t, 0.2, -0.1, 0.05)
 }
 
+/// K'_p = 0.7 times the input, without its angular part when only translation is tracked.
+fn gained(x: Vector6<f64>, translation_only: bool) -> Vector6<f64> {
+    let mut expected = x * 0.7;
+    if translation_only {
+        expected.fixed_rows_mut::<3>(3).fill(0.0);
+    }
+    expected
+}
+
 fn check(tip_command: Vector6<f64>, expected: Vector6<f64>, twist: Vector6<f64>, fd: Vector3<f64>) {
     assert!(
         (tip_command - expected).amax() < 1e-15,
@@ -55,10 +64,7 @@ fn velocity_level_reports_the_gained_command_and_the_commands_tip_twist() {
         for k in 0..50 {
             let x = input(k);
             let r = ctl.step(&q, &dq, &trocar, &x).unwrap();
-            let mut expected = x * 0.7;
-            if translation_only {
-                expected.fixed_rows_mut::<3>(3).fill(0.0);
-            }
+            let expected = gained(x, translation_only);
             let fd = tip_velocity_by_differences(&chain, &q, r.dq);
             check(r.tip_command, expected, r.tip_twist, fd);
             // Measured a little off the command, so "at the measured q" is what is checked.
@@ -80,10 +86,7 @@ fn acceleration_level_reports_the_same_two_twists() {
         for k in 0..50 {
             let x = input(k);
             let r = ctl.step(&q, &dq, &trocar, &x).unwrap();
-            let mut expected = x * 0.7;
-            if translation_only {
-                expected.fixed_rows_mut::<3>(3).fill(0.0);
-            }
+            let expected = gained(x, translation_only);
             // The velocity the period's acceleration reaches, not the measured one.
             let fd = tip_velocity_by_differences(&chain, &q, r.dq);
             check(r.tip_command, expected, r.tip_twist, fd);
