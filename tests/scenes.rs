@@ -831,6 +831,16 @@ fn controller_settings_are_refused_by_the_library_rule_at_their_scene_key() {
         ),
         (
             "paper-velocity.toml",
+            "controller.tip_stop_distance_m=-1e-3",
+            "≥ 0",
+        ),
+        (
+            "paper-acceleration.toml",
+            "controller.tip_stop_distance_m=inf",
+            "≥ 0",
+        ),
+        (
+            "paper-velocity.toml",
             "controller.damping_threshold=-1",
             "≥ 0",
         ),

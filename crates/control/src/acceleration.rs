@@ -21,6 +21,7 @@ const RUNAWAY_SLACK_M_S: f64 = 0.01;
 use crate::braking::{abandoned, on_path_stop_box};
 use crate::controller::{check_finite, check_inputs, shape_insertion, start_within, TipInfeasible};
 use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
+use crate::tip_stop::{restated, StopCap};
 use crate::{ControllerError, InsertionRange};
 
 /// Acceleration-level settings (SI units).
@@ -38,6 +39,8 @@ pub struct AccelerationConfig {
     pub translation_only: bool,
     /// See [`crate::ControllerConfig::tip_angular_weight_m`].
     pub tip_angular_weight_m: f64,
+    /// See [`crate::ControllerConfig::tip_stop_distance_m`] (with the synchronized stop).
+    pub tip_stop_distance_m: f64,
     pub box_kind: AccelerationBoxKind,
     /// Look-ahead window m (periods; 0 = off): before a period's command is accepted, the
     /// controller is run m periods ahead on a copy of its state with the input held; if
@@ -319,6 +322,21 @@ impl AccelerationController {
                 st.b_tip[r] -= gain * now[r];
             }
         }
+        // The tip's stopping distance, kept with the synchronized stop (x_tip is the
+        // commanded part alone only when the gap term is in the bias: not "release").
+        let cap = if self.config.synchronized_stop
+            && self.config.tip_infeasible != TipInfeasible::Release
+        {
+            st.cap_tip_stop(
+                &self.limits,
+                (&self.q, &self.dq),
+                t,
+                self.config.tip_gain * input.fixed_rows::<3>(0).norm(),
+                self.config.tip_stop_distance_m,
+            )
+        } else {
+            StopCap::NONE
+        };
         let box_cfg = AccelerationBoxConfig {
             period_s: t,
             kind: self.config.box_kind,
@@ -349,12 +367,13 @@ impl AccelerationController {
             self.config
                 .synchronized_stop
                 .then_some(|lo: &mut [f64], hi: &mut [f64]| {
-                    synchronized_acceleration_bounds(limits, q, dq, t, lo, hi)
+                    synchronized_acceleration_bounds(limits, q, dq, t, cap.horizon_cap_s, lo, hi)
                 }),
         )?;
         let estop = solution.tasks[0].status == TaskStatus::Infeasible || runaway;
         self.reports.clear();
         self.reports.extend_from_slice(&solution.tasks);
+        self.reports[1] = restated(self.reports[1], cap.command_factor);
         let braking = estop || held || self.stopping;
         if !braking {
             self.ddq.copy_from_slice(solution.dq.as_slice());

@@ -173,6 +173,7 @@ impl ControllerConfig {
                 ("rcm_kv", self.rcm_kv),
                 ("rcm_error_filter_s", self.rcm_error_filter_s),
                 ("tip_gain", self.tip_gain),
+                ("tip_stop_distance_m", self.tip_stop_distance_m),
             ],
             Rule::NonNegative,
         )?;
@@ -210,6 +211,7 @@ impl AccelerationConfig {
                 ("rcm.kd", self.rcm.kd),
                 ("tip_gain", self.tip_gain),
                 ("tip_accel_gain", self.tip_accel_gain),
+                ("tip_stop_distance_m", self.tip_stop_distance_m),
             ],
             Rule::NonNegative,
         )?;

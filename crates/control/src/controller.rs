@@ -8,6 +8,7 @@ use pivot_tasks::RcmState;
 
 use crate::insertion::InsertionRange;
 use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
+use crate::tip_stop::{restated, StopCap};
 
 /// What the tip does when its full command cannot be realized.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -59,6 +60,11 @@ pub struct ControllerConfig {
     /// m/s of linear error. In plain rad/s a 0.3 rad/s turn outweighs a 20 mm/s motion
     /// and the tip leaves its direction to keep turning (issue 13).
     pub tip_angular_weight_m: f64,
+    /// With the synchronized stop: the farthest (m) the tip may need to stop along its
+    /// path (0: no cap). The stop's horizon is held to 2 × this / the tip's speed, so the
+    /// tip is slowed before it needs further: a command turning or reversing then costs at
+    /// most about this much drift off its new direction, even on small acceleration limits.
+    pub tip_stop_distance_m: f64,
     /// Braking terms in the velocity box (SNS.md §1).
     pub braking: bool,
     /// Also keep each joint's commanded acceleration within its limit (SNS.md §1, the
@@ -242,6 +248,9 @@ pub struct VelocityController {
     rcm_error_filtered: Option<nalgebra::Vector3<f64>>,
     /// The tip task slides when it cannot be met ([`TipInfeasible::Closest`]).
     slide: bool,
+    /// The period's task reports, the tip's against its full command (see
+    /// [`crate::tip_stop::restated`]).
+    tasks: Vec<TaskReport>,
 }
 
 impl VelocityController {
@@ -276,6 +285,7 @@ impl VelocityController {
             dq_command: vec![0.0; n],
             started: false,
             rcm_error_filtered: None,
+            tasks: Vec::with_capacity(2),
             limits,
             config,
         })
@@ -349,6 +359,18 @@ impl VelocityController {
         });
         st.tip
             .evaluate(&st.chain, &st.data, &input, &mut st.j_tip, &mut st.x_tip);
+        // The tip's stopping distance, kept with the synchronized stop.
+        let cap = if sync {
+            st.cap_tip_stop(
+                &self.limits,
+                (&self.q_command, &self.dq_command),
+                self.config.period_s,
+                self.config.tip_gain * input.fixed_rows::<3>(0).norm(),
+                self.config.tip_stop_distance_m,
+            )
+        } else {
+            StopCap::NONE
+        };
         // The box is formed at the commanded state: it is the command that must never
         // pass a limit, whatever the plant does.
         let box_cfg = VelocityBoxConfig {
@@ -380,9 +402,11 @@ impl VelocityController {
             &tasks,
             &mut st.boxes,
             sync.then_some(|lo: &mut [f64], hi: &mut [f64]| {
-                synchronized_velocity_bounds(limits, q, dq, period, lo, hi)
+                synchronized_velocity_bounds(limits, q, dq, period, cap.horizon_cap_s, lo, hi)
             }),
         )?;
+        self.tasks.clone_from(&solution.tasks);
+        self.tasks[1] = restated(self.tasks[1], cap.command_factor);
         let t = self.config.period_s;
         for i in 0..self.q_command.len() {
             self.dq_command[i] = solution.dq[i];
@@ -395,7 +419,7 @@ impl VelocityController {
             lo: &st.boxes.lo,
             hi: &st.boxes.hi,
             crossed,
-            tasks: &solution.tasks,
+            tasks: &self.tasks,
             saturated: &solution.saturated,
             rcm,
             tip_command: st.tip.commanded(input_twist),

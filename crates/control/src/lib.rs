@@ -15,6 +15,7 @@ mod config_rules;
 mod controller;
 mod insertion;
 mod stack;
+mod tip_stop;
 
 pub use acceleration::{
     AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind,

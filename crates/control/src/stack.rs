@@ -7,6 +7,7 @@ use pivot_kinematics::{Chain, ChainData};
 use pivot_sns::{JointLimits, Solver, SolverConfig};
 use pivot_tasks::{RcmTask, TipTask};
 
+use crate::tip_stop::StopCap;
 use crate::{ControllerError, InsertionRange};
 
 /// The link names the tasks use: shaft start, shaft end, tool tip.
@@ -102,6 +103,27 @@ impl TaskStack {
         } else {
             range
         }
+    }
+
+    /// Keeps the tip's stopping distance within `cap_m` (m; 0: no cap) from the commanded
+    /// joint state `(q, dq)` (see [`StopCap::of_period`]): scales the tip target by the
+    /// command factor and returns the cap, whose horizon the synchronized bounds take. The
+    /// tip task must be evaluated this period, its target the commanded part alone.
+    pub fn cap_tip_stop(
+        &mut self,
+        limits: &[JointLimits],
+        (q, dq): (&[f64], &[f64]),
+        period_s: f64,
+        commanded_m_s: f64,
+        cap_m: f64,
+    ) -> StopCap {
+        // The command's tip speed at this configuration sets the stop time allowed.
+        let speed = self.tip.achieved(dq).fixed_rows::<3>(0).norm();
+        let cap = StopCap::of_period(limits, q, dq, period_s, speed, commanded_m_s, cap_m);
+        if cap.command_factor < 1.0 {
+            self.x_tip *= cap.command_factor;
+        }
+        cap
     }
 
     /// Weighs the insertion component (along the unit shaft axis `axis`, base frame) of

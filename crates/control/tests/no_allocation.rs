@@ -71,7 +71,8 @@ fn acceleration_steps_allocate_nothing() {
 }
 
 /// The stop on the path (issue 13) allocates nothing either: the synchronized bounds, the
-/// closest command of an infeasible or sliding tip task, and the on-path e-stop.
+/// cap on the tip's stopping distance, the closest command of an infeasible or sliding tip
+/// task, and the on-path e-stop.
 #[test]
 fn the_stop_on_the_path_allocates_nothing() {
     use pivot_control::{EstopKind, TipInfeasible};
@@ -81,6 +82,8 @@ fn the_stop_on_the_path_allocates_nothing() {
             acceleration_window: true,
             synchronized_stop: true,
             tip_infeasible: policy,
+            // Small enough to bind: the cap on the tip's stopping distance too.
+            tip_stop_distance_m: 1e-4,
             ..config(0.1)
         };
         let mut ctl = VelocityController::new(chain, limits, cfg).unwrap();

@@ -35,6 +35,7 @@ pub use readable::readable;
 pub use solution::{Solution, TaskReport, TaskStatus};
 pub use solver::{Solver, SolverConfig, Task};
 pub use synchronized::{
-    room, synchronized_acceleration_bounds, synchronized_horizon, synchronized_speeds,
-    synchronized_stop_bound, synchronized_stop_time, synchronized_velocity_bounds,
+    capped_horizon, room, synchronized_acceleration_bounds, synchronized_horizon,
+    synchronized_speeds, synchronized_stop_bound, synchronized_stop_time,
+    synchronized_velocity_bounds,
 };

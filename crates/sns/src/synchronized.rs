@@ -72,6 +72,26 @@ pub fn synchronized_horizon(
     balance.min(grown)
 }
 
+/// [`synchronized_horizon`] no longer than `max_stop_time_s` (s; infinite: no cap), as
+/// far as one period allows: the stop time can shrink by at most T a period (the slowest
+/// joint braking at its own limit), so the cap is met gradually and the previous motion
+/// slowed along its own direction stays in the box. A caller caps the stop time to bound
+/// how far something the joints carry (the tool tip) travels before it is at rest.
+pub fn capped_horizon(
+    limits: &[JointLimits],
+    q: &[f64],
+    dq_prev: &[f64],
+    period_s: f64,
+    max_stop_time_s: f64,
+) -> f64 {
+    let tau = synchronized_horizon(limits, q, dq_prev, period_s);
+    if max_stop_time_s >= tau {
+        return tau;
+    }
+    let reachable = synchronized_stop_time(limits, dq_prev) - period_s;
+    tau.min(max_stop_time_s.max(reachable))
+}
+
 /// The highest speed toward a limit `distance` away (rad) from which a joint still ends
 /// before it when, after this period at that speed, the whole motion stops together in
 /// `stop_time_s` (τ): it travels v T this period and v τ / 2 during the stop, so
@@ -119,7 +139,7 @@ pub fn synchronized_speeds(
 
 /// Narrows an acceleration box (`lo`, `hi`, rad/s²) at the state (q, q̇) so that next
 /// period's speed q̇ + q̈ T stays within [`synchronized_speeds`] for the horizon
-/// [`synchronized_horizon`] of q̇: the acceleration level's form of the synchronized stop.
+/// [`capped_horizon`] of q̇: the acceleration level's form of the synchronized stop.
 /// Soft, as at velocity level: a bound is never moved past the other one, so the box is
 /// never emptied and the hard (extended) box still decides when they disagree.
 pub fn synchronized_acceleration_bounds(
@@ -127,10 +147,11 @@ pub fn synchronized_acceleration_bounds(
     q: &[f64],
     dq: &[f64],
     period_s: f64,
+    max_stop_time_s: f64,
     lo: &mut [f64],
     hi: &mut [f64],
 ) {
-    let tau = synchronized_horizon(limits, q, dq, period_s);
+    let tau = capped_horizon(limits, q, dq, period_s, max_stop_time_s);
     for i in 0..limits.len() {
         // Distances from where this period's motion leaves the joint.
         let q_next = q[i] + dq[i] * period_s;
@@ -145,7 +166,7 @@ pub fn synchronized_acceleration_bounds(
 }
 
 /// Narrows a velocity box (`lo`, `hi`, rad/s) at the commanded position `q` and previous
-/// command `dq_prev` to [`synchronized_speeds`] for the horizon [`synchronized_horizon`]:
+/// command `dq_prev` to [`synchronized_speeds`] for the horizon [`capped_horizon`]:
 /// the velocity level's synchronized stop, for use with the acceleration window. Soft: a
 /// bound never moves past the other, and a joint pinned by its hard limits (lo = hi) is
 /// left alone.
@@ -154,10 +175,11 @@ pub fn synchronized_velocity_bounds(
     q: &[f64],
     dq_prev: &[f64],
     period_s: f64,
+    max_stop_time_s: f64,
     lo: &mut [f64],
     hi: &mut [f64],
 ) {
-    let tau = synchronized_horizon(limits, q, dq_prev, period_s);
+    let tau = capped_horizon(limits, q, dq_prev, period_s, max_stop_time_s);
     for i in 0..limits.len() {
         if lo[i] >= hi[i] {
             continue;

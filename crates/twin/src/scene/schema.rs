@@ -251,6 +251,9 @@ pub struct ControllerSection {
     /// The tip's angular rows weigh this length (m) in the command closest to an
     /// unrealizable tip task.
     pub tip_angular_weight_m: f64,
+    /// Velocity level: the farthest (m) the tip may need to stop along its path (0: no
+    /// cap); the tip is scaled down to keep within it.
+    pub tip_stop_distance_m: f64,
     /// Braking terms in the velocity box (SNS.md §1).
     pub braking: bool,
     /// Keep commanded accelerations within limits at velocity level.
@@ -307,6 +310,7 @@ impl Default for ControllerSection {
             tip_gain: 1.0,
             translation_only: false,
             tip_angular_weight_m: 0.01,
+            tip_stop_distance_m: 1.5e-3,
             braking: true,
             acceleration_window: true,
             damping_threshold: 1e-3,

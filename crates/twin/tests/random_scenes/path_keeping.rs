@@ -20,20 +20,18 @@ use pivot_twin::{run, RunOptions, Scene};
 use crate::common;
 use crate::generator::{case_with, Base, Options};
 
-/// Regression bounds. Issue 13 asks for at most 2 % of the moving periods off direction and
-/// no episode over 1 mm. The share is met (about 1.3 % on the first half, 2.1 % on the
-/// second, 1.3 % on the 1,000 cases of 2 s; the paper's controller, run with
-/// `PIVOT_PATH_MODE=paper`, gives about 17 %). The episodes are not, on a few cases of
-/// every thousand: a figure-eight or helix whose direction turns faster than the joints'
-/// acceleration limits can turn the tip (case 499: 0.46 rad/s² on every joint against a
-/// 14 mm figure-eight in 1.6 s). No choice within one period does better there: the tip
-/// is acceleration-limited, and only slowing it before the turn (knowing the input ahead)
-/// would keep it on the path. The family prints the cases over 1 mm.
-const MAX_OFF_SHARE: f64 = 0.025;
-/// The worst episode of a case that ran to the end: 2.6 mm on the halves (case 499),
-/// 9.7 mm on the 1,000 cases (case 641).
-const MAX_EPISODE_M: f64 = 3e-3;
-const MAX_EPISODE_MANY_M: f64 = 10e-3;
+/// Issue 13's bounds: at most 2 % of the moving periods off direction, and no episode over
+/// 1 mm in a case that runs to the end. Measured: 1.22 % and 1.35 % on the halves, worst
+/// episode 0.44 mm; the paper's controller (`PIVOT_PATH_MODE=paper`) gives about 17 % and
+/// 42 mm. What keeps the episodes short is the cap on the tip's stopping distance
+/// (`controller.tip_stop_distance_m`, 1.5 mm): without it (`PIVOT_RANDOM_SET=
+/// 'controller.tip_stop_distance_m=0'`) a figure-eight or helix turning faster than the
+/// joints' acceleration limits can turn the tip drifted up to 2.6 mm (case 499).
+const MAX_OFF_SHARE: f64 = 0.02;
+const MAX_EPISODE_M: f64 = GOAL_EPISODE_M;
+/// The 1,000 cases of 2 s: 3.4 mm (case 703, whose RCM is lost at 1.77 s and which runs
+/// on in "warn" mode); 2 other cases over 1 mm, 1.1 mm at most.
+const MAX_EPISODE_MANY_M: f64 = 4e-3;
 
 const OPTIONS: Options = Options {
     velocity_window_only: true,
@@ -174,6 +172,7 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, max_episode_m
             c.overrides
                 .push("controller.tip_infeasible=\"release\"".into());
             c.overrides.push("controller.rcm_error_filter_s=0".into());
+            c.overrides.push(UNCAPPED.into());
         }
         let base = &bases[c.base];
         let scene = Scene::load(&base.path, &c.overrides).expect("a valid generated scene");
@@ -343,14 +342,24 @@ fn braking_of<'a>(scene: &Scene, trace: &'a pivot_twin::trace::Trace) -> Braking
     }
 }
 
+/// The regression cases below pin defects found before the tip's stopping distance was
+/// capped; the cap (which slows the tip before a turn) would hide them, so they run
+/// without it.
+const UNCAPPED: &str = "controller.tip_stop_distance_m=0";
+
 /// Case 17 of the first half (a helix turning the tip at 0.3 rad/s, a 6-row tip task
 /// that fits at no scale): measured in plain rad/s, the command closest to the ray kept
 /// the turn and sent the tip 120° off its direction, 3.5 mm sideways; with the angular
 /// rows weighed by 1 cm the tip keeps its direction.
 #[test]
 fn an_unrealizable_turning_tip_is_brought_closest_in_m_s_not_rad_s() {
-    let weighed = one_case(13, 17, 0.6, &[]);
-    let plain = one_case(13, 17, 0.6, &["controller.tip_angular_weight_m=1"]);
+    let weighed = one_case(13, 17, 0.6, &[UNCAPPED]);
+    let plain = one_case(
+        13,
+        17,
+        0.6,
+        &[UNCAPPED, "controller.tip_angular_weight_m=1"],
+    );
     assert!(
         weighed.worst_episode_m < 0.5e-3 && plain.worst_episode_m > 3e-3,
         "{} mm weighed, {} mm in rad/s",
@@ -365,8 +374,8 @@ fn an_unrealizable_turning_tip_is_brought_closest_in_m_s_not_rad_s() {
 /// the filtered RCM error keeps it on its path.
 #[test]
 fn encoder_noise_fed_back_unfiltered_pushes_the_tip_off_its_path() {
-    let filtered = one_case(13, 206, 0.6, &[]);
-    let raw = one_case(13, 206, 0.6, &["controller.rcm_error_filter_s=0"]);
+    let filtered = one_case(13, 206, 0.6, &[UNCAPPED]);
+    let raw = one_case(13, 206, 0.6, &[UNCAPPED, "controller.rcm_error_filter_s=0"]);
     let share = |t: &Tip| t.off as f64 / t.moving.max(1) as f64;
     assert!(
         share(&raw) > 0.3 && share(&filtered) < 0.1 * share(&raw),
@@ -378,6 +387,22 @@ fn encoder_noise_fed_back_unfiltered_pushes_the_tip_off_its_path() {
     );
 }
 
+/// Case 499 of the second half (a 14 mm figure-eight in 1.6 s, every joint at 0.46 rad/s²):
+/// the command turned faster than the joints could turn the tip, and the tip, moving at
+/// the full commanded speed into each turn, drifted 2.6 mm off its direction. With its
+/// stopping distance capped it is slowed before the turns.
+#[test]
+fn a_tip_too_fast_to_turn_is_slowed_before_the_turn() {
+    let capped = one_case(13, 499, 0.6, &[]);
+    let free = one_case(13, 499, 0.6, &[UNCAPPED]);
+    assert!(
+        capped.worst_episode_m < 0.5e-3 && free.worst_episode_m > 2e-3,
+        "{} mm capped, {} mm without the cap",
+        capped.worst_episode_m * 1e3,
+        free.worst_episode_m * 1e3
+    );
+}
+
 /// Case 284 of the large family (a helix withdrawing along the shaft at 0.12 m/s, every
 /// joint at 0.34 rad/s²): the insertion bound's envelope at the range's 0.2 m/s² was
 /// steeper than the joints could brake, the tip fit at no scale at the bound and drifted
@@ -385,7 +410,7 @@ fn encoder_noise_fed_back_unfiltered_pushes_the_tip_off_its_path() {
 /// (the rest is the helix turning faster than the joints can turn the tip).
 #[test]
 fn the_insertion_bound_is_braked_no_harder_than_the_joints_can() {
-    let tip = one_case(1300, 284, 2.0, &[]);
+    let tip = one_case(1300, 284, 2.0, &[UNCAPPED]);
     assert!(
         tip.worst_episode_m < 6e-3,
         "{} mm sideways",
