@@ -621,6 +621,7 @@ fn refusals_name_what_the_user_wrote() {
             "physics.solver_iterations=100000",
             "physics.solver_iterations",
         ),
+        ("physics.arm=\"rigid\"", "physics.arm"),
         (
             "assert=[{ metric = \"rcm.model_max_m\", min = 2.0, max = 1.0 }]",
             "assert[0].min",

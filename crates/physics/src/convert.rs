@@ -27,3 +27,11 @@ pub fn to_isometry(p: &Pose) -> Isometry3<f64> {
         UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
     )
 }
+
+pub fn to_vector(v: DVec3) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+pub fn to_point(v: DVec3) -> Point3<f64> {
+    Point3::new(v.x, v.y, v.z)
+}

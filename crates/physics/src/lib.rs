@@ -6,13 +6,18 @@
 //! Nothing here is seen by the controller except the joint readings a real controller
 //! would get. Rapier speaks glam; conversion happens in `convert`, the rest is nalgebra.
 
+pub mod arm_dynamics;
 mod convert;
 pub mod encoder;
+mod joint_space_arm;
 pub mod measure;
+pub mod motor;
 pub mod plant;
 pub mod trocar;
 
+pub use arm_dynamics::ArmDynamics;
 pub use encoder::{Encoder, EncoderConfig};
 pub use measure::{port_geometry, PortMeasurement};
-pub use plant::{MotorGains, PlantConfig, PlantError, RobotPlant};
+pub use motor::MotorGains;
+pub use plant::{ArmModel, PlantConfig, PlantError, RobotPlant};
 pub use trocar::{Trocar, TrocarConfig};

@@ -1,12 +1,17 @@
-//! The robot as a Rapier multibody: one rigid body per URDF link (URDF masses and inertias,
-//! collision primitives), one reduced-coordinate joint per URDF joint, and a force-based
-//! motor on every moving joint driven to the commanded position with velocity feed-forward,
-//! as a position-controlled arm is.
+//! The robot in a Rapier world: one rigid body per URDF link (URDF masses and inertias,
+//! collision primitives) and a force-based motor on every moving joint driven to the
+//! commanded position with velocity feed-forward, as a position-controlled arm is. Two
+//! models of the arm's dynamics ([`ArmModel`]): Rapier's reduced-coordinate multibody, one
+//! joint per URDF joint (the default); or pivot's own in joint space, with the links driven
+//! kinematically in Rapier for their contacts with the trocar.
 
 use nalgebra::{Isometry3, Matrix6xX, Point3, Vector3};
 use pivot_kinematics::{
     Chain, ChainData, JointMotion, LinkDescription, LinkId, RobotDescription, Shape,
 };
+
+use crate::joint_space_arm::JointSpaceArm;
+pub use crate::motor::MotorGains;
 use rapier3d_f64::glamx::{DQuat, DVec3};
 use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
@@ -18,19 +23,25 @@ use crate::convert;
 pub const ROBOT_GROUP: Group = Group::GROUP_1;
 pub const ENVIRONMENT_GROUP: Group = Group::GROUP_2;
 
-/// Motor gains of one joint (rad-based units for revolute joints).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MotorGains {
-    /// N m/rad (or N/m).
-    pub stiffness: f64,
-    /// N m s/rad (or N s/m).
-    pub damping: f64,
-    /// Largest motor torque (N m or N).
-    pub max_force: f64,
+/// How the arm's dynamics are simulated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ArmModel {
+    /// Pivot's joint-space dynamics ([`crate::ArmDynamics`]: mass matrix, velocity-product
+    /// and gravity forces of the chain, motors implicit in stiffness and damping), the
+    /// links kinematic bodies in Rapier that the cannula meets; the contact forces act on
+    /// the arm one step later. About 1.5× faster a period than the multibody; the motors'
+    /// implicit law is solved exactly, so the joints track their command 25–40× more
+    /// closely than the multibody's one solver iteration lets them.
+    JointSpace,
+    /// Rapier's multibody: its joint-space mass matrix rebuilt every step, the motors as
+    /// constraints of its solver (one iteration: the joints lag about one period).
+    #[default]
+    Multibody,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlantConfig {
+    pub arm: ArmModel,
     /// Physics step (s); one per control period.
     pub dt_s: f64,
     /// Base frame (m/s²).
@@ -48,6 +59,8 @@ pub enum PlantError {
     GainCount { count: usize, dof: usize },
     #[error("joint \"{0}\" could not be added to the multibody")]
     Joint(String),
+    #[error("{0}")]
+    Dynamics(#[from] crate::arm_dynamics::DynamicsError),
 }
 
 /// Mass given to a moving link that has none in the URDF (kg), so the multibody's mass
@@ -61,15 +74,23 @@ pub struct RobotPlant {
     bodies: Vec<RigidBodyHandle>,
     /// For each link (chain order): its body and its pose in that body's frame.
     link_body: Vec<(usize, Isometry3<f64>)>,
-    /// Multibody joint of each moving joint, chain order.
-    motors: Vec<MultibodyJointHandle>,
-    /// Free axis of each moving joint.
-    axes: Vec<JointAxis>,
+    arm: Arm,
     gains: Vec<MotorGains>,
     gravity: Vector3<f64>,
     compensation: Option<GravityCompensation>,
     q: Vec<f64>,
     dq: Vec<f64>,
+}
+
+/// The arm's dynamics as simulated.
+enum Arm {
+    Multibody {
+        /// Multibody joint of each moving joint, chain order.
+        motors: Vec<MultibodyJointHandle>,
+        /// Free axis of each moving joint.
+        axes: Vec<JointAxis>,
+    },
+    JointSpace(Box<JointSpaceArm>),
 }
 
 /// The arm's own low-level controller holds it against gravity, as a torque-sensing arm
@@ -123,6 +144,47 @@ fn mass_properties(link: &LinkDescription) -> Option<MassProperties> {
     ))
 }
 
+/// Rapier's multibody joints with their motors, one per moving joint, joining the bodies
+/// of `link_body` (each link's body and its pose in it).
+fn multibody_joints(
+    model: &RobotDescription,
+    world: &mut PhysicsWorld,
+    bodies: &[RigidBodyHandle],
+    link_body: &[(usize, Isometry3<f64>)],
+    q0: &[f64],
+    config: &PlantConfig,
+) -> Result<Arm, PlantError> {
+    let dof = q0.len();
+    let mut motors = Vec::with_capacity(dof);
+    let mut axes = Vec::with_capacity(dof);
+    for (k, (i, j)) in model.moving_joints().enumerate() {
+        let (parent_body, parent_in_body) = link_body[i];
+        // The joint frame turned so that its x axis is the URDF axis: the free axis.
+        let align = DQuat::from_rotation_arc(DVec3::X, convert::vec(&j.axis));
+        let frame1 = convert::pose(&(parent_in_body * j.origin)) * Pose::from_rotation(align);
+        let frame2 = Pose::from_rotation(align);
+        let mut data: GenericJoint = match j.motion {
+            JointMotion::Prismatic => PrismaticJointBuilder::new(DVec3::X).build().into(),
+            _ => RevoluteJointBuilder::new(DVec3::X).build().into(),
+        };
+        data.set_local_frame1(frame1);
+        data.set_local_frame2(frame2);
+        data.set_contacts_enabled(false);
+        let g = config.gains[k];
+        let axis = motor_axis(j.motion);
+        data.set_motor_model(axis, MotorModel::ForceBased);
+        data.set_motor(axis, q0[k], 0.0, g.stiffness, g.damping);
+        data.set_motor_max_force(axis, g.max_force);
+        axes.push(axis);
+        let child_body = link_body[i + 1].0;
+        let handle = world
+            .insert_multibody_joint(bodies[parent_body], bodies[child_body], data)
+            .ok_or_else(|| PlantError::Joint(j.name.clone()))?;
+        motors.push(handle);
+    }
+    Ok(Arm::Multibody { motors, axes })
+}
+
 impl RobotPlant {
     /// Builds the robot at rest at `q0` (rad or m, moving joints in chain order).
     pub fn new(
@@ -168,9 +230,12 @@ impl RobotPlant {
         let groups =
             InteractionGroups::new(ROBOT_GROUP, ENVIRONMENT_GROUP, InteractionTestMode::And);
         let mut bodies = Vec::with_capacity(body_links.len());
+        let mut robot_colliders = Vec::new();
         for (b, links) in body_links.iter().enumerate() {
             let builder = if b == 0 {
                 RigidBodyBuilder::fixed()
+            } else if config.arm == ArmModel::JointSpace {
+                RigidBodyBuilder::kinematic_position_based()
             } else {
                 RigidBodyBuilder::dynamic().can_sleep(false)
             };
@@ -204,45 +269,22 @@ impl RobotPlant {
                         .position(convert::pose(&frame))
                         .density(0.0)
                         .collision_groups(groups);
-                    world.insert_collider(c, Some(handle));
+                    robot_colliders.push((world.insert_collider(c, Some(handle)), b));
                 }
             }
             bodies.push(handle);
         }
-
-        let mut motors = Vec::with_capacity(dof);
-        let mut axes = Vec::with_capacity(dof);
-        for (k, (i, j)) in model.moving_joints().enumerate() {
-            let (parent_body, parent_in_body) = link_body[i];
-            // The joint frame turned so that its x axis is the URDF axis: the free axis.
-            let align = DQuat::from_rotation_arc(DVec3::X, convert::vec(&j.axis));
-            let frame1 = convert::pose(&(parent_in_body * j.origin)) * Pose::from_rotation(align);
-            let frame2 = Pose::from_rotation(align);
-            let mut data: GenericJoint = match j.motion {
-                JointMotion::Prismatic => PrismaticJointBuilder::new(DVec3::X).build().into(),
-                _ => RevoluteJointBuilder::new(DVec3::X).build().into(),
-            };
-            data.set_local_frame1(frame1);
-            data.set_local_frame2(frame2);
-            data.set_contacts_enabled(false);
-            let g = config.gains[k];
-            let axis = motor_axis(j.motion);
-            data.set_motor_model(axis, MotorModel::ForceBased);
-            data.set_motor(axis, q0[k], 0.0, g.stiffness, g.damping);
-            data.set_motor_max_force(axis, g.max_force);
-            axes.push(axis);
-            let child_body = link_body[i + 1].0;
-            let handle = world
-                .insert_multibody_joint(bodies[parent_body], bodies[child_body], data)
-                .ok_or_else(|| PlantError::Joint(j.name.clone()))?;
-            motors.push(handle);
-        }
+        let arm = if config.arm == ArmModel::JointSpace {
+            let arm = JointSpaceArm::new(model, &body_links, q0, config.gravity, robot_colliders);
+            Arm::JointSpace(Box::new(arm))
+        } else {
+            multibody_joints(model, &mut world, &bodies, &link_body, q0, config)?
+        };
         let mut plant = Self {
             world,
             bodies,
             link_body,
-            motors,
-            axes,
+            arm,
             gains: config.gains.clone(),
             gravity: config.gravity,
             compensation: None,
@@ -252,7 +294,6 @@ impl RobotPlant {
         plant.set_positions(q0);
         Ok(plant)
     }
-
     /// Turns on gravity compensation with the kinematic model of the same description.
     pub fn compensate_gravity(&mut self, model: &RobotDescription) -> Result<(), PlantError> {
         let chain = model.chain.clone();
@@ -281,50 +322,70 @@ impl RobotPlant {
     }
 
     pub fn dof(&self) -> usize {
-        self.motors.len()
+        self.gains.len()
     }
 
     /// Places every joint at `q` at rest (set-up only; it teleports the robot).
     pub fn set_positions(&mut self, q: &[f64]) {
-        for (k, &h) in self.motors.iter().enumerate() {
-            let axis = self.axes[k];
-            let (mb, link) = self
-                .world
-                .multibody_joints
-                .get_mut(h)
-                .expect("joint exists");
-            let joint = &mut mb.link_mut(link).expect("link exists").joint;
-            let now = joint.coords()[axis as usize];
-            joint.apply_displacement(&[q[k] - now]);
-        }
-        if let Some((mb, _)) = self
-            .motors
-            .first()
-            .and_then(|&h| self.world.multibody_joints.get_mut(h))
-        {
-            mb.generalized_velocity_mut().fill(0.0);
-            mb.forward_kinematics(&self.world.bodies, true);
-            mb.update_rigid_bodies(&mut self.world.bodies, true);
+        match &mut self.arm {
+            Arm::Multibody { motors, axes } => {
+                for (k, &h) in motors.iter().enumerate() {
+                    let axis = axes[k];
+                    let (mb, link) = self
+                        .world
+                        .multibody_joints
+                        .get_mut(h)
+                        .expect("joint exists");
+                    let joint = &mut mb.link_mut(link).expect("link exists").joint;
+                    let now = joint.coords()[axis as usize];
+                    joint.apply_displacement(&[q[k] - now]);
+                }
+                if let Some((mb, _)) = motors
+                    .first()
+                    .and_then(|&h| self.world.multibody_joints.get_mut(h))
+                {
+                    mb.generalized_velocity_mut().fill(0.0);
+                    mb.forward_kinematics(&self.world.bodies, true);
+                    mb.update_rigid_bodies(&mut self.world.bodies, true);
+                }
+            }
+            Arm::JointSpace(arm) => {
+                arm.q.copy_from_slice(q);
+                arm.dq.fill(0.0);
+                arm.target_q.copy_from_slice(q);
+                arm.target_dq.fill(0.0);
+                arm.contact_torque.fill(0.0);
+                arm.place_links(&mut self.world, &self.bodies, true);
+            }
         }
     }
 
     /// Motor targets for the next step: position (rad) and velocity feed-forward (rad/s).
     pub fn command(&mut self, q: &[f64], dq: &[f64]) {
         self.update_gravity_torque();
-        for (k, &h) in self.motors.iter().enumerate() {
-            let axis = self.axes[k];
-            let g = self.gains[k];
-            let offset = self
-                .compensation
-                .as_ref()
-                .map_or(0.0, |c| c.torque[k] / g.stiffness);
-            let (mb, link) = self
-                .world
-                .multibody_joints
-                .get_mut(h)
-                .expect("joint exists");
-            let data = &mut mb.link_mut(link).expect("link exists").joint.data;
-            data.set_motor(axis, q[k] + offset, dq[k], g.stiffness, g.damping);
+        let offset = |k: usize, gains: &[MotorGains], c: &Option<GravityCompensation>| {
+            c.as_ref().map_or(0.0, |c| c.torque[k] / gains[k].stiffness)
+        };
+        match &mut self.arm {
+            Arm::Multibody { motors, axes } => {
+                for (k, &h) in motors.iter().enumerate() {
+                    let g = self.gains[k];
+                    let target = q[k] + offset(k, &self.gains, &self.compensation);
+                    let (mb, link) = self
+                        .world
+                        .multibody_joints
+                        .get_mut(h)
+                        .expect("joint exists");
+                    let data = &mut mb.link_mut(link).expect("link exists").joint.data;
+                    data.set_motor(axes[k], target, dq[k], g.stiffness, g.damping);
+                }
+            }
+            Arm::JointSpace(arm) => {
+                for k in 0..q.len() {
+                    arm.target_q[k] = q[k] + offset(k, &self.gains, &self.compensation);
+                    arm.target_dq[k] = dq[k];
+                }
+            }
         }
     }
 
@@ -349,18 +410,61 @@ impl RobotPlant {
         self.compensation = Some(c);
     }
 
-    /// Advances the physics one step.
+    /// Advances the physics one step. The joint-space arm steps its dynamics first (with
+    /// the contact forces of the previous step), then the links move to the new
+    /// configuration within Rapier's step, and the contacts' forces are read for the next.
     pub fn step(&mut self) {
+        if let Arm::JointSpace(arm) = &mut self.arm {
+            let h = self.world.integration_parameters.dt;
+            let JointSpaceArm {
+                dynamics,
+                q,
+                dq,
+                target_q,
+                target_dq,
+                contact_torque,
+                ..
+            } = &mut **arm;
+            let stepped = dynamics.step(q, dq, target_q, target_dq, &self.gains, contact_torque, h);
+            if stepped.is_err() {
+                // Only a non-finite state fails (the step's matrix has the motors on its
+                // diagonal): make it the readings, which the controller refuses.
+                q.fill(f64::NAN);
+                dq.fill(f64::NAN);
+            }
+            arm.place_links(&mut self.world, &self.bodies, false);
+        }
         self.world.step();
+        if let Arm::JointSpace(arm) = &mut self.arm {
+            arm.read_contacts(&self.world);
+        }
     }
 
     /// The true joint positions and velocities (before any encoder).
     pub fn joint_state(&self, q: &mut [f64], dq: &mut [f64]) {
-        for (k, &h) in self.motors.iter().enumerate() {
-            let (mb, link) = self.world.multibody_joints.get(h).expect("joint exists");
-            let l = mb.link(link).expect("link exists");
-            q[k] = l.joint.coords()[self.axes[k] as usize];
-            dq[k] = mb.generalized_velocity()[l.assembly_id()];
+        match &self.arm {
+            Arm::Multibody { motors, axes } => {
+                for (k, &h) in motors.iter().enumerate() {
+                    let (mb, link) = self.world.multibody_joints.get(h).expect("joint exists");
+                    let l = mb.link(link).expect("link exists");
+                    q[k] = l.joint.coords()[axes[k] as usize];
+                    dq[k] = mb.generalized_velocity()[l.assembly_id()];
+                }
+            }
+            Arm::JointSpace(arm) => {
+                q.copy_from_slice(&arm.q);
+                dq.copy_from_slice(&arm.dq);
+            }
+        }
+    }
+
+    /// The generalized forces (N m or N, chain order) the cannula's contacts exerted on
+    /// the joint-space arm in the last step; `None` for the multibody, whose contacts
+    /// Rapier solves with it.
+    pub fn contact_forces(&self) -> Option<&[f64]> {
+        match &self.arm {
+            Arm::JointSpace(arm) => Some(&arm.contact_torque),
+            Arm::Multibody { .. } => None,
         }
     }
 

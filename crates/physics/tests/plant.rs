@@ -1,11 +1,12 @@
-//! The Rapier multibody is the same robot as the kinematic model (link poses agree at
-//! random configurations), and its motors track what they are commanded.
+//! Both arm models (Rapier's multibody, pivot's joint-space dynamics with kinematic links)
+//! are the same robot as the kinematic model (link poses agree at random configurations),
+//! and their motors track what they are commanded.
 
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 use pivot_kinematics::RobotDescription;
-use pivot_physics::{MotorGains, PlantConfig, RobotPlant};
+use pivot_physics::{ArmModel, MotorGains, PlantConfig, RobotPlant};
 use pivot_testkit::Rng;
 
 fn urdf(name: &str) -> PathBuf {
@@ -14,8 +15,11 @@ fn urdf(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn config(dof: usize) -> PlantConfig {
+const ARMS: [ArmModel; 2] = [ArmModel::Multibody, ArmModel::JointSpace];
+
+fn config(dof: usize, arm: ArmModel) -> PlantConfig {
     PlantConfig {
+        arm,
         dt_s: 1e-3,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         solver_iterations: 1,
@@ -32,6 +36,12 @@ fn config(dof: usize) -> PlantConfig {
 
 #[test]
 fn link_poses_match_the_kinematic_model() {
+    for arm in ARMS {
+        link_poses_match(arm);
+    }
+}
+
+fn link_poses_match(arm: ArmModel) {
     for (file, tip) in [
         ("gen3_7dof_instrument.urdf", "tool_tip_link"),
         ("gen3_6dof_rod.urdf", "tool_tip_link"),
@@ -42,7 +52,7 @@ fn link_poses_match_the_kinematic_model() {
         let n = chain.dof();
         let mut data = chain.new_data();
         let mut rng = Rng::seeded(7);
-        let mut plant = RobotPlant::new(&model, &vec![0.0; n], &config(n)).unwrap();
+        let mut plant = RobotPlant::new(&model, &vec![0.0; n], &config(n, arm)).unwrap();
         for _ in 0..50 {
             let q: Vec<f64> = chain
                 .joints()
@@ -57,7 +67,11 @@ fn link_poses_match_the_kinematic_model() {
                 let dp = (got.translation.vector - want.translation.vector).norm();
                 let dr =
                     (got.rotation.to_rotation_matrix().matrix() - want.rotation.matrix()).amax();
-                assert!(dp < 1e-9 && dr < 1e-9, "{file} {}: {dp} m, {dr}", link.name);
+                assert!(
+                    dp < 1e-9 && dr < 1e-9,
+                    "{arm:?} {file} {}: {dp} m, {dr}",
+                    link.name
+                );
             }
             let (mut qr, mut dqr) = (vec![0.0; n], vec![0.0; n]);
             plant.joint_state(&mut qr, &mut dqr);
@@ -74,15 +88,25 @@ fn link_poses_match_the_kinematic_model() {
 }
 
 /// Every joint follows a 1 rad/s sinusoid (amplitude 0.3 rad, 0.53 Hz) under gravity, with
-/// gravity compensation and one solver iteration: within 1.5 mrad, about one period of
-/// motion at that speed.
+/// gravity compensation: the multibody (one solver iteration) within 1.5 mrad, about one
+/// period of motion at that speed; the joint-space arm, whose motors' implicit law is
+/// solved exactly, within 0.3 mrad.
 #[test]
 fn motors_track_a_one_radian_per_second_sinusoid_on_every_joint() {
+    for (arm, bound) in [
+        (ArmModel::Multibody, 1.5e-3),
+        (ArmModel::JointSpace, 0.3e-3),
+    ] {
+        motors_track(arm, bound);
+    }
+}
+
+fn motors_track(arm: ArmModel, bound: f64) {
     let path = urdf("gen3_7dof_instrument.urdf");
     let model = RobotDescription::from_urdf_file(&path, "base_link", "tool_tip_link").unwrap();
     let q0 = [0.0, 0.7, 0.0, 1.9, 0.0, 0.9, 0.0, 0.0, 0.0];
     let n = q0.len();
-    let mut plant = RobotPlant::new(&model, &q0, &config(n)).unwrap();
+    let mut plant = RobotPlant::new(&model, &q0, &config(n, arm)).unwrap();
     plant.compensate_gravity(&model).unwrap();
     let (amp, w) = (0.3, 1.0 / 0.3);
     let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
@@ -103,8 +127,81 @@ fn motors_track_a_one_radian_per_second_sinusoid_on_every_joint() {
             }
         }
     }
-    eprintln!("worst tracking error per joint (rad): {worst:?}");
+    eprintln!("{arm:?}: worst tracking error per joint (rad): {worst:?}");
     for (j, e) in worst.iter().enumerate() {
-        assert!(*e < 1.5e-3, "joint {j}: {e} rad");
+        assert!(*e < bound, "{arm:?} joint {j}: {e} rad");
     }
+}
+
+/// The joint-space arm feels the cannula: with the cannula placed 1 mm further off the
+/// shaft than its clearance, the shaft presses it against the body wall, and once settled
+/// the contact forces on the arm are the wall's pull carried back through the shaft,
+/// Jᵀ(−k Δx) at the port (Δx the cannula's displacement): the same direction, and the
+/// same size within the lever arm the two rings add.
+#[test]
+fn the_joint_space_arm_is_pushed_back_by_the_cannula_it_presses() {
+    use pivot_physics::{Trocar, TrocarConfig};
+    let path = urdf("gen3_7dof_instrument.urdf");
+    let model = RobotDescription::from_urdf_file(&path, "base_link", "tool_tip_link").unwrap();
+    let chain = &model.chain;
+    let q0 = [0.0, 0.7, 0.0, 1.9, 0.0, 0.9, 0.0, 0.0, 0.0];
+    let n = q0.len();
+    let mut data = chain.new_data();
+    chain.forward_kinematics(&q0, &mut data).unwrap();
+    let origin = |name: &str| data.link_pose(chain.link(name).unwrap()).translation.vector;
+    let (start, end) = (origin("shaft_start_link"), origin("shaft_end_link"));
+    let axis = (end - start).normalize();
+    let across = axis.cross(&Vector3::z()).normalize();
+    let port = end - axis * 0.1;
+    let (clearance, shaft_radius) = (5e-4, 0.004);
+    let stiffness = 500.0;
+    let config_trocar = TrocarConfig {
+        centre: (port + across * (clearance + 1e-3)).into(),
+        axis,
+        clearance_m: clearance,
+        shaft_radius_m: shaft_radius,
+        length_m: 0.04,
+        capsules: 12,
+        capsule_radius_m: 2e-3,
+        mass_kg: 0.05,
+        stiffness_n_m: stiffness,
+        damping_n_s_m: 5.0,
+        tilt_stiffness_n_m_rad: 0.05,
+        tilt_damping_n_m_s_rad: 1e-3,
+    };
+    let mut plant = RobotPlant::new(&model, &q0, &config(n, ArmModel::JointSpace)).unwrap();
+    plant.compensate_gravity(&model).unwrap();
+    let trocar = Trocar::insert(&mut plant.world, &config_trocar);
+    let zeros = vec![0.0; n];
+    for _ in 0..1500 {
+        plant.command(&q0, &zeros);
+        trocar.apply_body_wall(&mut plant.world, &Vector3::zeros());
+        plant.step();
+    }
+    let displacement = trocar.centre(&plant.world) - trocar.rest_centre();
+    assert!(
+        displacement.norm() > 5e-4,
+        "the cannula was pushed {displacement}"
+    );
+    let on_arm = plant.contact_forces().unwrap().to_vec();
+    let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
+    plant.joint_state(&mut q, &mut dq);
+    chain.forward_kinematics(&q, &mut data).unwrap();
+    let shaft = chain.link("shaft_start_link").unwrap();
+    let at = data.link_pose(shaft).inverse() * nalgebra::Point3::from(port);
+    let mut jac = nalgebra::Matrix6xX::zeros(n);
+    chain.point_jacobian(&data, shaft, &at, &mut jac);
+    let force = -displacement * stiffness;
+    let expected: Vec<f64> = (0..n)
+        .map(|k| (0..3).map(|r| jac[(r, k)] * force[r]).sum())
+        .collect();
+    let (a, b) = (
+        nalgebra::DVector::from_vec(on_arm.clone()),
+        nalgebra::DVector::from_vec(expected.clone()),
+    );
+    let cos = a.dot(&b) / (a.norm() * b.norm());
+    assert!(
+        cos > 0.9 && (a.norm() / b.norm() - 1.0).abs() < 0.3,
+        "contact forces {on_arm:?} against the wall's pull {expected:?} (cos {cos})"
+    );
 }

@@ -166,5 +166,44 @@ fn stop_on_path(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, whole_runs, stages, stop_on_path);
+/// The physics plant's period with each arm model, side by side in one run (issue 15): the
+/// plant replays the commands of a 2 s paper-velocity run (recorded once on the ideal
+/// plant), from a fresh plant each iteration; the time per iteration over 2000 periods.
+fn arm_models(c: &mut Criterion) {
+    let recorded = run(&scene("ideal"), RunOptions::default()).unwrap().trace;
+    let n = scene("ideal").chain.dof();
+    let periods = recorded.len();
+    let mut g = c.benchmark_group("physics plant, 2000 periods of paper-velocity's commands");
+    g.sample_size(10);
+    for arm in ["multibody", "joint-space"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
+        let s = Scene::load(
+            &path,
+            &[
+                format!("duration_s={SECONDS}"),
+                format!("physics.arm=\"{arm}\""),
+            ],
+        )
+        .unwrap();
+        let setup = s.physics.clone().unwrap();
+        g.bench_function(arm, |b| {
+            b.iter_batched(
+                || PhysicsPlant::new(&setup, &s.robot, &s.initial_q).unwrap(),
+                |mut plant| {
+                    for k in 0..periods {
+                        plant.command(
+                            &recorded.q_cmd[k * n..(k + 1) * n],
+                            &recorded.dq_cmd[k * n..(k + 1) * n],
+                        );
+                    }
+                    plant
+                },
+                criterion::BatchSize::PerIteration,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, whole_runs, stages, stop_on_path, arm_models);
 criterion_main!(benches);

@@ -165,6 +165,7 @@ pub(super) fn physics_setup(
     ])?;
     let setup = PhysicsSetup {
         plant: PlantConfig {
+            arm: p.arm.into(),
             dt_s: period,
             gravity,
             solver_iterations: p.solver_iterations,

@@ -1,5 +1,6 @@
-//! Scene keys that name the controller's policies (`controller.tip_infeasible`,
-//! `controller.estop`), as the scene file spells them, and the library values they mean.
+//! Scene keys that name a policy or a model (`controller.tip_infeasible`,
+//! `controller.estop`, `physics.arm`), as the scene file spells them, and the library
+//! values they mean.
 
 use serde::Deserialize;
 
@@ -35,6 +36,23 @@ impl From<EstopKey> for pivot_control::EstopKind {
         match k {
             EstopKey::OnPath => Self::OnPath,
             EstopKey::PerJoint => Self::PerJoint,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ArmModelKey {
+    JointSpace,
+    #[default]
+    Multibody,
+}
+
+impl From<ArmModelKey> for pivot_physics::ArmModel {
+    fn from(k: ArmModelKey) -> Self {
+        match k {
+            ArmModelKey::JointSpace => Self::JointSpace,
+            ArmModelKey::Multibody => Self::Multibody,
         }
     }
 }

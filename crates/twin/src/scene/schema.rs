@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-pub use super::policy_keys::{EstopKey, TipInfeasibleKey};
+pub use super::policy_keys::{ArmModelKey, EstopKey, TipInfeasibleKey};
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -78,6 +78,9 @@ pub enum PlantKind {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicsSection {
+    /// The arm's dynamics: `"joint-space"` (pivot's, links kinematic in Rapier) or
+    /// `"multibody"` (Rapier's).
+    pub arm: ArmModelKey,
     pub solver_iterations: usize,
     /// Base frame (m/s²).
     pub gravity_m_s2: [f64; 3],
@@ -95,6 +98,7 @@ pub struct PhysicsSection {
 impl Default for PhysicsSection {
     fn default() -> Self {
         Self {
+            arm: ArmModelKey::Multibody,
             solver_iterations: 1,
             gravity_m_s2: [0.0, 0.0, -9.81],
             stiffness: 2e4,

@@ -1,0 +1,92 @@
+//! The two arm models of the physics plant (`physics.arm`) on the bundled physics scenes:
+//! both keep every limit, commanded and measured, and what the port measures agrees within
+//! the tolerances scenes/README.md states ("The arm model"). The joint-space arm tracks
+//! its commands more closely (its motors' implicit law is solved exactly, where the
+//! multibody's one solver iteration leaves about one period of lag), so its RCM errors are
+//! smaller; the cannula's displacement and the contact force, which the port's geometry
+//! and the body wall set, agree closely.
+
+use std::path::Path;
+
+use pivot_twin::{run, RunOptions, Scene};
+
+/// What one run measured at the port (m, N) and how closely the joints tracked (rad).
+#[derive(Debug)]
+struct Port {
+    rcm_measured_rms_m: f64,
+    trocar_displacement_max_m: f64,
+    contact_force_max_n: f64,
+    tracking_rms_rad: f64,
+}
+
+fn measure(file: &str, arm: &str) -> Port {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(file);
+    let scene = Scene::load(
+        &path,
+        &[format!("physics.arm=\"{arm}\""), "duration_s=4".into()],
+    )
+    .unwrap();
+    let out = run(&scene, RunOptions::default()).unwrap();
+    let crossed: usize = out.trace.violations.iter().map(|c| c.periods).sum();
+    let measured: usize = out
+        .trace
+        .measured_violations
+        .iter()
+        .map(|c| c.periods)
+        .sum();
+    assert!(
+        crossed == 0 && measured == 0,
+        "{file} with the {arm} arm: {crossed} commanded, {measured} measured limit crossings"
+    );
+    let t = &out.trace;
+    let n = scene.chain.dof();
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let port = &t.port;
+    let tracking: Vec<f64> = (0..t.len() * n).map(|i| t.q_true[i] - t.q_cmd[i]).collect();
+    Port {
+        rcm_measured_rms_m: rms(&port.iter().map(|p| p.lateral_offset_m).collect::<Vec<_>>()),
+        trocar_displacement_max_m: port
+            .iter()
+            .map(|p| p.trocar_displacement_m)
+            .fold(0.0, f64::max),
+        contact_force_max_n: port.iter().map(|p| p.contact_force_n).fold(0.0, f64::max),
+        tracking_rms_rad: rms(&tracking),
+    }
+}
+
+#[test]
+fn both_arm_models_measure_the_same_port_within_tolerance() {
+    for file in ["paper-velocity.toml", "gen3-6dof-translation.toml"] {
+        let multibody = measure(file, "multibody");
+        let joint_space = measure(file, "joint-space");
+        eprintln!("{file}\n  multibody   {multibody:?}\n  joint-space {joint_space:?}");
+        let ratio = |a: f64, b: f64| a / b;
+        let disp = ratio(
+            joint_space.trocar_displacement_max_m,
+            multibody.trocar_displacement_max_m,
+        );
+        assert!(
+            (0.9..=1.1).contains(&disp),
+            "{file}: displacement ratio {disp}"
+        );
+        let force = ratio(
+            joint_space.contact_force_max_n,
+            multibody.contact_force_max_n,
+        );
+        assert!(
+            (0.4..=2.0).contains(&force),
+            "{file}: contact force ratio {force}"
+        );
+        let rcm = ratio(joint_space.rcm_measured_rms_m, multibody.rcm_measured_rms_m);
+        assert!(
+            (0.2..=1.2).contains(&rcm),
+            "{file}: measured RCM rms ratio {rcm}"
+        );
+        assert!(
+            joint_space.tracking_rms_rad < multibody.tracking_rms_rad,
+            "{file}: the joint-space arm should track more closely"
+        );
+    }
+}
