@@ -52,10 +52,12 @@ impl StopCap {
         }
         let horizon_cap_s = stop_time_cap_s(tip_speed_m_s, cap_m);
         let horizon = capped_horizon(limits, q, dq_prev, period_s, horizon_cap_s);
-        // Within the cap's time already: the horizon alone keeps the distance.
-        let fast = 2.0 * cap_m / horizon;
-        let command_factor = if horizon > horizon_cap_s && commanded_m_s > fast {
-            fast / commanded_m_s
+        // While the horizon lags the cap's time, the joints cannot slow enough this period:
+        // the tip's command is held to the speed that stops within the cap in the horizon
+        // it has. Otherwise the horizon alone keeps the distance.
+        let speed_within_cap = 2.0 * cap_m / horizon;
+        let command_factor = if horizon > horizon_cap_s && commanded_m_s > speed_within_cap {
+            speed_within_cap / commanded_m_s
         } else {
             1.0
         };
