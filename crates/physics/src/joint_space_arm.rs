@@ -91,8 +91,15 @@ impl JointSpaceArm {
 
     /// The generalized forces (N m or N) of the cannula's contacts on the links in the
     /// last step: each pair's impulse over the step, applied at its deepest point,
-    /// through the Jacobian of that point. Read after the step, at its configuration.
-    pub fn read_contacts(&mut self, world: &PhysicsWorld) {
+    /// through the Jacobian of that point, each joint's at most its motor's largest force
+    /// (`max_force`). Read after the step, at its configuration.
+    ///
+    /// Why the cap: the links are kinematic, so a link driven into the cannula meets it
+    /// with infinite mass and Rapier answers with whatever impulse separates them (37 kN
+    /// in one random scene); fed back explicitly to a light wrist joint that diverges in
+    /// a few steps. A contact pushing a joint harder than its motor can hold is beyond
+    /// what this model represents; the multibody solves such contacts with both masses.
+    pub fn read_contacts(&mut self, world: &PhysicsWorld, max_force: &[f64]) {
         self.contact_torque.fill(0.0);
         let h = world.integration_parameters.dt;
         let chain = self.dynamics.chain();
@@ -123,6 +130,9 @@ impl JointSpaceArm {
                         .sum::<f64>();
                 }
             }
+        }
+        for (t, &max) in self.contact_torque.iter_mut().zip(max_force) {
+            *t = t.clamp(-max, max);
         }
     }
 }

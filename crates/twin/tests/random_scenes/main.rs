@@ -12,7 +12,8 @@
 //! CI runs a few hundred short cases; `cargo test --release -p pivot-twin --test
 //! random_scenes -- --ignored --nocapture` runs the large family and prints the figures
 //! for the note. `PIVOT_CASES=path` also writes each case's overrides, one JSON array a
-//! line, to replay them through `pivot run`.
+//! line, to replay them through `pivot run`; `PIVOT_RANDOM_SET='key=value;…'` adds
+//! overrides to every case (e.g. `physics.arm="joint-space"`).
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -140,7 +141,12 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, strict_insert
         if only.as_ref().is_some_and(|o| !o.contains(&i)) {
             continue;
         }
-        let c = case(&bases, seed, i, duration_s);
+        let mut c = case(&bases, seed, i, duration_s);
+        // Experiments: more overrides for every case, `;`-separated (as path_keeping's).
+        if let Ok(extra) = std::env::var("PIVOT_RANDOM_SET") {
+            c.overrides
+                .extend(extra.split(';').filter(|s| !s.is_empty()).map(String::from));
+        }
         if let Some(w) = dump.as_mut() {
             let scene = bases[c.base].path.display().to_string();
             let line = serde_json::json!({"case": i, "scene": scene, "set": c.overrides});
@@ -231,4 +237,19 @@ fn limits_and_port_hold_on_many_random_scenes() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1500);
     family(1200, 0..count, 2.0, true);
+}
+
+/// Case 666 of the large family on the joint-space arm (acceleration level, T = 0.52 ms):
+/// a link driven into the cannula met it as an infinite mass, Rapier separated them with
+/// a 37 kN impulse, and fed back to the wrist's light joints it made the arm diverge to a
+/// non-finite state in a few steps. The contact forces fed back are now capped at each
+/// motor's largest force; the case keeps its limits and its port.
+#[test]
+fn a_link_driven_into_the_cannula_does_not_blow_up_the_joint_space_arm() {
+    let bases = Base::both();
+    let mut c = case(&bases, 1200, 666, 2.0);
+    c.overrides.push("physics.arm=\"joint-space\"".into());
+    if let Err(e) = check(&bases, &c) {
+        panic!("case 666 on the joint-space arm: {e}");
+    }
 }
