@@ -71,8 +71,6 @@ impl TaskStack {
             boxes: PeriodBox {
                 lo: vec![0.0; n],
                 hi: vec![0.0; n],
-                lo_hard: vec![0.0; n],
-                hi_hard: vec![0.0; n],
             },
             chain,
             rcm,
@@ -153,37 +151,31 @@ fn weigh_rows<C: Dim, S: StorageMut<f64, Dyn, C>>(
     }
 }
 
-/// The box of a period (joint velocities or accelerations), and room to keep the hard
-/// one while the synchronized stop narrows it.
+/// The box of a period (joint velocities or accelerations).
 #[derive(Debug)]
 pub(crate) struct PeriodBox {
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
-    pub lo_hard: Vec<f64>,
-    pub hi_hard: Vec<f64>,
 }
 
-/// Solves the stack in the box narrowed by `narrow` (the synchronized stop), falling back
-/// to the hard box when that leaves the RCM task (first priority) short: the synchronized
-/// stop's bounds are there for the tip. `None` solves in the hard box.
+/// Solves the stack in the box narrowed by `narrow` (the synchronized stop; `None`: the
+/// hard box alone). The narrowed bounds are limits like the hard ones, above every task:
+/// when they leave the RCM task short, it is reported short and the RCM watch stops the
+/// arm while the motion can still stop together. Solving such a period in the hard box
+/// instead (as pivot did until 2026-12-18) kept the RCM for that period at the cost of
+/// the stop: in large random family case 404 (seed 1200) 360 periods of it let a joint
+/// run on towards its limit alone, the RCM was lost anyway, and in the stop that followed
+/// the model RCM error reached 17.6 mm and the insertion left its range by 20 mm; reported
+/// at once, the stop ends at 0.25 mm.
 pub(crate) fn solve_narrowed<'s>(
     solver: &'s mut Solver,
     tasks: &[pivot_sns::Task],
     b: &mut PeriodBox,
     narrow: Option<impl FnOnce(&mut [f64], &mut [f64])>,
 ) -> Result<&'s pivot_sns::Solution, pivot_sns::SnsError> {
-    let Some(narrow) = narrow else {
-        return solver.solve(tasks, &b.lo, &b.hi);
-    };
-    b.lo_hard.copy_from_slice(&b.lo);
-    b.hi_hard.copy_from_slice(&b.hi);
-    narrow(&mut b.lo, &mut b.hi);
-    let met = solver.solve(tasks, &b.lo, &b.hi)?.tasks[0].status == pivot_sns::TaskStatus::Met;
-    if met {
-        return Ok(solver.last());
+    if let Some(narrow) = narrow {
+        narrow(&mut b.lo, &mut b.hi);
     }
-    b.lo.copy_from_slice(&b.lo_hard);
-    b.hi.copy_from_slice(&b.hi_hard);
     solver.solve(tasks, &b.lo, &b.hi)
 }
 

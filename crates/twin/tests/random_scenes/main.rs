@@ -253,3 +253,23 @@ fn a_link_driven_into_the_cannula_does_not_blow_up_the_joint_space_arm() {
         panic!("case 666 on the joint-space arm: {e}");
     }
 }
+
+/// Case 404 of the large family (gen3-6dof-translation, joint 1 braking at 0.65 rad/s²,
+/// joint 4 in a 0.11 rad range): when the synchronized stop's bounds left the RCM task
+/// short, the period used to be solved in the hard box; for 360 periods joint 4 ran on
+/// towards its limit alone, the RCM was lost all the same, and in the stop that followed
+/// the model RCM error reached 17.6 mm and the insertion left its range by 20 mm. The
+/// bounds now hold: the loss is reported while the arm can still stop together.
+#[test]
+fn the_synchronized_stop_holds_when_it_leaves_the_rcm_short() {
+    let bases = Base::both();
+    let c = case(&bases, 1200, 404, 2.0);
+    match check(&bases, &c) {
+        Ok(o) => assert!(
+            o.rcm_after_settling_m < 1e-3,
+            "case 404: model RCM error {} m after settling",
+            o.rcm_after_settling_m
+        ),
+        Err(e) => panic!("case 404: {e}"),
+    }
+}

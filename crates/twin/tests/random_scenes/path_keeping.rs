@@ -21,7 +21,7 @@ use crate::common;
 use crate::generator::{case_with, Base, Options};
 
 /// Issue 13's bounds: at most 2 % of the moving periods off direction, and no episode over
-/// 1 mm in a case that runs to the end. Measured: 1.22 % and 1.35 % on the halves, worst
+/// 1 mm in a case that runs to the end. Measured: 1.15 % and 1.32 % on the halves, worst
 /// episode 0.44 mm; the paper's controller (`PIVOT_PATH_MODE=paper`) gives about 17 % and
 /// 42 mm. What keeps the episodes short is the cap on the tip's stopping distance
 /// (`controller.tip_stop_distance_m`, 1.5 mm): without it (`PIVOT_RANDOM_SET=
@@ -29,8 +29,8 @@ use crate::generator::{case_with, Base, Options};
 /// joints' acceleration limits can turn the tip drifted up to 2.6 mm (case 499).
 const MAX_OFF_SHARE: f64 = 0.02;
 const MAX_EPISODE_M: f64 = GOAL_EPISODE_M;
-/// The 1,000 cases of 2 s: 3.4 mm (case 703, whose RCM is lost at 1.77 s and which runs
-/// on in "warn" mode); 2 other cases over 1 mm, 1.1 mm at most.
+/// The 1,000 cases of 2 s: 2.1 mm (case 661) and 1.7 mm (case 703), both after their RCM
+/// was lost, running on in "warn" mode; one more over 1 mm (case 364, 1.09 mm).
 const MAX_EPISODE_MANY_M: f64 = 4e-3;
 
 const OPTIONS: Options = Options {
