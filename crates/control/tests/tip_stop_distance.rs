@@ -63,9 +63,40 @@ impl Run {
     }
 }
 
+/// What one closed-loop period reports, owned so both levels' reports fit.
+struct Period {
+    q_command: Vec<f64>,
+    dq: Vec<f64>,
+    tip_status: TaskStatus,
+    tip_command: Vector6<f64>,
+    tip_twist: Vector6<f64>,
+    estop: bool,
+}
+
+/// [`SECONDS`] of the circle with an ideal plant (measured = commanded) through `step`
+/// (readings and input twist in, the period out), the stopping distance recomputed each
+/// period.
+fn closed_loop(
+    limits: &[JointLimits],
+    mut step: impl FnMut(&[f64], &[f64], &Vector6<f64>) -> Period,
+) -> Run {
+    let (_, u, w) = port_at_q0(&chain());
+    let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; Q0.len()]);
+    let mut out = Run::default();
+    for k in 0..(SECONDS / T).round() as usize {
+        let p = step(&q, &dq, &circle(k as f64 * T, &u, &w));
+        out.estops += usize::from(p.estop);
+        let d = stop_distance(limits, &p.dq, &p.tip_twist);
+        out.add(d, p.tip_status, &p.tip_command, &p.tip_twist);
+        q.copy_from_slice(&p.q_command);
+        dq.copy_from_slice(&p.dq);
+    }
+    out
+}
+
 fn velocity_run(cap_m: f64) -> Run {
     let chain = chain();
-    let (trocar, u, w) = port_at_q0(&chain);
+    let (trocar, _, _) = port_at_q0(&chain);
     let limits = gentle_limits();
     let mut cfg = config(0.0);
     cfg.rcm_kp = 10.0;
@@ -75,22 +106,22 @@ fn velocity_run(cap_m: f64) -> Run {
     cfg.solver.closest_when_infeasible = true;
     cfg.tip_stop_distance_m = cap_m;
     let mut ctl = VelocityController::new(chain, limits.clone(), cfg).unwrap();
-    let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
-    let mut out = Run::default();
-    for k in 0..(SECONDS / T).round() as usize {
-        let twist = circle(k as f64 * T, &u, &w);
-        let rep = ctl.step(&q, &dq, &trocar, &twist).unwrap();
-        let d = stop_distance(&limits, rep.dq, &rep.tip_twist);
-        out.add(d, rep.tasks[1].status, &rep.tip_command, &rep.tip_twist);
-        q.copy_from_slice(rep.q_command);
-        dq.copy_from_slice(rep.dq);
-    }
-    out
+    closed_loop(&limits, |q, dq, twist| {
+        let r = ctl.step(q, dq, &trocar, twist).unwrap();
+        Period {
+            q_command: r.q_command.to_vec(),
+            dq: r.dq.to_vec(),
+            tip_status: r.tasks[1].status,
+            tip_command: r.tip_command,
+            tip_twist: r.tip_twist,
+            estop: false,
+        }
+    })
 }
 
 fn acceleration_run(cap_m: f64) -> Run {
     let chain = chain();
-    let (trocar, u, w) = port_at_q0(&chain);
+    let (trocar, _, _) = port_at_q0(&chain);
     let limits = gentle_limits();
     let mut cfg = acceleration_config(AccelerationBoxKind::Extended, 0);
     cfg.synchronized_stop = true;
@@ -99,24 +130,17 @@ fn acceleration_run(cap_m: f64) -> Run {
     cfg.solver.closest_when_infeasible = true;
     cfg.tip_stop_distance_m = cap_m;
     let mut ctl = AccelerationController::new(chain, limits.clone(), cfg).unwrap();
-    let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
-    let mut out = Run::default();
-    for k in 0..(SECONDS / T).round() as usize {
-        let twist = circle(k as f64 * T, &u, &w);
-        let rep = ctl.step(&q, &dq, &trocar, &twist).unwrap();
-        out.estops += usize::from(rep.estop);
-        let d = stop_distance(&limits, rep.dq, &rep.tip_twist);
-        if d > CAP_M * 1.02 && cap_m > 0.0 && k % 20 == 0 {
-            eprintln!(
-                "{k} d {d} rcm {:?} tip {:?} sat {:?}",
-                rep.tasks[0].status, rep.tasks[1].status, rep.saturated
-            );
+    closed_loop(&limits, |q, dq, twist| {
+        let r = ctl.step(q, dq, &trocar, twist).unwrap();
+        Period {
+            q_command: r.q_command.to_vec(),
+            dq: r.dq.to_vec(),
+            tip_status: r.tasks[1].status,
+            tip_command: r.tip_command,
+            tip_twist: r.tip_twist,
+            estop: r.estop,
         }
-        out.add(d, rep.tasks[1].status, &rep.tip_command, &rep.tip_twist);
-        q.copy_from_slice(rep.q_command);
-        dq.copy_from_slice(rep.dq);
-    }
-    out
+    })
 }
 
 /// Uncapped, the circle drives the tip to a stopping distance several times the cap; capped,

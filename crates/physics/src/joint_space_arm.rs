@@ -9,6 +9,7 @@ use rapier3d_f64::prelude::*;
 
 use crate::arm_dynamics::ArmDynamics;
 use crate::convert;
+use crate::motor::MotorGains;
 
 /// The joint-space arm: its state, the motors' targets, and the contact forces of the
 /// last step as generalized forces.
@@ -92,14 +93,14 @@ impl JointSpaceArm {
     /// The generalized forces (N m or N) of the cannula's contacts on the links in the
     /// last step: each pair's impulse over the step, applied at its deepest point,
     /// through the Jacobian of that point, each joint's at most its motor's largest force
-    /// (`max_force`). Read after the step, at its configuration.
+    /// (`gains`). Read after the step, at its configuration.
     ///
     /// Why the cap: the links are kinematic, so a link driven into the cannula meets it
     /// with infinite mass and Rapier answers with whatever impulse separates them (37 kN
     /// in one random scene); fed back explicitly to a light wrist joint that diverges in
     /// a few steps. A contact pushing a joint harder than its motor can hold is beyond
     /// what this model represents; the multibody solves such contacts with both masses.
-    pub fn read_contacts(&mut self, world: &PhysicsWorld, max_force: &[f64]) {
+    pub fn read_contacts(&mut self, world: &PhysicsWorld, gains: &[MotorGains]) {
         self.contact_torque.fill(0.0);
         let h = world.integration_parameters.dt;
         let chain = self.dynamics.chain();
@@ -131,8 +132,8 @@ impl JointSpaceArm {
                 }
             }
         }
-        for (t, &max) in self.contact_torque.iter_mut().zip(max_force) {
-            *t = t.clamp(-max, max);
+        for (t, g) in self.contact_torque.iter_mut().zip(gains) {
+            *t = t.clamp(-g.max_force, g.max_force);
         }
     }
 }

@@ -76,9 +76,6 @@ pub struct RobotPlant {
     link_body: Vec<(usize, Isometry3<f64>)>,
     arm: Arm,
     gains: Vec<MotorGains>,
-    /// Each motor's largest force (from `gains`), the cap on the contact forces fed back
-    /// to the joint-space arm.
-    max_force: Vec<f64>,
     gravity: Vector3<f64>,
     compensation: Option<GravityCompensation>,
     q: Vec<f64>,
@@ -288,7 +285,6 @@ impl RobotPlant {
             bodies,
             link_body,
             arm,
-            max_force: config.gains.iter().map(|g| g.max_force).collect(),
             gains: config.gains.clone(),
             gravity: config.gravity,
             compensation: None,
@@ -440,7 +436,7 @@ impl RobotPlant {
         }
         self.world.step();
         if let Arm::JointSpace(arm) = &mut self.arm {
-            arm.read_contacts(&self.world, &self.max_force);
+            arm.read_contacts(&self.world, &self.gains);
         }
     }
 
