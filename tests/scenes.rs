@@ -622,6 +622,8 @@ fn refusals_name_what_the_user_wrote() {
             "physics.solver_iterations",
         ),
         ("physics.arm=\"rigid\"", "physics.arm"),
+        ("physics.contact=\"pivot\"", "physics.contact"),
+        ("physics.contact=\"parry\"", "physics.contact"),
         (
             "assert=[{ metric = \"rcm.model_max_m\", min = 2.0, max = 1.0 }]",
             "assert[0].min",

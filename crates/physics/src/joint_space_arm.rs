@@ -3,12 +3,14 @@
 //! step's configuration so the cannula meets them, and the cannula's contact forces on
 //! them carried back to the joints for the next step.
 
-use nalgebra::{Isometry3, Matrix6xX, Vector3};
+use nalgebra::{Isometry3, Matrix6xX, Point3, Vector3};
 use pivot_kinematics::{ChainData, LinkId, RobotDescription};
+use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
 
 use crate::arm_dynamics::ArmDynamics;
 use crate::convert;
+use crate::free_body_contact::FreeBodyContacts;
 use crate::motor::MotorGains;
 
 /// The joint-space arm: its state, the motors' targets, and the contact forces of the
@@ -27,6 +29,10 @@ pub(crate) struct JointSpaceArm {
     pub body_link: Vec<LinkId>,
     /// Robot colliders with the index of their body.
     pub colliders: Vec<(ColliderHandle, usize)>,
+    /// Each body's pose at `q` (base frame), from the last [`Self::pose_links`].
+    body_poses: Vec<Pose>,
+    /// Pivot's contact with the free bodies in place of Rapier's step, when chosen.
+    pub own_contact: Option<FreeBodyContacts>,
 }
 
 impl JointSpaceArm {
@@ -59,9 +65,27 @@ impl JointSpaceArm {
             target_dq: vec![0.0; dof],
             contact_torque: vec![0.0; dof],
             jacobian: Matrix6xX::zeros(dof),
+            body_poses: vec![Pose::IDENTITY; body_links.len()],
             body_link,
             colliders,
+            own_contact: None,
         }
+    }
+
+    /// Each link body's pose at `q` into `body_poses` (the base keeps its own); false
+    /// when the configuration is not finite.
+    fn pose_links(&mut self) -> bool {
+        let chain = self.dynamics.chain();
+        if chain.forward_kinematics(&self.q, &mut self.data).is_err() {
+            return false;
+        }
+        for (b, &link) in self.body_link.iter().enumerate().skip(1) {
+            self.body_poses[b] = convert::pose(&Isometry3::from_parts(
+                self.data.link_pose(link).translation,
+                nalgebra::UnitQuaternion::from_rotation_matrix(&self.data.link_pose(link).rotation),
+            ));
+        }
+        true
     }
 
     /// Moves the link bodies to the pose of the configuration `q`: at once (`teleport`,
@@ -73,20 +97,69 @@ impl JointSpaceArm {
         bodies: &[RigidBodyHandle],
         teleport: bool,
     ) {
-        let chain = self.dynamics.chain();
-        if chain.forward_kinematics(&self.q, &mut self.data).is_err() {
+        if !self.pose_links() {
             return;
         }
-        for (b, &link) in self.body_link.iter().enumerate().skip(1) {
-            let pose = convert::pose(&Isometry3::from_parts(
-                self.data.link_pose(link).translation,
-                nalgebra::UnitQuaternion::from_rotation_matrix(&self.data.link_pose(link).rotation),
-            ));
+        for (b, &pose) in self.body_poses.iter().enumerate().skip(1) {
             let rb = &mut world.bodies[bodies[b]];
             if teleport {
                 rb.set_position(pose, true);
             }
             rb.set_next_kinematic_position(pose);
+        }
+    }
+
+    /// The step of the links and the free bodies with pivot's contact (no Rapier step):
+    /// the links move from their bodies' poses to those of `q`, the free bodies meet
+    /// them, and the contacts' forces become the joints' for the next step, capped as in
+    /// [`Self::read_contacts`].
+    pub fn step_own_contact(
+        &mut self,
+        world: &mut PhysicsWorld,
+        bodies: &[RigidBodyHandle],
+        gains: &[MotorGains],
+        h: f64,
+    ) {
+        self.contact_torque.fill(0.0);
+        let Some(mut contacts) = self.own_contact.take() else {
+            return;
+        };
+        if self.pose_links() {
+            self.body_poses[0] = *world.bodies[bodies[0]].position();
+            let poses = std::mem::take(&mut self.body_poses);
+            contacts.step(world, bodies, &poses, h, |b, on_link, force| {
+                self.add_point_force(
+                    self.body_link[b],
+                    &convert::to_point(on_link),
+                    &convert::to_vector(force),
+                );
+            });
+            for (b, &pose) in poses.iter().enumerate().skip(1) {
+                world.bodies[bodies[b]].set_position(pose, false);
+            }
+            self.body_poses = poses;
+            self.cap_contact_torque(gains);
+        }
+        self.own_contact = Some(contacts);
+    }
+
+    /// Adds the generalized force of `force` (N, base frame) at `in_link` (the link's
+    /// frame) of `link`, through the point's Jacobian at the configuration in `data`.
+    fn add_point_force(&mut self, link: LinkId, in_link: &Point3<f64>, force: &Vector3<f64>) {
+        let chain = self.dynamics.chain();
+        chain.point_jacobian(&self.data, link, in_link, &mut self.jacobian);
+        for (k, t) in self.contact_torque.iter_mut().enumerate() {
+            *t += (0..3)
+                .map(|r| self.jacobian[(r, k)] * force[r])
+                .sum::<f64>();
+        }
+    }
+
+    /// Each joint's contact force at most its motor's largest (`gains`), see
+    /// [`Self::read_contacts`].
+    fn cap_contact_torque(&mut self, gains: &[MotorGains]) {
+        for (t, g) in self.contact_torque.iter_mut().zip(gains) {
+            *t = t.clamp(-g.max_force, g.max_force);
         }
     }
 
@@ -103,8 +176,8 @@ impl JointSpaceArm {
     pub fn read_contacts(&mut self, world: &PhysicsWorld, gains: &[MotorGains]) {
         self.contact_torque.fill(0.0);
         let h = world.integration_parameters.dt;
-        let chain = self.dynamics.chain();
-        for &(c, b) in &self.colliders {
+        let colliders = std::mem::take(&mut self.colliders);
+        for &(c, b) in &colliders {
             for pair in world.narrow_phase.contact_pairs_with(c) {
                 let Some((_, contact)) = pair.find_deepest_contact() else {
                     continue;
@@ -124,16 +197,10 @@ impl JointSpaceArm {
                 let world_point = world.colliders[c].position().transform_point(local);
                 let link = self.body_link[b];
                 let in_link = self.data.link_pose(link).inverse() * convert::to_point(world_point);
-                chain.point_jacobian(&self.data, link, &in_link, &mut self.jacobian);
-                for (k, t) in self.contact_torque.iter_mut().enumerate() {
-                    *t += (0..3)
-                        .map(|r| self.jacobian[(r, k)] * force[r])
-                        .sum::<f64>();
-                }
+                self.add_point_force(link, &in_link, &force);
             }
         }
-        for (t, g) in self.contact_torque.iter_mut().zip(gains) {
-            *t = t.clamp(-g.max_force, g.max_force);
-        }
+        self.colliders = colliders;
+        self.cap_contact_torque(gains);
     }
 }

@@ -9,8 +9,10 @@
 pub mod arm_dynamics;
 mod convert;
 pub mod encoder;
+mod free_body_contact;
 mod joint_space_arm;
 pub mod measure;
+pub mod model_choice;
 pub mod motor;
 pub mod plant;
 pub mod trocar;
@@ -19,5 +21,5 @@ pub use arm_dynamics::ArmDynamics;
 pub use encoder::{Encoder, EncoderConfig};
 pub use measure::{port_geometry, PortMeasurement};
 pub use motor::MotorGains;
-pub use plant::{ArmModel, PlantConfig, PlantError, RobotPlant};
+pub use plant::{ArmModel, ContactModel, PlantConfig, PlantError, RobotPlant};
 pub use trocar::{Trocar, TrocarConfig};

@@ -10,6 +10,7 @@ use pivot_kinematics::{
     Chain, ChainData, JointMotion, LinkDescription, LinkId, RobotDescription, Shape,
 };
 
+use crate::free_body_contact::FreeBodyContacts;
 use crate::joint_space_arm::JointSpaceArm;
 pub use crate::motor::MotorGains;
 use rapier3d_f64::glamx::{DQuat, DVec3};
@@ -17,31 +18,17 @@ use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
 
 use crate::convert;
+pub use crate::model_choice::{ArmModel, ContactModel};
 
 /// Robot colliders touch only the environment (the trocar), never each other: adjacent
 /// link cylinders overlap at every joint.
 pub const ROBOT_GROUP: Group = Group::GROUP_1;
 pub const ENVIRONMENT_GROUP: Group = Group::GROUP_2;
 
-/// How the arm's dynamics are simulated.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum ArmModel {
-    /// Pivot's joint-space dynamics ([`crate::ArmDynamics`]: mass matrix, velocity-product
-    /// and gravity forces of the chain, motors implicit in stiffness and damping), the
-    /// links kinematic bodies in Rapier that the cannula meets; the contact forces act on
-    /// the arm one step later. About 1.5× faster a period than the multibody; the motors'
-    /// implicit law is solved exactly, so the joints track their command 25–40× more
-    /// closely than the multibody's one solver iteration lets them.
-    JointSpace,
-    /// Rapier's multibody: its joint-space mass matrix rebuilt every step, the motors as
-    /// constraints of its solver (one iteration: the joints lag about one period).
-    #[default]
-    Multibody,
-}
-
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlantConfig {
     pub arm: ArmModel,
+    pub contact: ContactModel,
     /// Physics step (s); one per control period.
     pub dt_s: f64,
     /// Base frame (m/s²).
@@ -61,6 +48,10 @@ pub enum PlantError {
     Joint(String),
     #[error("{0}")]
     Dynamics(#[from] crate::arm_dynamics::DynamicsError),
+    #[error(
+        "pivot's contact model needs the joint-space arm; the multibody's contacts are Rapier's"
+    )]
+    ContactNeedsJointSpace,
 }
 
 /// Mass given to a moving link that has none in the URDF (kg), so the multibody's mass
@@ -205,6 +196,9 @@ impl RobotPlant {
                 dof,
             });
         }
+        if config.contact == ContactModel::Pivot && config.arm != ArmModel::JointSpace {
+            return Err(PlantError::ContactNeedsJointSpace);
+        }
         let mut world = PhysicsWorld::new();
         world.gravity = convert::vec(&config.gravity);
         world.integration_parameters.dt = config.dt_s;
@@ -275,7 +269,11 @@ impl RobotPlant {
             bodies.push(handle);
         }
         let arm = if config.arm == ArmModel::JointSpace {
-            let arm = JointSpaceArm::new(model, &body_links, q0, config.gravity, robot_colliders);
+            let mut arm =
+                JointSpaceArm::new(model, &body_links, q0, config.gravity, robot_colliders);
+            if config.contact == ContactModel::Pivot {
+                arm.own_contact = Some(FreeBodyContacts::new(&world, &arm.colliders));
+            }
             Arm::JointSpace(Box::new(arm))
         } else {
             multibody_joints(model, &mut world, &bodies, &link_body, q0, config)?
@@ -432,11 +430,24 @@ impl RobotPlant {
                 q.fill(f64::NAN);
                 dq.fill(f64::NAN);
             }
+            if arm.own_contact.is_some() {
+                arm.step_own_contact(&mut self.world, &self.bodies, &self.gains, h);
+                return;
+            }
             arm.place_links(&mut self.world, &self.bodies, false);
         }
         self.world.step();
         if let Arm::JointSpace(arm) = &mut self.arm {
             arm.read_contacts(&self.world, &self.gains);
+        }
+    }
+
+    /// The contact force on the cannula in the last step (N) when pivot's contact model
+    /// solved it; `None` when Rapier did (read it from the cannula's contact pairs).
+    pub fn own_contact_force_n(&self) -> Option<f64> {
+        match &self.arm {
+            Arm::JointSpace(arm) => arm.own_contact.as_ref().map(|c| c.force_n),
+            Arm::Multibody { .. } => None,
         }
     }
 

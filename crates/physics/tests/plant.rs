@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 use pivot_kinematics::RobotDescription;
-use pivot_physics::{ArmModel, MotorGains, PlantConfig, RobotPlant};
+use pivot_physics::{ArmModel, ContactModel, MotorGains, PlantConfig, RobotPlant};
 use pivot_testkit::Rng;
 
 fn urdf(name: &str) -> PathBuf {
@@ -20,6 +20,7 @@ const ARMS: [ArmModel; 2] = [ArmModel::Multibody, ArmModel::JointSpace];
 fn config(dof: usize, arm: ArmModel) -> PlantConfig {
     PlantConfig {
         arm,
+        contact: ContactModel::Rapier,
         dt_s: 1e-3,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         solver_iterations: 1,
@@ -133,13 +134,21 @@ fn motors_track(arm: ArmModel, bound: f64) {
     }
 }
 
-/// The joint-space arm feels the cannula: with the cannula placed 1 mm further off the
-/// shaft than its clearance, the shaft presses it against the body wall, and once settled
-/// the contact forces on the arm are the wall's pull carried back through the shaft,
-/// Jᵀ(−k Δx) at the port (Δx the cannula's displacement): the same direction, and the
-/// same size within the lever arm the two rings add.
+/// The joint-space arm feels the cannula, with either contact model: with the cannula
+/// placed 1 mm further off the shaft than its clearance, the shaft presses it against the
+/// body wall, and once settled the contact forces on the arm are the wall's pull carried
+/// back through the shaft, Jᵀ(−k Δx) at the port (Δx the cannula's displacement): the
+/// same direction, and the same size within the lever arm the two rings add. With pivot's
+/// contact the force it reports on the cannula also balances the wall's pull k|Δx| (the
+/// cannula at rest); Rapier's contact pairs report their normal impulses only, printed.
 #[test]
 fn the_joint_space_arm_is_pushed_back_by_the_cannula_it_presses() {
+    for contact in [ContactModel::Rapier, ContactModel::Pivot] {
+        pushed_back_by_the_cannula(contact);
+    }
+}
+
+fn pushed_back_by_the_cannula(contact: ContactModel) {
     use pivot_physics::{Trocar, TrocarConfig};
     let path = urdf("gen3_7dof_instrument.urdf");
     let model = RobotDescription::from_urdf_file(&path, "base_link", "tool_tip_link").unwrap();
@@ -169,7 +178,11 @@ fn the_joint_space_arm_is_pushed_back_by_the_cannula_it_presses() {
         tilt_stiffness_n_m_rad: 0.05,
         tilt_damping_n_m_s_rad: 1e-3,
     };
-    let mut plant = RobotPlant::new(&model, &q0, &config(n, ArmModel::JointSpace)).unwrap();
+    let config = PlantConfig {
+        contact,
+        ..config(n, ArmModel::JointSpace)
+    };
+    let mut plant = RobotPlant::new(&model, &q0, &config).unwrap();
     plant.compensate_gravity(&model).unwrap();
     let trocar = Trocar::insert(&mut plant.world, &config_trocar);
     let zeros = vec![0.0; n];
@@ -202,6 +215,17 @@ fn the_joint_space_arm_is_pushed_back_by_the_cannula_it_presses() {
     let cos = a.dot(&b) / (a.norm() * b.norm());
     assert!(
         cos > 0.9 && (a.norm() / b.norm() - 1.0).abs() < 0.3,
-        "contact forces {on_arm:?} against the wall's pull {expected:?} (cos {cos})"
+        "{contact:?}: contact forces {on_arm:?} against the wall's pull {expected:?} (cos {cos})"
     );
+    let pull = stiffness * displacement.norm();
+    let reported = plant
+        .own_contact_force_n()
+        .unwrap_or_else(|| trocar.contact_force(&plant.world));
+    eprintln!("{contact:?}: contact force {reported} N, the wall's pull {pull} N");
+    if contact == ContactModel::Pivot {
+        assert!(
+            (reported / pull - 1.0).abs() < 0.02,
+            "pivot's contact reports {reported} N against the wall's pull {pull} N"
+        );
+    }
 }

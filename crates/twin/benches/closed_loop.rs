@@ -175,18 +175,23 @@ fn arm_models(c: &mut Criterion) {
     let periods = recorded.len();
     let mut g = c.benchmark_group("physics plant, 2000 periods of paper-velocity's commands");
     g.sample_size(10);
-    for arm in ["multibody", "joint-space"] {
+    for (name, arm, contact) in [
+        ("multibody", "multibody", "rapier"),
+        ("joint-space", "joint-space", "rapier"),
+        ("joint-space, pivot's contact", "joint-space", "pivot"),
+    ] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
         let s = Scene::load(
             &path,
             &[
                 format!("duration_s={SECONDS}"),
                 format!("physics.arm=\"{arm}\""),
+                format!("physics.contact=\"{contact}\""),
             ],
         )
         .unwrap();
         let setup = s.physics.clone().unwrap();
-        g.bench_function(arm, |b| {
+        g.bench_function(name, |b| {
             b.iter_batched(
                 || PhysicsPlant::new(&setup, &s.robot, &s.initial_q).unwrap(),
                 |mut plant| {

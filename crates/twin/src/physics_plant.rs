@@ -77,7 +77,10 @@ impl PhysicsPlant {
         self.port = PortMeasurement {
             lateral_offset_m: offset,
             insertion_depth_m: depth,
-            contact_force_n: self.trocar.contact_force(&self.robot.world),
+            contact_force_n: self
+                .robot
+                .own_contact_force_n()
+                .unwrap_or_else(|| self.trocar.contact_force(&self.robot.world)),
             trocar_displacement_m: (centre - self.trocar.rest_centre()).norm(),
         };
     }

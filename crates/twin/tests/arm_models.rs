@@ -19,13 +19,17 @@ struct Port {
     tracking_rms_rad: f64,
 }
 
-fn measure(file: &str, arm: &str) -> Port {
+fn measure(file: &str, arm: &str, contact: &str) -> Port {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenes")
         .join(file);
     let scene = Scene::load(
         &path,
-        &[format!("physics.arm=\"{arm}\""), "duration_s=4".into()],
+        &[
+            format!("physics.arm=\"{arm}\""),
+            format!("physics.contact=\"{contact}\""),
+            "duration_s=4".into(),
+        ],
     )
     .unwrap();
     let out = run(&scene, RunOptions::default()).unwrap();
@@ -38,7 +42,7 @@ fn measure(file: &str, arm: &str) -> Port {
         .sum();
     assert!(
         crossed == 0 && measured == 0,
-        "{file} with the {arm} arm: {crossed} commanded, {measured} measured limit crossings"
+        "{file} with the {arm} arm, {contact} contact: {crossed} commanded, {measured} measured limit crossings"
     );
     let t = &out.trace;
     let n = scene.chain.dof();
@@ -59,34 +63,52 @@ fn measure(file: &str, arm: &str) -> Port {
 #[test]
 fn both_arm_models_measure_the_same_port_within_tolerance() {
     for file in ["paper-velocity.toml", "gen3-6dof-translation.toml"] {
-        let multibody = measure(file, "multibody");
-        let joint_space = measure(file, "joint-space");
-        eprintln!("{file}\n  multibody   {multibody:?}\n  joint-space {joint_space:?}");
-        let ratio = |a: f64, b: f64| a / b;
-        let disp = ratio(
-            joint_space.trocar_displacement_max_m,
-            multibody.trocar_displacement_max_m,
+        let multibody = measure(file, "multibody", "rapier");
+        let joint_space = measure(file, "joint-space", "rapier");
+        let own_contact = measure(file, "joint-space", "pivot");
+        eprintln!(
+            "{file}\n  multibody   {multibody:?}\n  joint-space {joint_space:?}\n  \
+             joint-space, pivot's contact {own_contact:?}"
         );
+        for (name, fast) in [
+            ("joint-space", &joint_space),
+            ("pivot's contact", &own_contact),
+        ] {
+            within_the_arm_model_bands(file, name, fast, &multibody);
+        }
+        // The contact model alone (the same arm): scenes/README.md "The contact model".
+        let ratio = own_contact.trocar_displacement_max_m / joint_space.trocar_displacement_max_m;
         assert!(
-            (0.9..=1.1).contains(&disp),
-            "{file}: displacement ratio {disp}"
+            (0.9..=1.1).contains(&ratio),
+            "{file}: pivot's contact moves the cannula {ratio}× as far as Rapier's"
         );
-        let force = ratio(
-            joint_space.contact_force_max_n,
-            multibody.contact_force_max_n,
-        );
+        let ratio = own_contact.tracking_rms_rad / joint_space.tracking_rms_rad;
         assert!(
-            (0.4..=2.0).contains(&force),
-            "{file}: contact force ratio {force}"
-        );
-        let rcm = ratio(joint_space.rcm_measured_rms_m, multibody.rcm_measured_rms_m);
-        assert!(
-            (0.2..=1.2).contains(&rcm),
-            "{file}: measured RCM rms ratio {rcm}"
-        );
-        assert!(
-            joint_space.tracking_rms_rad < multibody.tracking_rms_rad,
-            "{file}: the joint-space arm should track more closely"
+            (0.8..=1.25).contains(&ratio),
+            "{file}: tracking {ratio}× Rapier's contact's"
         );
     }
+}
+
+/// The bands scenes/README.md states for the joint-space arm against the multibody.
+fn within_the_arm_model_bands(file: &str, name: &str, fast: &Port, multibody: &Port) {
+    let disp = fast.trocar_displacement_max_m / multibody.trocar_displacement_max_m;
+    assert!(
+        (0.9..=1.1).contains(&disp),
+        "{file}, {name}: displacement ratio {disp}"
+    );
+    let force = fast.contact_force_max_n / multibody.contact_force_max_n;
+    assert!(
+        (0.4..=2.0).contains(&force),
+        "{file}, {name}: contact force ratio {force}"
+    );
+    let rcm = fast.rcm_measured_rms_m / multibody.rcm_measured_rms_m;
+    assert!(
+        (0.2..=1.2).contains(&rcm),
+        "{file}, {name}: measured RCM rms ratio {rcm}"
+    );
+    assert!(
+        fast.tracking_rms_rad < multibody.tracking_rms_rad,
+        "{file}, {name}: the joint-space arm should track more closely"
+    );
 }

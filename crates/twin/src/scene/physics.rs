@@ -5,7 +5,7 @@ use nalgebra::{Point3, Vector3};
 use pivot_kinematics::{JointDescription, RobotDescription, Shape};
 
 use super::locate::{finite3, Locator};
-use super::schema::SceneFile;
+use super::schema::{ArmModelKey, ContactModelKey, SceneFile};
 use super::SceneError;
 use crate::physics_plant::PhysicsSetup;
 
@@ -163,9 +163,16 @@ pub(super) fn physics_setup(
         ("trocar.body.push_start_s", b.push_start_s),
         ("trocar.body.push_duration_s", b.push_duration_s),
     ])?;
+    if p.contact == ContactModelKey::Pivot && p.arm != ArmModelKey::JointSpace {
+        return Err(at.error(
+            "physics.contact",
+            "\"pivot\" needs physics.arm = \"joint-space\" (the multibody's contacts are Rapier's)",
+        ));
+    }
     let setup = PhysicsSetup {
         plant: PlantConfig {
             arm: p.arm.into(),
+            contact: p.contact.into(),
             dt_s: period,
             gravity,
             solver_iterations: p.solver_iterations,

@@ -1,5 +1,5 @@
 //! Scene keys that name a policy or a model (`controller.tip_infeasible`,
-//! `controller.estop`, `physics.arm`), as the scene file spells them, and the library
+//! `controller.estop`, `physics.arm`, `physics.contact`), as the scene file spells them, and the library
 //! values they mean.
 
 use serde::Deserialize;
@@ -53,6 +53,23 @@ impl From<ArmModelKey> for pivot_physics::ArmModel {
         match k {
             ArmModelKey::JointSpace => Self::JointSpace,
             ArmModelKey::Multibody => Self::Multibody,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactModelKey {
+    #[default]
+    Rapier,
+    Pivot,
+}
+
+impl From<ContactModelKey> for pivot_physics::ContactModel {
+    fn from(k: ContactModelKey) -> Self {
+        match k {
+            ContactModelKey::Rapier => Self::Rapier,
+            ContactModelKey::Pivot => Self::Pivot,
         }
     }
 }

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-pub use super::policy_keys::{ArmModelKey, EstopKey, TipInfeasibleKey};
+pub use super::policy_keys::{ArmModelKey, ContactModelKey, EstopKey, TipInfeasibleKey};
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,6 +81,9 @@ pub struct PhysicsSection {
     /// The arm's dynamics: `"joint-space"` (pivot's, links kinematic in Rapier) or
     /// `"multibody"` (Rapier's).
     pub arm: ArmModelKey,
+    /// Who solves the joint-space arm's contacts with the cannula: `"rapier"` (its step)
+    /// or `"pivot"` (pivot's own, no Rapier step; joint-space arm only).
+    pub contact: ContactModelKey,
     pub solver_iterations: usize,
     /// Base frame (m/s²).
     pub gravity_m_s2: [f64; 3],
@@ -99,6 +102,7 @@ impl Default for PhysicsSection {
     fn default() -> Self {
         Self {
             arm: ArmModelKey::Multibody,
+            contact: ContactModelKey::Rapier,
             solver_iterations: 1,
             gravity_m_s2: [0.0, 0.0, -9.81],
             stiffness: 2e4,
