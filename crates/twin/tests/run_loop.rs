@@ -11,16 +11,19 @@ use pivot_twin::{run, RunOptions, Scene};
 static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn scene(seconds: f64) -> Scene {
+    scene_with(seconds, &["plant=\"ideal\""])
+}
+
+/// paper-velocity for `seconds` with tight speed limits on two joints, so saturation and
+/// scaling are among the periods, and `extra` settings.
+fn scene_with(seconds: f64, extra: &[&str]) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
-    // Tight speed limits on two joints, so saturation and scaling are among the periods.
-    // The ideal plant: Rapier's own step allocates (about 8 times per step, measured), which
-    // is outside what this loop controls.
-    let overrides = [
+    let mut overrides = vec![
         format!("duration_s={seconds}"),
-        "plant=\"ideal\"".to_string(),
         "limits.joints.joint_1.velocity=0.05".to_string(),
         "limits.joints.joint_7.velocity=0.05".to_string(),
     ];
+    overrides.extend(extra.iter().map(|s| s.to_string()));
     Scene::load(&path, &overrides).unwrap()
 }
 
@@ -30,12 +33,33 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// On the ideal plant: Rapier's own step allocates (about 8 times per step, measured),
+/// which is outside what this loop controls.
 #[test]
 fn periods_allocate_nothing_with_the_log_on() {
-    let dir = scratch("alloc");
+    allocations_do_not_grow_with_the_run("alloc", &["plant=\"ideal\""]);
+}
+
+/// Without Rapier's step (the joint-space arm with pivot's contact) the physics plant's
+/// periods allocate nothing either: its contacts reuse their buffers. (With Rapier's
+/// contact the same run allocates 8,914 and 24,931 times: tried.)
+#[test]
+fn physics_periods_with_pivots_contact_allocate_nothing() {
+    allocations_do_not_grow_with_the_run(
+        "alloc-contact",
+        &[
+            "plant=\"physics\"",
+            "physics.arm=\"joint-space\"",
+            "physics.contact=\"pivot\"",
+        ],
+    );
+}
+
+fn allocations_do_not_grow_with_the_run(name: &str, extra: &[&str]) {
+    let dir = scratch(name);
     let mut counts = Vec::new();
     for seconds in [2.0, 6.0] {
-        let s = scene(seconds);
+        let s = scene_with(seconds, extra);
         let options = RunOptions {
             out_dir: Some(dir.clone()),
             log: true,
