@@ -7,133 +7,29 @@
 //! one body and a dozen contacts.
 //!
 //! The contact model: speculative contacts within Rapier's prediction distance (a gap
-//! may close, never beyond the surface), a penetration pushed out at Rapier's soft-contact
-//! rate (`contact_softness`, capped at its largest corrective speed), Coulomb friction with
-//! the colliders' coefficients combined by their rules, one point per pair of shapes.
+//! may close, never beyond the surface), an overlap resisted as a soft spring with
+//! Rapier's `contact_softness` (pushed out at its rate, capped at its largest corrective
+//! speed), Coulomb friction with the colliders' coefficients combined by their rules, one
+//! point per pair of shapes. The solve runs to convergence (see [`CONVERGED`]).
 
 use rapier3d_f64::glamx::{DQuat, DVec3};
 use rapier3d_f64::math::Pose;
-use rapier3d_f64::parry::query;
 use rapier3d_f64::prelude::*;
 
-/// Gauss–Seidel sweeps over the contacts per step: one body and a few contacts converge in
-/// far fewer; the sweeps cost nanoseconds each.
-const SWEEPS: usize = 12;
+use touch::{touch, Surface};
 
-/// A collider's surface: its shape, its pose in its body and its friction.
-#[derive(Clone)]
-struct Surface {
-    shape: SharedShape,
-    /// A capsule's or a ball's core segment (shape frame; a ball's is a point) and
-    /// radius: their contacts are closed forms. Other shapes go to Parry's general query.
-    core: Option<(DVec3, DVec3, f64)>,
-    in_body: Pose,
-    friction: f64,
-    rule: CoefficientCombineRule,
-}
+/// Gauss–Seidel sweeps over the contacts per step, at most: they stop once a sweep changes
+/// no impulse by more than [`CONVERGED`] of the largest normal one, and each step starts
+/// from the last one's impulses. The two rings of a cannula that tilts almost freely, with
+/// friction holding it to the shaft, couple their contacts strongly and the sweeps converge
+/// slowly; a fixed 12 or 24 sweeps left the port's figures tens of per cent from the
+/// converged ones (scenes/README.md, "The contact model").
+const MAX_SWEEPS: usize = 200;
 
-impl Surface {
-    fn of(collider: &Collider) -> Self {
-        let shape = collider.shared_shape().clone();
-        let core = if let Some(c) = shape.as_capsule() {
-            Some((c.segment.a, c.segment.b, c.radius))
-        } else {
-            shape
-                .as_ball()
-                .map(|b| (DVec3::ZERO, DVec3::ZERO, b.radius))
-        };
-        Surface {
-            shape,
-            core,
-            in_body: collider.position_wrt_parent().copied().unwrap_or_default(),
-            friction: collider.friction(),
-            rule: collider.friction_combine_rule(),
-        }
-    }
-}
-
-/// Where two shapes touch or nearly do (world frame).
-struct Touch {
-    /// On the first shape's surface, on the second's.
-    point1: DVec3,
-    point2: DVec3,
-    /// Unit, from the second shape towards the first.
-    normal: DVec3,
-    /// Signed distance between the surfaces (m; negative: overlapping).
-    gap: f64,
-}
-
-/// The contact of `a` at `pose_a` with `b` at `pose_b` within `prediction` (m): closed
-/// form for two rounded segments, Parry's query otherwise.
-fn touch(a: &Surface, pose_a: &Pose, b: &Surface, pose_b: &Pose, prediction: f64) -> Option<Touch> {
-    if let (Some((a0, a1, ra)), Some((b0, b1, rb))) = (a.core, b.core) {
-        let (p, q) = closest_on_segments(
-            pose_a.transform_point(a0),
-            pose_a.transform_point(a1),
-            pose_b.transform_point(b0),
-            pose_b.transform_point(b1),
-        );
-        let between = p - q;
-        let d = between.length();
-        // Centre lines crossing: no direction to push along; let Parry decide.
-        if d > 1e-12 {
-            let gap = d - ra - rb;
-            if gap > prediction {
-                return None;
-            }
-            let normal = between / d;
-            return Some(Touch {
-                point1: p - normal * ra,
-                point2: q + normal * rb,
-                normal,
-                gap,
-            });
-        }
-    }
-    let c = query::contact(pose_a, &*a.shape, pose_b, &*b.shape, prediction).ok()??;
-    Some(Touch {
-        point1: c.point1,
-        point2: c.point2,
-        normal: c.normal2,
-        gap: c.dist,
-    })
-}
-
-/// The closest points of segments p0–p1 and q0–q1, on each.
-fn closest_on_segments(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> (DVec3, DVec3) {
-    let (u, v, w) = (p1 - p0, q1 - q0, p0 - q0);
-    let (uu, vv, uv, uw, vw) = (u.dot(u), v.dot(v), u.dot(v), u.dot(w), v.dot(w));
-    const POINT: f64 = 1e-24;
-    // The parameter on p0–p1 for a given point, clamped to the segment.
-    let on_p = |t: f64| -> f64 {
-        if uu <= POINT {
-            0.0
-        } else {
-            ((t * uv - uw) / uu).clamp(0.0, 1.0)
-        }
-    };
-    let (s, t) = if vv <= POINT {
-        (on_p(0.0), 0.0)
-    } else {
-        let det = uu * vv - uv * uv;
-        // Unclamped minimum on the lines, s clamped first (0 for parallel lines) ...
-        let s = if det > POINT * uu.max(vv).max(1.0) {
-            ((uv * vw - vv * uw) / det).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        // ... then t for that s; if t leaves its segment, clamp it and redo s.
-        let t = (uv * s + vw) / vv;
-        if t < 0.0 {
-            (on_p(0.0), 0.0)
-        } else if t > 1.0 {
-            (on_p(1.0), 1.0)
-        } else {
-            (s, t)
-        }
-    };
-    (p0 + u * s, q0 + v * t)
-}
+/// A sweep whose largest impulse change is at most this share of the largest normal
+/// impulse ends the solve: the port's figures then lie within 3 % of the converged ones
+/// on the velocity scenes, at about 15 sweeps a step.
+const CONVERGED: f64 = 1e-5;
 
 /// A dynamic body that only pivot's contact moves.
 struct FreeBody {
@@ -143,9 +39,13 @@ struct FreeBody {
     reach_m: f64,
 }
 
+/// Which shapes touch: the link surface, the free body and its surface (indices).
+type Pair = (usize, usize, usize);
+
 /// One contact between a link and a free body, for one step.
 #[derive(Clone, Copy, Default)]
 struct Row {
+    pair: Pair,
     free: usize,
     /// The link's body (index among the arm's bodies) and the contact point in its frame
     /// at the step's start.
@@ -239,10 +139,16 @@ pub(crate) struct FreeBodyContacts {
     /// `world.bodies.len()` when the free bodies were gathered.
     gathered: usize,
     rows: Vec<Row>,
+    /// The last step's impulses on the link (normal and friction, world, N s) by pair, to
+    /// start the next step's solve from: contacts at the port persist for many steps.
+    warm: Vec<(Pair, DVec3)>,
     motions: Vec<Motion>,
-    /// Magnitude of the summed normal contact force on the free bodies in the last step
-    /// (N): friction left out, as in what Rapier's contact pairs report
-    /// (`ContactPair::total_impulse`), so both contact models log the same quantity.
+    /// Sweeps the last step's solve took.
+    pub sweeps: usize,
+    /// Magnitude of the summed contact force (normal and friction) on the free bodies in
+    /// the last step (N). The whole force, because its split is not unique: with more
+    /// contacts than the body has freedoms, different normal and friction impulses give
+    /// the same motion. (Rapier's contact pairs report their normal impulses only.)
     pub force_n: f64,
 }
 
@@ -256,7 +162,9 @@ impl FreeBodyContacts {
             free: Vec::new(),
             gathered: usize::MAX,
             rows: Vec::new(),
+            warm: Vec::new(),
             motions: Vec::new(),
+            sweeps: 0,
             force_n: 0.0,
         }
     }
@@ -338,7 +246,7 @@ impl FreeBodyContacts {
                 inv_inertia,
             };
             self.motions[f] = motion;
-            for (link, b) in &self.links {
+            for (l, (link, b)) in self.links.iter().enumerate() {
                 let start = *world.bodies[bodies[*b]].position() * link.in_body;
                 let sphere = link.shape.compute_local_bounding_sphere();
                 let centre = start.transform_point(sphere.center);
@@ -346,7 +254,7 @@ impl FreeBodyContacts {
                 {
                     continue;
                 }
-                for surface in &free.surfaces {
+                for (k, surface) in free.surfaces.iter().enumerate() {
                     let at = pose * surface.in_body;
                     let Some(c) = touch(link, &start, surface, &at, prediction) else {
                         continue;
@@ -365,6 +273,7 @@ impl FreeBodyContacts {
                     let arm = c.point2 - motion.com;
                     let (t1, t2) = normal.any_orthonormal_pair();
                     self.rows.push(Row {
+                        pair: (l, f, k),
                         free: f,
                         link_body: *b,
                         on_link,
@@ -390,20 +299,46 @@ impl FreeBodyContacts {
                 }
             }
         }
-        for _ in 0..SWEEPS {
+        // Warm start: each persisting pair's last impulse, on its new normal and tangents
+        // (a normal impulse never pulls; friction within its cone).
+        for row in self.rows.iter_mut() {
+            let Some(&(_, last)) = self.warm.iter().find(|(p, _)| *p == row.pair) else {
+                continue;
+            };
+            let n = last.dot(row.normal).max(0.0);
+            let mut t = [last.dot(row.tangents[0]), last.dot(row.tangents[1])];
+            let size = (t[0] * t[0] + t[1] * t[1]).sqrt();
+            if size > row.mu * n && size > 0.0 {
+                let s = row.mu * n / size;
+                t = [t[0] * s, t[1] * s];
+            }
+            row.impulse = [n, t[0], t[1]];
+            let on = row.normal * n + row.tangents[0] * t[0] + row.tangents[1] * t[1];
+            self.motions[row.free].push(row.arm, -on);
+        }
+        self.sweeps = 0;
+        while self.sweeps < MAX_SWEEPS {
+            self.sweeps += 1;
+            let (mut change, mut size) = (0.0f64, 0.0f64);
             for row in self.rows.iter_mut() {
-                solve_row(row, &mut self.motions[row.free]);
+                change = change.max(solve_row(row, &mut self.motions[row.free]));
+                size = size.max(row.impulse[0]);
+            }
+            if change <= CONVERGED * size {
+                break;
             }
         }
-        let mut normal = DVec3::ZERO;
+        let mut total = DVec3::ZERO;
+        self.warm.clear();
         for row in &self.rows {
             let on = row.normal * row.impulse[0]
                 + row.tangents[0] * row.impulse[1]
                 + row.tangents[1] * row.impulse[2];
-            normal += row.normal * row.impulse[0];
+            self.warm.push((row.pair, on));
+            total += on;
             on_link(row.link_body, row.on_link, on / h);
         }
-        self.force_n = normal.length() / h;
+        self.force_n = total.length() / h;
         for (free, m) in self.free.iter().zip(&self.motions) {
             let rb = &mut world.bodies[free.handle];
             let pose = *rb.position();
@@ -420,12 +355,12 @@ impl FreeBodyContacts {
 
 /// One Gauss–Seidel update of a contact: the normal impulse (never pulling), then the
 /// friction impulse within its cone. Impulses act on the link; the free body takes their
-/// opposite.
-fn solve_row(row: &mut Row, body: &mut Motion) {
+/// opposite. Returns the largest change of the row's impulses (N s).
+fn solve_row(row: &mut Row, body: &mut Motion) -> f64 {
     let separating = (row.link_velocity - body.velocity_at(row.arm)).dot(row.normal);
-    let new = (row.impulse[0] * (1.0 - row.soft.impulse)
-        + row.soft.mass * (row.target - separating) / row.inv_mass[0])
-        .max(0.0);
+    let step = row.soft.mass * (row.target - separating) / row.inv_mass[0]
+        - row.soft.impulse * row.impulse[0];
+    let new = (row.impulse[0] + step).max(0.0);
     let delta = new - row.impulse[0];
     row.impulse[0] = new;
     body.push(row.arm, -row.normal * delta);
@@ -441,12 +376,14 @@ fn solve_row(row: &mut Row, body: &mut Motion) {
         let s = if size > 0.0 { limit / size } else { 0.0 };
         wanted = [wanted[0] * s, wanted[1] * s];
     }
-    let change = row.tangents[0] * (wanted[0] - row.impulse[1])
-        + row.tangents[1] * (wanted[1] - row.impulse[2]);
+    let (d1, d2) = (wanted[0] - row.impulse[1], wanted[1] - row.impulse[2]);
     row.impulse[1] = wanted[0];
     row.impulse[2] = wanted[1];
-    body.push(row.arm, -change);
+    body.push(row.arm, -(row.tangents[0] * d1 + row.tangents[1] * d2));
+    delta.abs().max(d1.abs()).max(d2.abs())
 }
+
+mod touch;
 
 #[cfg(test)]
 mod tests;

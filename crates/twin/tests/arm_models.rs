@@ -20,6 +20,10 @@ struct Port {
 }
 
 fn measure(file: &str, arm: &str, contact: &str) -> Port {
+    measure_with(file, arm, contact, 1)
+}
+
+fn measure_with(file: &str, arm: &str, contact: &str, solver_iterations: usize) -> Port {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenes")
         .join(file);
@@ -28,6 +32,7 @@ fn measure(file: &str, arm: &str, contact: &str) -> Port {
         &[
             format!("physics.arm=\"{arm}\""),
             format!("physics.contact=\"{contact}\""),
+            format!("physics.solver_iterations={solver_iterations}"),
             "duration_s=4".into(),
         ],
     )
@@ -70,12 +75,49 @@ fn both_arm_models_measure_the_same_port_within_tolerance() {
             "{file}\n  multibody   {multibody:?}\n  joint-space {joint_space:?}\n  \
              joint-space, pivot's contact {own_contact:?}"
         );
-        for (name, fast) in [
-            ("joint-space", &joint_space),
-            ("pivot's contact", &own_contact),
-        ] {
-            within_the_arm_model_bands(file, name, fast, &multibody);
-        }
+        within_the_arm_model_bands(file, "joint-space", &joint_space, &multibody);
+        // Pivot's contact against the multibody given 32 solver iterations, where Rapier's
+        // contact has converged: one iteration under-resolves the friction that holds the
+        // cannula to the shaft (its largest contact force grows 6× from 1 to 32 iterations
+        // on gen3-6dof-translation), pivot's solve converges (scenes/README.md, "The
+        // contact model").
+        let converged = measure_with(file, "multibody", "rapier", 32);
+        eprintln!("  multibody, 32 iterations {converged:?}");
+        let band = |what: &str, a: f64, b: f64, lo: f64, hi: f64| {
+            let r = a / b;
+            assert!(
+                (lo..=hi).contains(&r),
+                "{file}: pivot's contact against the converged multibody, {what} ratio {r}"
+            );
+        };
+        band(
+            "displacement",
+            own_contact.trocar_displacement_max_m,
+            converged.trocar_displacement_max_m,
+            0.85,
+            1.15,
+        );
+        band(
+            "contact force",
+            own_contact.contact_force_max_n,
+            converged.contact_force_max_n,
+            0.5,
+            2.0,
+        );
+        band(
+            "measured RCM rms",
+            own_contact.rcm_measured_rms_m,
+            converged.rcm_measured_rms_m,
+            0.5,
+            2.0,
+        );
+        band(
+            "tracking rms",
+            own_contact.tracking_rms_rad,
+            multibody.tracking_rms_rad,
+            0.0,
+            1.0,
+        );
         // The contact model alone (the same arm): scenes/README.md "The contact model".
         let ratio = own_contact.trocar_displacement_max_m / joint_space.trocar_displacement_max_m;
         assert!(

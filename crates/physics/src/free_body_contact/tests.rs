@@ -1,6 +1,8 @@
 //! The contact's geometry against Parry and against the optimality conditions.
 
+use super::touch::{closest_on_segments, touch, Surface};
 use super::*;
+use rapier3d_f64::parry::query;
 
 /// A small seeded generator, so the cases are the same every run.
 struct Seeded(u64);
