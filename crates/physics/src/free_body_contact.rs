@@ -143,8 +143,6 @@ pub(crate) struct FreeBodyContacts {
     /// start the next step's solve from: contacts at the port persist for many steps.
     warm: Vec<(Pair, DVec3)>,
     motions: Vec<Motion>,
-    /// Sweeps the last step's solve took.
-    pub sweeps: usize,
     /// Magnitude of the summed contact force (normal and friction) on the free bodies in
     /// the last step (N). The whole force, because its split is not unique: with more
     /// contacts than the body has freedoms, different normal and friction impulses give
@@ -164,7 +162,6 @@ impl FreeBodyContacts {
             rows: Vec::new(),
             warm: Vec::new(),
             motions: Vec::new(),
-            sweeps: 0,
             force_n: 0.0,
         }
     }
@@ -316,9 +313,7 @@ impl FreeBodyContacts {
             let on = row.normal * n + row.tangents[0] * t[0] + row.tangents[1] * t[1];
             self.motions[row.free].push(row.arm, -on);
         }
-        self.sweeps = 0;
-        while self.sweeps < MAX_SWEEPS {
-            self.sweeps += 1;
+        for _ in 0..MAX_SWEEPS {
             let (mut change, mut size) = (0.0f64, 0.0f64);
             for row in self.rows.iter_mut() {
                 change = change.max(solve_row(row, &mut self.motions[row.free]));
