@@ -28,7 +28,8 @@ const MAX_SWEEPS: usize = 200;
 
 /// A sweep whose largest impulse change is at most this share of the largest normal
 /// impulse ends the solve: the port's figures then lie within 3 % of the converged ones
-/// on the velocity scenes, at about 15 sweeps a step.
+/// on the velocity scenes, at about 15 sweeps a step (both measured with throwaway
+/// changes: 96 sweeps for the converged figures, a counter for the sweeps).
 const CONVERGED: f64 = 1e-5;
 
 /// A dynamic body that only pivot's contact moves.
@@ -45,8 +46,8 @@ type Pair = (usize, usize, usize);
 /// One contact between a link and a free body, for one step.
 #[derive(Clone, Copy, Default)]
 struct Row {
+    /// Which shapes: the free body is `pair.1`.
     pair: Pair,
-    free: usize,
     /// The link's body (index among the arm's bodies) and the contact point in its frame
     /// at the step's start.
     link_body: usize,
@@ -69,6 +70,27 @@ struct Row {
     inv_mass: [f64; 3],
     /// Accumulated impulses on the link: normal, tangents (N s).
     impulse: [f64; 3],
+}
+
+impl Row {
+    /// The row's accumulated impulse on the link as a world vector (N s).
+    fn impulse_world(&self) -> DVec3 {
+        self.normal * self.impulse[0]
+            + self.tangents[0] * self.impulse[1]
+            + self.tangents[1] * self.impulse[2]
+    }
+}
+
+/// A friction impulse (two tangent components, N s) held within its cone of radius
+/// `limit`.
+fn within_cone(t: [f64; 2], limit: f64) -> [f64; 2] {
+    let size = (t[0] * t[0] + t[1] * t[1]).sqrt();
+    if size > limit {
+        let s = if size > 0.0 { limit / size } else { 0.0 };
+        [t[0] * s, t[1] * s]
+    } else {
+        t
+    }
 }
 
 /// A soft constraint row's two factors, from a spring of natural frequency f and damping
@@ -271,7 +293,6 @@ impl FreeBodyContacts {
                     let (t1, t2) = normal.any_orthonormal_pair();
                     self.rows.push(Row {
                         pair: (l, f, k),
-                        free: f,
                         link_body: *b,
                         on_link,
                         arm,
@@ -303,20 +324,17 @@ impl FreeBodyContacts {
                 continue;
             };
             let n = last.dot(row.normal).max(0.0);
-            let mut t = [last.dot(row.tangents[0]), last.dot(row.tangents[1])];
-            let size = (t[0] * t[0] + t[1] * t[1]).sqrt();
-            if size > row.mu * n && size > 0.0 {
-                let s = row.mu * n / size;
-                t = [t[0] * s, t[1] * s];
-            }
+            let t = within_cone(
+                [last.dot(row.tangents[0]), last.dot(row.tangents[1])],
+                row.mu * n,
+            );
             row.impulse = [n, t[0], t[1]];
-            let on = row.normal * n + row.tangents[0] * t[0] + row.tangents[1] * t[1];
-            self.motions[row.free].push(row.arm, -on);
+            self.motions[row.pair.1].push(row.arm, -row.impulse_world());
         }
         for _ in 0..MAX_SWEEPS {
             let (mut change, mut size) = (0.0f64, 0.0f64);
             for row in self.rows.iter_mut() {
-                change = change.max(solve_row(row, &mut self.motions[row.free]));
+                change = change.max(solve_row(row, &mut self.motions[row.pair.1]));
                 size = size.max(row.impulse[0]);
             }
             if change <= CONVERGED * size {
@@ -326,9 +344,7 @@ impl FreeBodyContacts {
         let mut total = DVec3::ZERO;
         self.warm.clear();
         for row in &self.rows {
-            let on = row.normal * row.impulse[0]
-                + row.tangents[0] * row.impulse[1]
-                + row.tangents[1] * row.impulse[2];
+            let on = row.impulse_world();
             self.warm.push((row.pair, on));
             total += on;
             on_link(row.link_body, row.on_link, on / h);
@@ -361,16 +377,13 @@ fn solve_row(row: &mut Row, body: &mut Motion) -> f64 {
     body.push(row.arm, -row.normal * delta);
 
     let slip = row.link_velocity - body.velocity_at(row.arm);
-    let limit = row.mu * row.impulse[0];
-    let mut wanted = [
-        row.impulse[1] - slip.dot(row.tangents[0]) / row.inv_mass[1],
-        row.impulse[2] - slip.dot(row.tangents[1]) / row.inv_mass[2],
-    ];
-    let size = (wanted[0] * wanted[0] + wanted[1] * wanted[1]).sqrt();
-    if size > limit {
-        let s = if size > 0.0 { limit / size } else { 0.0 };
-        wanted = [wanted[0] * s, wanted[1] * s];
-    }
+    let wanted = within_cone(
+        [
+            row.impulse[1] - slip.dot(row.tangents[0]) / row.inv_mass[1],
+            row.impulse[2] - slip.dot(row.tangents[1]) / row.inv_mass[2],
+        ],
+        row.mu * row.impulse[0],
+    );
     let (d1, d2) = (wanted[0] - row.impulse[1], wanted[1] - row.impulse[2]);
     row.impulse[1] = wanted[0];
     row.impulse[2] = wanted[1];

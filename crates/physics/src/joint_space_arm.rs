@@ -1,7 +1,8 @@
 //! The joint-space arm of the physics plant: pivot's own dynamics of the chain
 //! ([`ArmDynamics`]) with the links as kinematic bodies in the Rapier world, placed at each
 //! step's configuration so the cannula meets them, and the cannula's contact forces on
-//! them carried back to the joints for the next step.
+//! them carried back to the joints for the next step. The contacts are Rapier's step's,
+//! or pivot's own (`free_body_contact`, no Rapier step) when `own_contact` is set.
 
 use nalgebra::{Isometry3, Matrix6xX, Point3, Vector3};
 use pivot_kinematics::{ChainData, LinkId, RobotDescription};
