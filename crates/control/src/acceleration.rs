@@ -20,9 +20,10 @@ const RUNAWAY_SLACK_M_S: f64 = 0.01;
 
 use crate::braking::{abandoned, on_path_stop_box};
 use crate::controller::{check_finite, check_inputs, shape_insertion, start_within, TipInfeasible};
-use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
+use crate::period_solve::{Form, InsertionHold};
+use crate::stack::{Frames, TaskStack, INSERTION_WEIGHT};
 use crate::tip_stop::{restated, StopCap};
-use crate::{ControllerError, InsertionRange};
+use crate::{ControllerError, InsertionRange, RcmOutlook};
 
 /// Acceleration-level settings (SI units).
 #[derive(Clone, Debug, PartialEq)]
@@ -104,6 +105,8 @@ pub struct AccelerationStepReport<'a> {
     pub tip_twist: Vector6<f64>,
     /// The insertion range held back the insertion part of the input this period.
     pub insertion_limited: bool,
+    /// The RCM task's shortfall (m/s²) and the error it could lead to within a stop.
+    pub rcm_outlook: RcmOutlook,
 }
 
 #[derive(Debug)]
@@ -265,13 +268,15 @@ impl AccelerationController {
                 .get(1)
                 .is_some_and(|r| r.status == TaskStatus::Infeasible);
         let mut runaway = false;
-        let insertion_limited = match self.config.insertion {
-            Some(range) => {
-                // With the synchronized stop, shaped at the deceleration the joints can
-                // give together (the runaway below is judged against the range's own
-                // envelope).
-                let sync = self.config.synchronized_stop;
-                let shaping = st.insertion_shaping(range, sync, &rcm.axis, &self.dq, &self.limits);
+        // Braked no harder than the joints can give (with the synchronized stop, together
+        // along their motion); the runaway below is judged against the range's own envelope.
+        let sync = self.config.synchronized_stop;
+        let shaping_range = self
+            .config
+            .insertion
+            .map(|r| st.insertion_shaping(r, sync, &rcm.axis, &self.dq, &self.limits));
+        let insertion_limited = match (self.config.insertion, shaping_range) {
+            (Some(range), Some(shaping)) => {
                 // The tip follows its command with the lag 1/K_a: what it will still travel
                 // along the shaft is counted as travelled, so it stops at the bound, not
                 // beyond it. (A lag beyond any run, from a near-zero K_a, is capped so the
@@ -303,7 +308,7 @@ impl AccelerationController {
                 }
                 limited
             }
-            None => false,
+            _ => false,
         };
         // Feed-forward: the input's own rate of change (backward difference), K'_p scaled.
         let rate = (input - self.input_prev) * (self.config.tip_gain / t);
@@ -353,30 +358,28 @@ impl AccelerationController {
         if insertion_limited {
             st.weigh_insertion(&rcm.axis, INSERTION_WEIGHT);
         }
-        let tasks = [
-            Task::with_bias(&st.j_rcm, &st.x_rcm, &st.b_rcm),
-            Task::with_bias(&st.j_tip, &st.x_tip, &st.b_tip)
-                .weighed(&st.w_tip)
-                .sliding(self.slide),
-        ];
+        let rate_m_s = st.rcm.insertion_rate(&rcm.axis, &self.dq);
+        let hold = shaping_range.map(|r| InsertionHold::acceleration(&r, &rcm, t, rate_m_s));
         let (limits, q, dq) = (&self.limits, &self.q, &self.dq);
-        let solution = solve_narrowed(
-            &mut st.solver,
-            &tasks,
-            &mut st.boxes,
-            self.config
-                .synchronized_stop
-                .then_some(|lo: &mut [f64], hi: &mut [f64]| {
-                    synchronized_acceleration_bounds(limits, q, dq, t, cap.horizon_cap_s, lo, hi)
-                }),
+        let solved = st.solve_period(
+            Form::Acceleration,
+            self.slide,
+            sync.then_some(|lo: &mut [f64], hi: &mut [f64]| {
+                synchronized_acceleration_bounds(limits, q, dq, t, cap.horizon_cap_s, lo, hi)
+            }),
+            hold,
+            &mut self.reports,
         )?;
-        let estop = solution.tasks[0].status == TaskStatus::Infeasible || runaway;
-        self.reports.clear();
-        self.reports.extend_from_slice(&solution.tasks);
-        self.reports[1] = restated(self.reports[1], cap.command_factor);
+        let estop = self.reports[0].status == TaskStatus::Infeasible || runaway;
+        let factor = if solved.tip_gave_way {
+            0.0
+        } else {
+            cap.command_factor
+        };
+        self.reports[1] = restated(self.reports[1], factor);
         let braking = estop || held || self.stopping;
         if !braking {
-            self.ddq.copy_from_slice(solution.dq.as_slice());
+            self.ddq.copy_from_slice(st.solver.last().dq.as_slice());
         } else if self.config.estop == EstopKind::PerJoint {
             // As hard as each joint's box allows, towards rest.
             for i in 0..self.q.len() {
@@ -407,10 +410,13 @@ impl AccelerationController {
             // The tip is not tracked while braking: report what the command does to it.
             self.reports[1] = abandoned(&st.j_tip, &st.b_tip, &self.ddq);
         }
+        let shortfall = st.rcm_shortfall(&self.ddq);
         for i in 0..self.q.len() {
             self.q[i] += self.dq[i] * t + 0.5 * self.ddq[i] * t * t;
             self.dq[i] += self.ddq[i] * t;
         }
+        let rcm_outlook =
+            RcmOutlook::new(&self.limits, &self.dq, t, rcm.error.norm(), shortfall, true);
         check_finite("q_command", self.q.iter().copied())?;
         check_finite("dq_command", self.dq.iter().copied())?;
         Ok(AccelerationStepReport {
@@ -428,6 +434,7 @@ impl AccelerationController {
             tip_command: st.tip.commanded(input_twist),
             tip_twist: st.tip.achieved(&self.dq),
             insertion_limited,
+            rcm_outlook,
         })
     }
 

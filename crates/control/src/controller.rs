@@ -1,14 +1,16 @@
 use nalgebra::{Point3, Vector6};
 use pivot_kinematics::Chain;
 use pivot_sns::{
-    synchronized_velocity_bounds, velocity_box, JointLimits, SolverConfig, Task, TaskReport,
+    synchronized_velocity_bounds, velocity_box, JointLimits, SolverConfig, TaskReport,
     VelocityBoxConfig,
 };
 use pivot_tasks::RcmState;
 
 use crate::insertion::InsertionRange;
-use crate::stack::{solve_narrowed, Frames, TaskStack, INSERTION_WEIGHT};
+use crate::period_solve::{Form, InsertionHold};
+use crate::stack::{Frames, TaskStack, INSERTION_WEIGHT};
 use crate::tip_stop::{restated, StopCap};
+use crate::RcmOutlook;
 
 /// What the tip does when its full command cannot be realized.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -233,6 +235,8 @@ pub struct StepReport<'a> {
     pub tip_twist: Vector6<f64>,
     /// The insertion range held back the insertion part of the input this period.
     pub insertion_limited: bool,
+    /// The RCM task's shortfall and the error it could lead to within a stop.
+    pub rcm_outlook: RcmOutlook,
 }
 
 /// The controller: model, limits, tasks, solver, and the commanded joint state.
@@ -344,10 +348,13 @@ impl VelocityController {
         // The synchronized stop needs the window (it bounds how the stop time can grow).
         let sync =
             self.config.synchronized_stop && self.config.braking && self.config.acceleration_window;
-        let insertion_limited = self.config.insertion.is_some_and(|r| {
-            // With the synchronized stop, the insertion bound is one more limit the motion
-            // stops before.
-            let r = st.insertion_shaping(r, sync, &rcm.axis, &self.dq_command, &self.limits);
+        // With the synchronized stop, the insertion bound is one more limit the motion
+        // stops before; the same envelope shapes the input and holds the answer.
+        let range = self
+            .config
+            .insertion
+            .map(|r| st.insertion_shaping(r, sync, &rcm.axis, &self.dq_command, &self.limits));
+        let insertion_limited = range.is_some_and(|r| {
             shape_insertion(
                 &r,
                 &rcm,
@@ -389,30 +396,39 @@ impl VelocityController {
         if insertion_limited {
             st.weigh_insertion(&rcm.axis, INSERTION_WEIGHT);
         }
-        let tasks = [
-            Task::new(&st.j_rcm, &st.x_rcm),
-            Task::new(&st.j_tip, &st.x_tip)
-                .weighed(&st.w_tip)
-                .sliding(self.slide),
-        ];
+        let hold = range.map(|r| InsertionHold::velocity(&r, &rcm, self.config.period_s));
         let (limits, q, dq) = (&self.limits, &self.q_command, &self.dq_command);
         let period = self.config.period_s;
-        let solution = solve_narrowed(
-            &mut st.solver,
-            &tasks,
-            &mut st.boxes,
+        let solved = st.solve_period(
+            Form::Velocity,
+            self.slide,
             sync.then_some(|lo: &mut [f64], hi: &mut [f64]| {
                 synchronized_velocity_bounds(limits, q, dq, period, cap.horizon_cap_s, lo, hi)
             }),
+            hold,
+            &mut self.tasks,
         )?;
-        self.tasks.clone_from(&solution.tasks);
-        self.tasks[1] = restated(self.tasks[1], cap.command_factor);
+        let factor = if solved.tip_gave_way {
+            0.0
+        } else {
+            cap.command_factor
+        };
+        self.tasks[1] = restated(self.tasks[1], factor);
+        let solution = st.solver.last();
         let t = self.config.period_s;
         for i in 0..self.q_command.len() {
             self.dq_command[i] = solution.dq[i];
             self.q_command[i] += solution.dq[i] * t;
         }
         check_finite("q_command", self.q_command.iter().copied())?;
+        let rcm_outlook = RcmOutlook::new(
+            &self.limits,
+            &self.dq_command,
+            t,
+            rcm.error.norm(),
+            st.rcm_shortfall(&self.dq_command),
+            false,
+        );
         Ok(StepReport {
             dq: &self.dq_command,
             q_command: &self.q_command,
@@ -425,6 +441,7 @@ impl VelocityController {
             tip_command: st.tip.commanded(input_twist),
             tip_twist: st.tip.achieved(&self.dq_command),
             insertion_limited,
+            rcm_outlook,
         })
     }
 }

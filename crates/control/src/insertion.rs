@@ -14,6 +14,9 @@ pub struct InsertionRange {
     pub deceleration_m_s2: f64,
 }
 
+/// The share of the joints' insertion authority the range's envelope may ask for.
+const AUTHORITY_SHARE: f64 = 0.5;
+
 /// Past a bound, the depth is brought back at this rate (1/s), as the RCM gain does.
 const RETURN_RATE_PER_S: f64 = 10.0;
 
@@ -36,6 +39,24 @@ impl InsertionRange {
         if stop_s > 0.0 && joints_m_s2 > 0.0 && joints_m_s2 < self.deceleration_m_s2 {
             Self {
                 deceleration_m_s2: joints_m_s2,
+                ..*self
+            }
+        } else {
+            *self
+        }
+    }
+
+    /// The range braked no harder than `AUTHORITY_SHARE` of `authority_m_s2`, the
+    /// insertion acceleration the joints give with each at its acceleration limit in the
+    /// sense that helps (Σᵢ |gᵢ| Aᵢ, g the insertion row). An envelope steeper than the
+    /// joints can follow is no bound: the depth runs past it while they brake (the
+    /// `insertion-overshoot` regression, two joints at 0.35 and 0.53 rad/s²: 12.5 mm).
+    /// The other half stays for the RCM and the joints' own braking.
+    pub fn within_joint_authority(&self, authority_m_s2: f64) -> Self {
+        let cap = AUTHORITY_SHARE * authority_m_s2;
+        if cap > 0.0 && cap < self.deceleration_m_s2 {
+            Self {
+                deceleration_m_s2: cap,
                 ..*self
             }
         } else {

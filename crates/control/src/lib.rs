@@ -14,6 +14,8 @@ mod braking;
 mod config_rules;
 mod controller;
 mod insertion;
+mod period_solve;
+mod rcm_outlook;
 mod stack;
 mod tip_stop;
 
@@ -27,3 +29,4 @@ pub use controller::{
     ControllerConfig, ControllerError, StepReport, TipInfeasible, VelocityController,
 };
 pub use insertion::InsertionRange;
+pub use rcm_outlook::RcmOutlook;

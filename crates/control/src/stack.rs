@@ -33,6 +33,10 @@ pub(crate) struct TaskStack {
     /// The tip rows' weights in the closest command: 1 for linear, the angular weight
     /// (m) for angular rows (`ControllerConfig::tip_angular_weight_m`).
     pub w_tip: DVector<f64>,
+    /// The insertion row (1 × n) and its target, for a period whose insertion rate is
+    /// pinned to the range's envelope (`period_solve.rs`).
+    pub j_ins: DMatrix<f64>,
+    pub x_ins: DVector<f64>,
     pub boxes: PeriodBox,
 }
 
@@ -59,8 +63,9 @@ impl TaskStack {
         let rows = tip.rows();
         Ok(Self {
             data: chain.new_data(),
-            // Rows for the tip task, or for the on-path stop's n-row task.
-            solver: Solver::with_capacity(solver, n, 2, rows.max(n)),
+            // Rows for the tip task, or for the on-path stop's n-row task; three levels
+            // while the insertion rate is pinned.
+            solver: Solver::with_capacity(solver, n, 3, rows.max(n)),
             j_rcm: DMatrix::zeros(2, n),
             x_rcm: DVector::zeros(2),
             b_rcm: DVector::zeros(2),
@@ -68,10 +73,9 @@ impl TaskStack {
             x_tip: DVector::zeros(rows),
             b_tip: DVector::zeros(rows),
             w_tip: DVector::from_fn(rows, |l, _| if l < 3 { 1.0 } else { angular_weight_m }),
-            boxes: PeriodBox {
-                lo: vec![0.0; n],
-                hi: vec![0.0; n],
-            },
+            j_ins: DMatrix::zeros(1, n),
+            x_ins: DVector::zeros(1),
+            boxes: PeriodBox::new(n),
             chain,
             rcm,
             tip,
@@ -84,18 +88,27 @@ impl TaskStack {
 pub(crate) const INSERTION_WEIGHT: f64 = 100.0;
 
 impl TaskStack {
-    /// The insertion range the tip command is shaped with at joint velocity `dq`: with the
-    /// synchronized stop (`synchronized`), braked no harder than the joints can together
-    /// along their motion ([`InsertionRange::within_joint_braking`]); else as configured.
-    /// Needs the RCM task evaluated this period (its shaft-end Jacobian).
+    /// The insertion range the tip command is shaped with, and the answer held to, at
+    /// joint velocity `dq`: braked no harder than half of what the joints can give the
+    /// insertion ([`InsertionRange::within_joint_authority`]) and, with the synchronized
+    /// stop (`synchronized`), than the joints can together along their motion
+    /// ([`InsertionRange::within_joint_braking`]). Needs the RCM task evaluated this
+    /// period (its shaft-end Jacobian).
     pub fn insertion_shaping(
-        &self,
+        &mut self,
         range: InsertionRange,
         synchronized: bool,
         axis: &Vector3<f64>,
         dq: &[f64],
         limits: &[JointLimits],
     ) -> InsertionRange {
+        self.rcm.insertion_row(axis, &mut self.j_ins);
+        let authority_m_s2: f64 = limits
+            .iter()
+            .enumerate()
+            .map(|(c, l)| self.j_ins[(0, c)].abs() * l.acceleration_max)
+            .sum();
+        let range = range.within_joint_authority(authority_m_s2);
         if synchronized {
             range.within_joint_braking(self.rcm.insertion_rate(axis, dq), dq, limits)
         } else {
@@ -151,32 +164,36 @@ fn weigh_rows<C: Dim, S: StorageMut<f64, Dyn, C>>(
     }
 }
 
-/// The box of a period (joint velocities or accelerations).
+/// The box of a period (joint velocities or accelerations), and a copy of the hard box
+/// while `lo`/`hi` hold the synchronized stop's narrower one.
 #[derive(Debug)]
 pub(crate) struct PeriodBox {
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
+    hard_lo: Vec<f64>,
+    hard_hi: Vec<f64>,
 }
 
-/// Solves the stack in the box narrowed by `narrow` (the synchronized stop; `None`: the
-/// hard box alone). The narrowed bounds are limits like the hard ones, above every task:
-/// when they leave the RCM task short, it is reported short and the RCM watch stops the
-/// arm while the motion can still stop together. Solving such a period in the hard box
-/// instead (as pivot did until 2026-12-18) kept the RCM for that period at the cost of
-/// the stop: in large random family case 404 (seed 1200) 360 periods of it let a joint
-/// run on towards its limit alone, the RCM was lost anyway, and in the stop that followed
-/// the model RCM error reached 17.6 mm and the insertion left its range by 20 mm; reported
-/// at once, the stop ends at 0.25 mm.
-pub(crate) fn solve_narrowed<'s>(
-    solver: &'s mut Solver,
-    tasks: &[pivot_sns::Task],
-    b: &mut PeriodBox,
-    narrow: Option<impl FnOnce(&mut [f64], &mut [f64])>,
-) -> Result<&'s pivot_sns::Solution, pivot_sns::SnsError> {
-    if let Some(narrow) = narrow {
-        narrow(&mut b.lo, &mut b.hi);
+impl PeriodBox {
+    fn new(n: usize) -> Self {
+        Self {
+            lo: vec![0.0; n],
+            hi: vec![0.0; n],
+            hard_lo: vec![0.0; n],
+            hard_hi: vec![0.0; n],
+        }
     }
-    solver.solve(tasks, &b.lo, &b.hi)
+
+    /// Keeps the box as it is now (the hard one) for [`restore_hard`](Self::restore_hard).
+    pub fn keep_hard(&mut self) {
+        self.hard_lo.copy_from_slice(&self.lo);
+        self.hard_hi.copy_from_slice(&self.hi);
+    }
+
+    pub fn restore_hard(&mut self) {
+        self.lo.copy_from_slice(&self.hard_lo);
+        self.hi.copy_from_slice(&self.hard_hi);
+    }
 }
 
 #[cfg(test)]

@@ -142,6 +142,14 @@ impl RcmTask {
             })
             .sum()
     }
+
+    /// The insertion Jacobian g (1 × n, m/rad) with ḋ = g q̇, as
+    /// [`insertion_rate`](Self::insertion_rate) reads it: axisᵀ J_end.
+    pub fn insertion_row(&self, axis: &Vector3<f64>, row: &mut DMatrix<f64>) {
+        for c in 0..row.ncols() {
+            row[(0, c)] = (0..3).map(|k| axis[k] * self.jac_end[(k, c)]).sum();
+        }
+    }
 }
 
 /// Gains of the acceleration-level RCM task: ẍ = K_p [i m]ᵀ e − K_d J q̇ (a PD on the
