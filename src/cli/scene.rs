@@ -97,6 +97,9 @@ fn run_one(
         bar.set_prefix(label.to_string());
         bar
     });
+    for note in &scene.notes {
+        eprintln!("note: {note}");
+    }
     let mut tick = |done: usize, _total: usize| {
         if let Some(b) = &bar {
             b.set_position(done as u64);

@@ -14,7 +14,7 @@ use crate::log;
 use crate::observe::{Observer, PeriodState, Status};
 use crate::physics_plant::PhysicsPlant;
 use crate::plant::{IdealPlant, Plant, Truth};
-use crate::rcm_watch::{OnRcmLost, StopKind, REST_SPEED};
+use crate::rcm_watch::{OnRcmLost, StopKind, Verdict, REST_SPEED};
 use crate::scene::Scene;
 use crate::summary::{RunFacts, Summary};
 use crate::trace::{Period, Retention, Tolerances, Trace, TraceConfig};
@@ -271,7 +271,10 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             .first()
             .map_or(pivot_sns::TaskStatus::Met, |r| r.status);
         let rcm_error = report.rcm.error.norm();
-        report.rcm_lost = scene.rcm_watch.lost(t, rcm_status, rcm_error);
+        let predicted = report.rcm_outlook.predicted_error_m;
+        let verdict = scene.rcm_watch.judge(t, rcm_status, rcm_error, predicted);
+        report.rcm_lost = verdict == Verdict::Lost;
+        report.rcm_short = verdict == Verdict::Short;
         if report.rcm_lost && stopping.is_none() && scene.rcm_watch.on_lost == OnRcmLost::Stop {
             stopping = Some((t, rcm_error));
         }
@@ -368,6 +371,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
             rcm_watch: scene.rcm_watch,
             insertion: scene.controller.insertion,
             off_direction_deg: scene.file.outputs.off_direction_deg,
+            notes: scene.notes.clone(),
             level: if scene.acceleration.is_some() {
                 "acceleration"
             } else {

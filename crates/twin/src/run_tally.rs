@@ -31,6 +31,10 @@ pub struct RunTally {
     /// E-stop and RCM-loss episodes, each with its largest model RCM error.
     pub estop: Episodes,
     pub rcm_lost: Episodes,
+    /// Periods whose RCM task was short without being a loss, and the largest error one
+    /// of them predicted within a stop (m).
+    pub rcm_short_periods: usize,
+    pub rcm_short_worst_predicted_m: f64,
     pub held_periods: usize,
     /// Insertion depth: smallest, largest, and periods held at the range.
     pub insertion_min_m: f64,
@@ -76,6 +80,8 @@ impl RunTally {
             saturated_per_joint: vec![0; joints],
             estop: Episodes::default(),
             rcm_lost: Episodes::default(),
+            rcm_short_periods: 0,
+            rcm_short_worst_predicted_m: 0.0,
             held_periods: 0,
             insertion_min_m: f64::INFINITY,
             insertion_max_m: 0.0,
@@ -163,6 +169,12 @@ impl RunTally {
         self.insertion_max_m = self.insertion_max_m.max(depth_m);
         self.insertion_limited_periods += usize::from(insertion_limited);
         self.solve_us.add(solve_us);
+    }
+
+    /// Counts a period of the one just added as RCM-short, predicting `predicted_m`.
+    pub(crate) fn add_rcm_short(&mut self, predicted_m: f64) {
+        self.rcm_short_periods += 1;
+        self.rcm_short_worst_predicted_m = self.rcm_short_worst_predicted_m.max(predicted_m);
     }
 
     /// Counts the physics plant's port measurement of the period just added.

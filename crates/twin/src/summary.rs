@@ -53,6 +53,9 @@ pub struct Summary {
     /// wall-clock timing of the paced loop.
     pub teleop: Option<serde_json::Value>,
     pub assertions: Vec<Verdict>,
+    /// What the scene's load adjusted on its own (a default fitted to a value the scene
+    /// set).
+    pub notes: Vec<String>,
 }
 
 /// One assertion's verdict on a summary (`assertions.rs` judges).
@@ -144,10 +147,18 @@ pub struct Rcm {
     pub alarm_m: f64,
     pub settling_s: f64,
     pub on_lost: OnRcmLost,
-    /// Episodes in which the RCM was lost (task not met, or error above the alarm after
-    /// the settling time), and the periods they cover.
+    /// The start's model error (m) and when the watch's threshold has come down to the
+    /// alarm (s; see `RcmWatch::threshold_m`).
+    pub initial_error_m: f64,
+    pub converged_by_s: f64,
+    /// Episodes in which the RCM was lost (the error above the watch's threshold, or
+    /// predicted to pass it within a stop), and the periods they cover.
     pub lost: Vec<RcmLostEvent>,
     pub lost_periods: usize,
+    /// Periods whose RCM task was short without being a loss, and the largest error one
+    /// of them predicted within a stop (m).
+    pub short_periods: usize,
+    pub short_worst_predicted_m: f64,
     /// The largest model error from the settling time on (m).
     pub after_settling_max_m: f64,
 }
@@ -195,6 +206,7 @@ pub struct RunFacts<'a> {
     pub insertion: Option<pivot_control::InsertionRange>,
     /// The angle (deg) beyond which a moving period is off direction.
     pub off_direction_deg: f64,
+    pub notes: Vec<String>,
 }
 
 impl Summary {
@@ -231,6 +243,7 @@ impl Summary {
         let estop_rcm_max = estop.iter().fold(0.0f64, |m, e| m.max(e.rcm_max_m));
         let v = &trace.violations;
         Summary {
+            notes: facts.notes,
             scene: facts.scene.to_string(),
             scene_file: facts.scene_file.to_string(),
             completed: facts.stopped.is_none() && steps == facts.planned_steps,
@@ -269,8 +282,12 @@ impl Summary {
                 alarm_m: facts.rcm_watch.alarm_m,
                 settling_s: facts.rcm_watch.settling_s,
                 on_lost: facts.rcm_watch.on_lost,
+                initial_error_m: facts.rcm_watch.start.initial_error_m,
+                converged_by_s: facts.rcm_watch.converged_by_s(),
                 lost: rcm_lost_events(tally),
                 lost_periods: tally.rcm_lost.periods(),
+                short_periods: tally.rcm_short_periods,
+                short_worst_predicted_m: tally.rcm_short_worst_predicted_m,
                 after_settling_max_m: tally.rcm_after_settling_max_m,
             },
             insertion: Insertion::new(tally, facts.insertion),

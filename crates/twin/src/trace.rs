@@ -147,6 +147,10 @@ pub struct Period<'a> {
     pub insertion_limited: bool,
     /// The RCM was lost (set by the loop's watch, not by the controller).
     pub rcm_lost: bool,
+    /// The RCM task was short, not by enough to be a loss (set by the loop's watch).
+    pub rcm_short: bool,
+    /// The RCM task's shortfall and where it could take the error within a stop.
+    pub rcm_outlook: pivot_control::RcmOutlook,
 }
 
 impl<'a> From<StepReport<'a>> for Period<'a> {
@@ -165,6 +169,8 @@ impl<'a> From<StepReport<'a>> for Period<'a> {
             held: false,
             insertion_limited: r.insertion_limited,
             rcm_lost: false,
+            rcm_short: false,
+            rcm_outlook: r.rcm_outlook,
         }
     }
 }
@@ -185,6 +191,8 @@ impl<'a> From<AccelerationStepReport<'a>> for Period<'a> {
             held: r.held,
             insertion_limited: r.insertion_limited,
             rcm_lost: false,
+            rcm_short: false,
+            rcm_outlook: r.rcm_outlook,
         }
     }
 }
@@ -426,6 +434,10 @@ impl Trace {
             ],
             solve_us,
         );
+        if report.rcm_short {
+            let predicted = report.rcm_outlook.predicted_error_m;
+            self.tally.add_rcm_short(predicted);
+        }
         self.saturated.push(saturated);
         self.rcm_error_m.push(report.rcm.error.norm());
         self.insertion_depth_m.push(report.rcm.depth);

@@ -143,3 +143,21 @@ fn the_documented_example_scene_loads_and_runs() {
     assert!(result.summary.completed);
     let _ = std::fs::remove_file(&path);
 }
+
+/// A scene registers its port by depth or by position, never both; an override of one
+/// replaces the file's other, and overriding both is refused at the pair.
+#[test]
+fn an_override_of_the_port_position_replaces_the_files_depth() {
+    let path = scenes_dir().join("paper-velocity.toml");
+    let by_depth = Scene::load(&path, &[]).unwrap();
+    let p = by_depth.trocar.coords + nalgebra::Vector3::new(0.0, 1e-3, 0.0);
+    let set = format!("trocar.position_m=[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
+    let moved = Scene::load(&path, std::slice::from_ref(&set)).unwrap();
+    assert_eq!(moved.trocar.coords, p);
+    let both = [set, "trocar.insertion_depth_m=0.1".to_string()];
+    let err = Scene::load(&path, &both).unwrap_err().to_string();
+    assert!(
+        err.contains("exactly one of position_m or insertion_depth_m"),
+        "{err}"
+    );
+}

@@ -155,8 +155,10 @@ fn an_rcm_error_above_the_alarm_is_an_event_and_stops_the_robot() {
     let s = &r.summary;
     assert!(!s.completed);
     assert_eq!(s.stop_kind, Some(StopKind::RcmLost));
+    // A start at the port is watched from its first period: no settling time is blind.
     let first = s.rcm.lost.first().expect("a lost event");
-    assert!(first.max_m > 5e-6 && first.start_s >= scene.rcm_watch.settling_s);
+    assert!(first.max_m > 5e-6, "{first:?}");
+    assert_eq!(s.rcm.converged_by_s, 0.0);
     // At rest at the end, with no limit crossed on the way.
     let n = r.trace.joints;
     let last = &r.trace.dq_cmd[(r.trace.len() - 1) * n..];
@@ -180,10 +182,13 @@ fn an_rcm_error_above_the_alarm_is_an_event_and_stops_the_robot() {
     assert_eq!(w.summary.rcm.lost[0].start_s, first.start_s);
 }
 
-/// The RCM task itself scaled (a registered trocar 5 mm off the shaft, a slow arm) is a
-/// loss from the first period, whatever the settling time.
+/// A registered trocar 5 mm off the shaft with a slow arm: the RCM task is scaled from
+/// the first period. While the error closes inside its convergence envelope that is a
+/// short period, counted and reported, not a loss. An arm too slow to close it is lost as
+/// soon as its shortfall, held while it stops, would carry the error past the envelope:
+/// within its first periods, long before the envelope itself comes down.
 #[test]
-fn a_scaled_rcm_task_is_a_loss_at_once() {
+fn a_scaled_rcm_task_at_the_start_is_a_loss_only_when_it_falls_behind() {
     let base = Scene::load(&scene_path("paper-velocity.toml"), &[]).unwrap();
     let side = base.port_axis.cross(&nalgebra::Vector3::z()).normalize();
     let p = base.trocar.coords + side * 5e-3;
@@ -191,22 +196,44 @@ fn a_scaled_rcm_task_is_a_loss_at_once() {
         "trocar={{ position_m = [{:?}, {:?}, {:?}] }}",
         p.x, p.y, p.z
     );
-    let (_, r) = run_with(
-        "paper-velocity.toml",
-        &[
-            "duration_s=1",
-            "plant=\"ideal\"",
-            "limits.acceleration_rad_s2=0.5",
-            &trocar,
-            "controller.on_rcm_lost=\"warn\"",
-        ],
-    );
+    let run_at = |a: &str| {
+        run_with(
+            "paper-velocity.toml",
+            &[
+                "duration_s=1.5",
+                "plant=\"ideal\"",
+                a,
+                &trocar,
+                "controller.on_rcm_lost=\"warn\"",
+            ],
+        )
+    };
+    let (scene, r) = run_at("limits.acceleration_rad_s2=0.5");
     let s = &r.summary;
     assert!(
         s.scaling.scaled_periods[0] > 0,
         "the RCM task was never scaled"
     );
-    assert_eq!(s.rcm.lost[0].start_s, 0.0);
+    assert!(
+        s.rcm.short_periods > 0 && s.rcm.lost.is_empty(),
+        "{:?}",
+        s.rcm
+    );
+    assert!((s.rcm.initial_error_m - 5e-3).abs() < 1e-4);
+    assert!(s.rcm.converged_by_s > scene.rcm_watch.settling_s);
+
+    let (scene, slow) = run_at("limits.acceleration_rad_s2=0.005");
+    let first = slow
+        .summary
+        .rcm
+        .lost
+        .first()
+        .expect("a loss for the slow arm");
+    assert!(first.start_s < 0.05, "{first:?}");
+    assert!(
+        first.max_m < scene.rcm_watch.threshold_m(first.start_s),
+        "{first:?}"
+    );
 }
 
 /// Issue 12, case 703 of the large family: at acceleration level a helix withdrawing at

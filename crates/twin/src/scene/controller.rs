@@ -4,7 +4,7 @@
 //! located at the scene key that sets it.
 
 use pivot_control::{AccelerationConfig, ConfigError, ControllerConfig, InsertionRange};
-use pivot_sns::{AccelerationBoxKind, SolverConfig};
+use pivot_sns::{readable, AccelerationBoxKind, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
 
 use super::locate::Locator;
@@ -42,6 +42,31 @@ pub(super) fn located(e: &ConfigError, at: &Locator) -> SceneError {
     at.error(key, e.message())
 }
 
+/// The RCM error filter's time constant (s) when the scene does not set one.
+pub const DEFAULT_RCM_ERROR_FILTER_S: f64 = 0.01;
+
+/// The RCM error filter in force: the scene's, or the default shortened to 1/(4 K_p) so
+/// that a gain the user set legally is never refused for a filter the user did not set
+/// (with a note saying so).
+fn rcm_error_filter_s(c: &ControllerSection, notes: &mut Vec<String>) -> f64 {
+    if let Some(tau) = c.rcm_error_filter_s {
+        return tau;
+    }
+    let overdamped = 0.25 / c.rcm_kp;
+    if c.rcm_kp > 0.0 && overdamped < DEFAULT_RCM_ERROR_FILTER_S {
+        notes.push(format!(
+            "controller.rcm_error_filter_s: the default {DEFAULT_RCM_ERROR_FILTER_S} s is shortened \
+             to 1/(4 rcm_kp) = {} s so that the filtered RCM loop stays overdamped at \
+             rcm_kp = {} 1/s",
+            readable(overdamped),
+            readable(c.rcm_kp)
+        ));
+        overdamped
+    } else {
+        DEFAULT_RCM_ERROR_FILTER_S
+    }
+}
+
 /// The velocity level's config (the scene keeps it at both levels: its insertion range
 /// and tip settings are read by the loop and the summary) and, at acceleration level, the
 /// acceleration level's. Only the running level's settings are checked: the other level's
@@ -52,12 +77,18 @@ pub(super) fn controller_configs(
     r: &RobotSection,
     insertion: InsertionRange,
     at: &Locator,
+    notes: &mut Vec<String>,
 ) -> Result<(ControllerConfig, Option<AccelerationConfig>), SceneError> {
+    let velocity = c.level == Level::Velocity;
     let controller = ControllerConfig {
         period_s: period,
         rcm_kp: c.rcm_kp,
         rcm_kv: c.rcm_kv,
-        rcm_error_filter_s: c.rcm_error_filter_s,
+        rcm_error_filter_s: if velocity {
+            rcm_error_filter_s(c, notes)
+        } else {
+            c.rcm_error_filter_s.unwrap_or(DEFAULT_RCM_ERROR_FILTER_S)
+        },
         tip_gain: c.tip_gain,
         translation_only: c.translation_only,
         tip_angular_weight_m: c.tip_angular_weight_m,

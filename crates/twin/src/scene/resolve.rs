@@ -24,6 +24,10 @@ use crate::assertions::Assertion;
 use crate::input::Input;
 use crate::physics_plant::PhysicsSetup;
 
+/// Lengths computed from the chain's poses are trusted to this fraction (at least 1 m ×
+/// it): a value written as a computed length is not refused for the rounding in between.
+const LENGTH_ROUNDING: f64 = 1e-12;
+
 /// A scene ready to run.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -65,6 +69,9 @@ pub struct Scene {
     pub rcm_watch: crate::rcm_watch::RcmWatch,
     /// The live input's settings (`pivot teleop`).
     pub teleop: crate::teleop::TeleopConfig,
+    /// What the load adjusted on its own (a default changed to fit a value the scene
+    /// set), for the run's notes.
+    pub notes: Vec<String>,
 }
 
 impl Scene {
@@ -81,6 +88,7 @@ impl Scene {
         for arg in overrides {
             let key = apply_override(&mut table, arg)
                 .map_err(|m| SceneError::new(&file_name, m).key(format!("--set {arg}")))?;
+            drop_file_alternative(&mut table, &key, &overridden);
             overridden.push((key, arg.clone()));
         }
         let file = match SceneFile::deserialize(table.clone()) {
@@ -105,6 +113,29 @@ impl Scene {
         };
         let locate = Locator::new(&file_name, &map, &overridden);
         resolve(path, file, &locate)
+    }
+}
+
+/// Keys of which a scene gives exactly one, by section: an override of one replaces the
+/// file's other, so that `--set trocar.position_m=[..]` works on a scene that registers
+/// its port by depth. Two overrides of a pair are still refused at resolution.
+const ALTERNATIVES: &[(&str, [&str; 2])] = &[("trocar", ["position_m", "insertion_depth_m"])];
+
+fn drop_file_alternative(table: &mut toml::Table, key: &KeyPath, earlier: &[(KeyPath, String)]) {
+    let [Seg::Key(section), Seg::Key(name)] = key.0.as_slice() else {
+        return;
+    };
+    for (s, pair) in ALTERNATIVES {
+        let Some(i) = pair.iter().position(|k| k == name) else {
+            continue;
+        };
+        let other = pair[1 - i];
+        let other_path = KeyPath(vec![Seg::Key(section.clone()), Seg::Key(other.into())]);
+        if s == section && !earlier.iter().any(|(k, _)| *k == other_path) {
+            if let Some(toml::Value::Table(t)) = table.get_mut(section.as_str()) {
+                t.remove(other);
+            }
+        }
     }
 }
 
@@ -231,13 +262,20 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
     let trocar = match (file.trocar.position_m, file.trocar.insertion_depth_m) {
         (Some(p), None) => finite3("trocar.position_m", p, at).map(Point3::from)?,
         (None, Some(d)) => {
-            if !(d.is_finite() && d >= 0.0 && d <= shaft.norm()) {
+            // The shaft's length is computed through the chain's poses: a depth written as
+            // the length (0.3 on a 0.3 m rod) may exceed it by rounding.
+            let length = shaft.norm();
+            let rounding = LENGTH_ROUNDING * length.max(1.0);
+            if !(d.is_finite() && d >= -rounding && d <= length + rounding) {
                 return Err(at.error(
                     "trocar.insertion_depth_m",
-                    format!("{d} must lie within the shaft (0 to {} m)", shaft.norm()),
+                    format!(
+                        "{d} must lie within the shaft (0 to {} m)",
+                        readable(length)
+                    ),
                 ));
             }
-            Point3::from(pe - axis * d)
+            Point3::from(pe - axis * d.clamp(0.0, length))
         }
         _ => {
             return Err(at.error(
@@ -247,12 +285,11 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         }
     };
 
-    let start_depth = {
-        let lambda = ((trocar.coords - ps).dot(&shaft) / shaft.norm_squared()).clamp(0.0, 1.0);
-        (1.0 - lambda) * shaft.norm()
-    };
+    let lambda = ((trocar.coords - ps).dot(&shaft) / shaft.norm_squared()).clamp(0.0, 1.0);
+    let start_depth = (1.0 - lambda) * shaft.norm();
+    let start_error = (trocar.coords - (ps + shaft * lambda)).norm();
     let insertion = super::safety::insertion_range(&file, shaft.norm(), start_depth, at)?;
-    let rcm_watch = super::safety::rcm_watch(&file, at)?;
+    let rcm_watch = super::safety::rcm_watch(&file, start_error, at)?;
     let teleop = super::safety::teleop(&file, at)?;
 
     let input = input(&file, dir, &axis, at)?;
@@ -314,8 +351,10 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         .collect();
     framed.push(trocar);
     let video = video_settings(&file.video, period, &framed, &trocar, at)?;
-    let (controller, acceleration) = controller_configs(c, period, r, insertion, at)?;
+    let mut notes = Vec::new();
+    let (controller, acceleration) = controller_configs(c, period, r, insertion, at, &mut notes)?;
     Ok(Scene {
+        notes,
         acceleration,
         name,
         path: path.to_path_buf(),

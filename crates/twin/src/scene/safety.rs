@@ -3,9 +3,9 @@
 use pivot_control::InsertionRange;
 
 use super::locate::Locator;
-use super::schema::SceneFile;
+use super::schema::{Level, SceneFile};
 use super::SceneError;
-use crate::rcm_watch::RcmWatch;
+use crate::rcm_watch::{Convergence, RcmWatch, MAX_START_ALARMS};
 
 /// How far from each end of the shaft the port is kept by default (m).
 pub const DEFAULT_INSERTION_MARGIN_M: f64 = 0.02;
@@ -36,7 +36,7 @@ pub(super) fn insertion_range(
             range
                 .check()
                 .map_err(|e| super::controller::located(&e, at))?;
-            if max_m > shaft_m {
+            if max_m > shaft_m * (1.0 + 1e-12) {
                 return Err(at.error(
                     key,
                     format!("max {max_m} m is beyond the shaft's length ({shaft_m:.4} m)"),
@@ -59,16 +59,45 @@ pub(super) fn insertion_range(
     Ok(range)
 }
 
-/// `controller.rcm_alarm_m`, `rcm_settling_s`, `on_rcm_lost`.
-pub(super) fn rcm_watch(file: &SceneFile, at: &Locator) -> Result<RcmWatch, SceneError> {
+/// `controller.rcm_alarm_m`, `rcm_settling_s`, `on_rcm_lost`, and the start's
+/// convergence from the model RCM error `initial_error_m` (m) at the start pose. A start
+/// more than [`MAX_START_ALARMS`] alarms off the registered point is refused, with the
+/// time its gain would need.
+pub(super) fn rcm_watch(
+    file: &SceneFile,
+    initial_error_m: f64,
+    at: &Locator,
+) -> Result<RcmWatch, SceneError> {
     let c = &file.controller;
     at.positive(&[("controller.rcm_alarm_m", c.rcm_alarm_m)])?;
     at.non_negative(&[("controller.rcm_settling_s", c.rcm_settling_s)])?;
-    Ok(RcmWatch {
+    let start = match c.level {
+        Level::Velocity => Convergence::velocity(initial_error_m, c.rcm_kp),
+        Level::Acceleration => {
+            Convergence::acceleration(initial_error_m, c.rcm_accel_kp, c.rcm_accel_kd)
+        }
+    };
+    let watch = RcmWatch {
         alarm_m: c.rcm_alarm_m,
         settling_s: c.rcm_settling_s,
         on_lost: c.on_rcm_lost,
-    })
+        start,
+    };
+    if initial_error_m > MAX_START_ALARMS * c.rcm_alarm_m {
+        return Err(at.error(
+            "robot.initial_q",
+            format!(
+                "the shaft starts {:.3} mm from the registered RCM point, more than {MAX_START_ALARMS} × \
+                 the alarm ({:.3} mm): converging would drag the port that far through the body wall \
+                 (the RCM gain would need until t = {:.2} s). Start the shaft at the port, or register \
+                 the point where it is (trocar.position_m or trocar.insertion_depth_m)",
+                initial_error_m * 1e3,
+                c.rcm_alarm_m * 1e3,
+                watch.converged_by_s()
+            ),
+        ));
+    }
+    Ok(watch)
 }
 
 /// `[teleop]`: a positive timeout and speed, addresses that parse, a sane datagram size.

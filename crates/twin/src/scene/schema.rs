@@ -250,8 +250,9 @@ pub struct ControllerSection {
     pub rcm_kp: f64,
     pub rcm_kv: f64,
     /// Velocity level: time constant (s) of the filter on the RCM error K_p feeds back
-    /// (0: none).
-    pub rcm_error_filter_s: f64,
+    /// (0: none). Unset: `DEFAULT_RCM_ERROR_FILTER_S`, shortened to 1/(4 K_p) where the
+    /// RCM gain needs it (`scene/controller.rs`).
+    pub rcm_error_filter_s: Option<f64>,
     /// K'_p, paper eq. (4).
     pub tip_gain: f64,
     /// Track only the linear part of the input twist (3 task rows).
@@ -314,7 +315,7 @@ impl Default for ControllerSection {
             period_s: 1e-3,
             rcm_kp: 10.0,
             rcm_kv: 0.0,
-            rcm_error_filter_s: 0.01,
+            rcm_error_filter_s: None,
             tip_gain: 1.0,
             translation_only: false,
             tip_angular_weight_m: 0.01,
