@@ -71,6 +71,9 @@ pub struct Options {
     pub velocity_window_only: bool,
     /// The smallest user acceleration limit of a joint (rad/s²).
     pub min_acceleration: f64,
+    /// A share of the cases starts with the shaft off the registered RCM point (drawn
+    /// from a stream of their own, so the rest of each case is as without it).
+    pub off_port: bool,
 }
 
 impl Default for Options {
@@ -78,6 +81,7 @@ impl Default for Options {
         Self {
             velocity_window_only: false,
             min_acceleration: 0.05,
+            off_port: true,
         }
     }
 }
@@ -195,9 +199,43 @@ pub fn case_with(bases: &[Base], seed: u64, index: u64, duration_s: f64, options
         o.push(format!("encoder.seed={}", rng.below(1000)));
     }
     input(&mut rng, base, duration_s, &mut o);
+    if options.off_port {
+        start_off_port(base, seed, index, physics, &mut o);
+    }
     Case {
         base: b,
         overrides: o,
+    }
+}
+
+/// The share of cases whose shaft starts off the registered point.
+const OFF_PORT_SHARE: f64 = 0.12;
+
+/// With probability `OFF_PORT_SHARE`: the RCM point registered 0.2–9 mm sideways of
+/// where the shaft passes (under the 10 mm a start may be off), and on the physics plant
+/// the cannula where the shaft really is (the registration was off, not the port).
+fn start_off_port(base: &Base, seed: u64, index: u64, physics: bool, o: &mut Vec<String>) {
+    let mut rng = Rng::seeded((seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ index) ^ 0x0ff_0207);
+    if rng.unit() >= OFF_PORT_SHARE {
+        return;
+    }
+    let scene = Scene::load(&base.path, o).expect("a generated scene loads");
+    let axis = scene.port_axis;
+    let any = nalgebra::Vector3::new(rng.normal(), rng.normal(), rng.normal());
+    let side = (any - axis * any.dot(&axis)).normalize();
+    let offset = side * log_uniform(&mut rng, 2e-4, 9e-3);
+    let p = scene.trocar.coords + offset;
+    o.retain(|s| !s.starts_with("trocar.insertion_depth_m"));
+    o.push(format!(
+        "trocar.position_m=[{:?}, {:?}, {:?}]",
+        p.x, p.y, p.z
+    ));
+    if physics {
+        let b = -offset;
+        o.push(format!(
+            "trocar.body.offset_m=[{:?}, {:?}, {:?}]",
+            b.x, b.y, b.z
+        ));
     }
 }
 

@@ -22,7 +22,7 @@ mod path_keeping;
 
 use std::io::Write;
 
-use generator::{case, Base, Case};
+use generator::{case, case_with, Base, Case, Options};
 use pivot_twin::rcm_watch::StopKind;
 use pivot_twin::{run, RunOptions, RunResult, Scene};
 
@@ -37,6 +37,16 @@ struct Outcome {
     /// Largest model RCM error from the settling time on (m).
     rcm_after_settling_m: f64,
     stopped_rcm: bool,
+    /// An RCM-loss stop in a run whose model RCM error stayed under half the alarm from
+    /// start to rest (a false stop). A stop predicted from a short RCM task whose error
+    /// then keeps growing in the stop was no false alarm, even if it stayed under half the
+    /// alarm when the loss was called.
+    false_stop: bool,
+    /// Stopped for an RCM loss in the first period.
+    stopped_at_start: bool,
+    /// The rule before issue 26 (the RCM task not met in any period, or the error above
+    /// the alarm after 0.5 s) would have stopped the case (with `on_rcm_lost = "stop"`).
+    old_rule_stop: bool,
     insertion: InsertionBeyond,
 }
 
@@ -94,7 +104,7 @@ fn check(bases: &[Base], c: &Case) -> Result<Outcome, String> {
             ));
         }
         let w = &scene.rcm_watch;
-        if trace.t_s[k] >= w.settling_s && e > w.alarm_m {
+        if trace.t_s[k] >= w.converged_by_s() && e > w.alarm_m {
             let tk = trace.t_s[k];
             let covered = summary
                 .rcm
@@ -108,11 +118,21 @@ fn check(bases: &[Base], c: &Case) -> Result<Outcome, String> {
             }
         }
     }
+    let w = &scene.rcm_watch;
+    let first_event = summary.rcm.lost.first();
+    let stopped_rcm = summary.stop_kind == Some(StopKind::RcmLost);
+    let old_rule = (0..trace.len()).any(|k| {
+        trace.status[k][0] != pivot_sns::TaskStatus::Met
+            || (trace.t_s[k] >= 0.5 && trace.rcm_error_m[k] > w.alarm_m)
+    });
     Ok(Outcome {
+        false_stop: stopped_rcm && summary.rcm.model_max_m < 0.5 * w.alarm_m,
+        stopped_at_start: stopped_rcm && first_event.is_some_and(|e| e.start_s == 0.0),
+        old_rule_stop: old_rule && w.on_lost == pivot_twin::rcm_watch::OnRcmLost::Stop,
         periods: trace.len(),
         rcm_events: summary.rcm.lost.len(),
         rcm_after_settling_m: summary.rcm.after_settling_max_m,
-        stopped_rcm: summary.stop_kind == Some(StopKind::RcmLost),
+        stopped_rcm,
         insertion,
     })
 }
@@ -166,17 +186,30 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, strict_insert
             )),
             _ => Ok(o),
         });
+        let replay = || {
+            let sets: Vec<String> = c.overrides.iter().map(|o| format!("--set '{o}'")).collect();
+            format!(
+                "pivot run {} {}",
+                bases[c.base].path.display(),
+                sets.join(" ")
+            )
+        };
         match result {
-            Ok(o) => outcomes.push(o),
-            Err(e) => {
-                let sets: Vec<String> =
-                    c.overrides.iter().map(|o| format!("--set '{o}'")).collect();
-                failures.push(format!(
-                    "case {i}: {e}\n  pivot run {} {}",
-                    bases[c.base].path.display(),
-                    sets.join(" ")
-                ));
+            Ok(o) => {
+                if o.false_stop || o.stopped_at_start {
+                    failures.push(format!(
+                        "case {i}: an RCM-loss stop {} (false stop)\n  {}",
+                        if o.stopped_at_start {
+                            "at t = 0"
+                        } else {
+                            "with the error under half the alarm"
+                        },
+                        replay()
+                    ));
+                }
+                outcomes.push(o);
             }
+            Err(e) => failures.push(format!("case {i}: {e}\n  {}", replay())),
         }
     }
     let mut after: Vec<f64> = outcomes.iter().map(|o| o.rcm_after_settling_m).collect();
@@ -209,6 +242,16 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, strict_insert
             percentile(&after, 50.0),
         );
     }
+    let count = |f: fn(&Outcome) -> bool| outcomes.iter().filter(|o| f(o)).count();
+    println!(
+        "seed {seed}: stopped for an RCM loss: {} of {} ({} at t = 0, {} with the error under half the alarm throughout); \
+         the rule before issue 26 would have stopped {}",
+        count(|o| o.stopped_rcm),
+        outcomes.len(),
+        count(|o| o.stopped_at_start),
+        count(|o| o.false_stop),
+        count(|o| o.old_rule_stop),
+    );
     assert!(
         failures.is_empty(),
         "{} of the cases failed:\n{}",
@@ -239,6 +282,16 @@ fn limits_and_port_hold_on_many_random_scenes() {
     family(1200, 0..count, 2.0, true);
 }
 
+/// A case of the large family as it was found: drawn before some starts were moved off
+/// the port, so without that draw.
+fn as_found(bases: &[Base], seed: u64, index: u64) -> Case {
+    let options = Options {
+        off_port: false,
+        ..Options::default()
+    };
+    case_with(bases, seed, index, 2.0, options)
+}
+
 /// Case 666 of the large family on the joint-space arm (acceleration level, T = 0.52 ms):
 /// a link driven into the cannula met it as an infinite mass, Rapier separated them with
 /// a 37 kN impulse, and fed back to the wrist's light joints it made the arm diverge to a
@@ -247,7 +300,7 @@ fn limits_and_port_hold_on_many_random_scenes() {
 #[test]
 fn a_link_driven_into_the_cannula_does_not_blow_up_the_joint_space_arm() {
     let bases = Base::both();
-    let mut c = case(&bases, 1200, 666, 2.0);
+    let mut c = as_found(&bases, 1200, 666);
     c.overrides.push("physics.arm=\"joint-space\"".into());
     if let Err(e) = check(&bases, &c) {
         panic!("case 666 on the joint-space arm: {e}");
@@ -263,7 +316,7 @@ fn a_link_driven_into_the_cannula_does_not_blow_up_the_joint_space_arm() {
 #[test]
 fn the_synchronized_stop_holds_when_it_leaves_the_rcm_short() {
     let bases = Base::both();
-    let c = case(&bases, 1200, 404, 2.0);
+    let c = as_found(&bases, 1200, 404);
     match check(&bases, &c) {
         Ok(o) => assert!(
             o.rcm_after_settling_m < 1e-3,
