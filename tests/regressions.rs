@@ -216,3 +216,94 @@ fn a_real_loss_still_stops() {
     let first = r.summary.rcm.lost.first().expect("an event");
     assert!(first.max_m > 0.5 * scene.rcm_watch.alarm_m || first.end_s.is_none());
 }
+
+/// The tip's position (base frame, m) in every period: from the plant's joints where the
+/// plant reports them, else from the command (the ideal plant follows it exactly).
+fn tip_positions(scene: &Scene, r: &RunResult) -> Vec<nalgebra::Point3<f64>> {
+    let tr = &r.trace;
+    let n = tr.joints;
+    let q = if tr.q_true.is_empty() {
+        &tr.q_cmd
+    } else {
+        &tr.q_true
+    };
+    let mut data = scene.chain.new_data();
+    (0..tr.len())
+        .map(|k| {
+            scene
+                .chain
+                .forward_kinematics(&q[k * n..(k + 1) * n], &mut data)
+                .unwrap();
+            let pose = data.link_pose(scene.chain.tip());
+            nalgebra::Point3::from(pose.translation.vector)
+        })
+        .collect()
+}
+
+/// The first period from which the tip command is zero to the end.
+fn still_from(r: &RunResult) -> usize {
+    let tr = &r.trace;
+    (0..tr.len())
+        .rev()
+        .find(|&k| tr.twist_cmd[k].norm() > 0.0)
+        .map_or(0, |k| k + 1)
+}
+
+/// How long the tip may take to come to rest once the command is zero (s): the scene's
+/// slowest joint braking from its top speed takes longer, but the tip here moves at a few
+/// mm/s when the command ends.
+const TIP_STOP_S: f64 = 0.5;
+
+/// A 6-D tip task on the 9-DoF arm with five joints in narrow ranges: the tip task fits
+/// at no scale in almost every period. The tip wandered at 2–10 mm/s after the command
+/// went to zero at t = 3.66 s, one episode of 8.4 mm. Now at rest within its stopping
+/// time on the ideal plant and the joint-space arm, drifting under 0.2 mm to the end (0.04
+/// and 0.15 mm); on the physics plant the run's note names the pinned joints.
+#[test]
+fn drift_when_still_holds_the_tip_still() {
+    for plant in [
+        &["plant=\"ideal\""][..],
+        &["physics.arm=\"joint-space\""][..],
+    ] {
+        let (scene, r) = run_scene("drift-when-still", plant);
+        assert_no_crossing(&scene, &r);
+        let tip = tip_positions(&scene, &r);
+        let rest = still_from(&r) + (TIP_STOP_S / scene.controller.period_s) as usize;
+        assert!(
+            rest < tip.len(),
+            "{plant:?}: the command never went to zero"
+        );
+        let drift = tip[rest..]
+            .iter()
+            .map(|p| (p - tip[rest]).norm())
+            .fold(0.0, f64::max);
+        assert!(drift < 0.2e-3, "{plant:?}: the tip drifted {drift} m");
+        // On the physics plant the tip task fits at no scale in almost every period (on
+        // the ideal plant only in the turns of the command).
+        if scene.physics.is_some() {
+            let note = r.summary.notes.join("\n");
+            assert!(
+                note.contains("joint_3 (") && note.contains("fit at no scale"),
+                "{note}"
+            );
+            assert!(r.summary.tip.infeasible_share > 0.9);
+        }
+    }
+}
+
+/// The same scene on Rapier's multibody: the model RCM error does not converge (0.58 mm
+/// rms) because one solver iteration leaves the joint motors lagging their commands
+/// (0.47 mrad at most), and the RCM feedback chases that lag with most joints held at a
+/// bound. With 16 iterations the lag and the error fall by an order of magnitude.
+#[test]
+fn drift_when_still_on_the_multibody_is_its_tracking_lag() {
+    let (_, one) = run_scene("drift-when-still", &[]);
+    let (_, many) = run_scene("drift-when-still", &["physics.solver_iterations=16"]);
+    let (e1, e16) = (one.summary.rcm.model_rms_m, many.summary.rcm.model_rms_m);
+    let (l1, l16) = (
+        one.trace.tracking_error_rad.0,
+        many.trace.tracking_error_rad.0,
+    );
+    assert!(e1 > 3e-4 && e16 < 0.2 * e1, "RCM rms {e1} m, {e16} m");
+    assert!(l16 < 0.5 * l1, "tracking lag {l1} rad, {l16} rad");
+}

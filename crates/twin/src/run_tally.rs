@@ -7,7 +7,9 @@ use pivot_physics::PortMeasurement;
 use pivot_sns::TaskStatus;
 
 use crate::path_summary::PathKeeping;
-use crate::tally::{Episodes, Histogram, Oscillations, Peak, SquareSum, OSCILLATION_WINDOW_S};
+use crate::tally::{
+    Episodes, Histogram, Oscillations, Peak, SquareSum, StatusFlips, OSCILLATION_WINDOW_S,
+};
 
 /// The summary's figures, accumulated period by period (see `summary.rs` for their
 /// meaning): what lets a summary be written without every row in memory.
@@ -41,6 +43,7 @@ pub struct RunTally {
     pub insertion_max_m: f64,
     pub insertion_limited_periods: usize,
     pub oscillations: [Oscillations; 2],
+    pub status_flips: [StatusFlips; 2],
     /// Controller step wall times (µs).
     pub solve_us: Histogram,
     /// Physics plant: the measured port offset, contact force and cannula displacement.
@@ -87,6 +90,7 @@ impl RunTally {
             insertion_max_m: 0.0,
             insertion_limited_periods: 0,
             oscillations: [Oscillations::default(); 2],
+            status_flips: [StatusFlips::default(); 2],
             solve_us: Histogram::new(),
             offset: Peak::default(),
             offset_square: SquareSum::default(),
@@ -157,6 +161,7 @@ impl RunTally {
                 TaskStatus::Met => {}
             }
             self.oscillations[task].add(scale[task], t, OSCILLATION_WINDOW_S);
+            self.status_flips[task].add(status[task]);
         }
         self.periods_with_saturation += usize::from(saturated != 0);
         for (j, c) in self.saturated_per_joint.iter_mut().enumerate() {

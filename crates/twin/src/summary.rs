@@ -170,6 +170,9 @@ pub struct Tip {
     pub deviation_rms_rad: f64,
     pub commanded_path_m: f64,
     pub achieved_path_m: f64,
+    /// The share of periods (0 to 1) whose tip task fit at no scale: the command was
+    /// the closest the box allows, not the commanded direction.
+    pub infeasible_share: f64,
     /// Direction kept, off-direction episodes, frozen periods (see `path_summary`).
     #[serde(flatten)]
     pub path: PathKeeping,
@@ -183,6 +186,10 @@ pub struct Scaling {
     pub scaled_periods: Vec<usize>,
     pub infeasible_periods: Vec<usize>,
     pub conflict_periods: Vec<usize>,
+    /// Per task: periods whose status differs from the period before, and the longest
+    /// run of consecutive such periods (chatter between box corners).
+    pub status_flips: Vec<usize>,
+    pub longest_flip_run: Vec<usize>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -209,6 +216,47 @@ pub struct RunFacts<'a> {
     pub notes: Vec<String>,
 }
 
+/// Above this share of periods, a tip task that fits at no scale is a note of the run.
+const PINNED_SHARE: f64 = 0.5;
+
+/// When the tip task fit at no scale in most periods: which joints were held at a bound
+/// in most of them (the free joints left too few to hold the tip and the RCM together).
+fn pinned_note(
+    infeasible_share: f64,
+    saturated_per_joint: &[usize],
+    joints: &[String],
+    steps: usize,
+) -> Option<String> {
+    if infeasible_share <= PINNED_SHARE {
+        return None;
+    }
+    let share = |c: usize| c as f64 / steps.max(1) as f64;
+    let pinned: Vec<String> = saturated_per_joint
+        .iter()
+        .zip(joints)
+        .filter(|(&c, _)| share(c) > PINNED_SHARE)
+        .map(|(&c, name)| format!("{name} ({:.0} %)", 100.0 * share(c)))
+        .collect();
+    let head = format!(
+        "the tip task fit at no scale in {:.0} % of periods",
+        100.0 * infeasible_share
+    );
+    Some(if pinned.is_empty() {
+        format!(
+            "{head}, with no joint held at a bound in most periods: the joints' speed or \
+             acceleration limits are too low for the command, or the chain too short for \
+             the tasks"
+        )
+    } else {
+        format!(
+            "{head}; joints held at a bound in most periods: {} — too few joints are left \
+             free to hold the tip and the RCM together (widen their ranges or command fewer \
+             tip directions)",
+            pinned.join(", ")
+        )
+    })
+}
+
 impl Summary {
     /// The summary of a run from its trace's tally (every period, whether or not the
     /// trace kept its row).
@@ -226,7 +274,17 @@ impl Summary {
             scaled_periods: tally.scaled_periods.to_vec(),
             infeasible_periods: tally.infeasible_periods.to_vec(),
             conflict_periods: tally.conflict_periods.to_vec(),
+            status_flips: tally.status_flips.iter().map(|f| f.flips).collect(),
+            longest_flip_run: tally.status_flips.iter().map(|f| f.longest_run).collect(),
         };
+        let infeasible_share = tally.infeasible_periods[1] as f64 / steps.max(1) as f64;
+        let mut notes = facts.notes;
+        notes.extend(pinned_note(
+            infeasible_share,
+            &tally.saturated_per_joint,
+            &facts.joints,
+            steps,
+        ));
         let per_joint = tally.saturated_per_joint.clone();
         let measured = trace.measured();
         let estop: Vec<EstopEvent> = tally
@@ -243,7 +301,7 @@ impl Summary {
         let estop_rcm_max = estop.iter().fold(0.0f64, |m, e| m.max(e.rcm_max_m));
         let v = &trace.violations;
         Summary {
-            notes: facts.notes,
+            notes,
             scene: facts.scene.to_string(),
             scene_file: facts.scene_file.to_string(),
             completed: facts.stopped.is_none() && steps == facts.planned_steps,
@@ -297,6 +355,7 @@ impl Summary {
                 deviation_rms_rad: tally.deviation_square.rms(),
                 commanded_path_m: tally.commanded_path_m,
                 achieved_path_m: tally.achieved_path_m,
+                infeasible_share,
                 path: tally.path,
             },
             scaling,

@@ -134,6 +134,37 @@ impl Oscillations {
     }
 }
 
+/// Changes of a task's status (met, scaled, infeasible, conflict) from one period to the
+/// next, and the longest run of periods that each changed it: chatter between two box
+/// corners shows as long runs, a clean entry into and out of saturation as runs of one.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StatusFlips {
+    last: Option<u8>,
+    run: usize,
+    pub flips: usize,
+    pub longest_run: usize,
+}
+
+impl StatusFlips {
+    pub fn add(&mut self, status: pivot_sns::TaskStatus) {
+        use pivot_sns::TaskStatus::*;
+        let kind = match status {
+            Met => 0,
+            Scaled(_) => 1,
+            Infeasible => 2,
+            Conflict => 3,
+        };
+        if self.last.is_some_and(|l| l != kind) {
+            self.flips += 1;
+            self.run += 1;
+            self.longest_run = self.longest_run.max(self.run);
+        } else {
+            self.run = 0;
+        }
+        self.last = Some(kind);
+    }
+}
+
 /// Median, 99th percentile and maximum of a sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Spread {
@@ -227,6 +258,27 @@ impl Histogram {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn status_flips_count_changes_and_their_longest_run() {
+        use pivot_sns::TaskStatus::{Infeasible, Met, Scaled};
+        let mut f = StatusFlips::default();
+        // Met, then chatter met/scaled four times, then a held infeasible stretch.
+        for s in [
+            Met,
+            Met,
+            Scaled(0.5),
+            Met,
+            Scaled(0.4),
+            Met,
+            Met,
+            Infeasible,
+            Infeasible,
+        ] {
+            f.add(s);
+        }
+        assert_eq!((f.flips, f.longest_run), (5, 4));
+    }
 
     #[test]
     fn peaks_sums_and_episodes_fold_in_order() {
