@@ -437,8 +437,10 @@ fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
     assert!(tip["max_off_path_m"].as_f64().unwrap() <= 2e-4);
     let min_scale = summary["scaling"]["min_scale"][1].as_f64().unwrap();
     assert!(min_scale < 0.9, "the scale barely moved: {min_scale}");
-    // It recovers: the last scaled period is well before the end.
-    let last = scaled.iter().rposition(|&s| s).unwrap();
+    // It recovers: the last long scaled episode (as above) ends well before the end. (Short
+    // dips may come later: at 9.77 s joint 1 brakes onto its lower limit and joint 7's
+    // window scales the tip for 6 periods.)
+    let last = long.iter().map(|&(_, b)| b).max().unwrap();
     assert!(
         t[last] < t[t.len() - 1] - 0.5,
         "still scaled at {}",

@@ -14,9 +14,9 @@ pub enum TaskStatus {
     /// reported residual says how far off it is.
     Conflict,
     /// Dropped this period: no scale, not even 0, fits the limits given the tasks above.
-    /// Proven by the exact LP for the primary task; for lower tasks it is the SNS
-    /// saturation sequence's verdict (the LP is not run for them: see
-    /// [`crate::SolverConfig::exact_scale`]).
+    /// Proven by the exact LP for every task of full row rank (with
+    /// [`crate::SolverConfig::exact_scale`], the default); otherwise the SNS saturation
+    /// sequence's verdict.
     Infeasible,
 }
 

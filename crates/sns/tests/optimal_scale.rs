@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{lp_primary_scale, lp_primary_scale_with_bias, solve};
+use common::{lp_primary_scale, lp_primary_scale_with_bias, lp_second_scale, solve};
 use nalgebra::DVector;
 use pivot_sns::Task;
 use pivot_sns::{Solver, TaskStatus};
@@ -61,6 +61,61 @@ fn check_against_lp(n: usize, rows: &[usize], seed: u64, wanted: usize) {
     assert!(
         lp_runs <= greedy_missed + checked / 20,
         "LP solved {lp_runs} times for {greedy_missed} greedy misses in {checked} problems"
+    );
+}
+
+/// A lower task is dropped only when no scale fits it, by the LP "max s₂: J₁ q̇ = ẋ₁,
+/// J₂ q̇ = s₂ ẋ₂, q̇ in the box" solved independently, on seeded 9-joint problems whose
+/// primary task is met. The greedy SNS sequence alone drops some of them wrongly (it
+/// saturates the joint that limits the scale first, which can leave the free joints unable
+/// to meet the task at any scale where another set could): on paper-velocity that was the
+/// tip reported infeasible for 42 periods while joint 7 was held at its acceleration
+/// window. A regression test: it fails when only the primary task's infeasibility is
+/// confirmed by the LP (tried).
+#[test]
+fn a_lower_task_is_dropped_only_when_no_scale_fits() {
+    let mut rng = Rng::seeded(91);
+    let mut solver = Solver::default();
+    let mut greedy_only = Solver::new(pivot_sns::SolverConfig {
+        exact_scale: false,
+        ..Default::default()
+    });
+    let (mut fitting, mut greedy_dropped) = (0, 0);
+    for _ in 0..15_000 {
+        let speed = rng.uniform(2.0, 12.0);
+        let p = rng.stack_problem(9, &[2, 6], speed);
+        let sol = solve(&mut solver, &p);
+        if sol.tasks[0].status != TaskStatus::Met {
+            continue;
+        }
+        let lp = lp_second_scale(
+            &p.jacobians[0],
+            &p.targets[0],
+            &p.jacobians[1],
+            &p.targets[1],
+            &p.lo,
+            &p.hi,
+        );
+        let t = sol.tasks[1];
+        match lp {
+            Some(s) => {
+                fitting += 1;
+                assert!(
+                    t.status != TaskStatus::Infeasible,
+                    "the LP fits the lower task at scale {s}, the solver dropped it"
+                );
+                greedy_dropped += usize::from(
+                    solve(&mut greedy_only, &p).tasks[1].status == TaskStatus::Infeasible,
+                );
+            }
+            None => assert_eq!(t.status, TaskStatus::Infeasible, "no scale fits: {t:?}"),
+        }
+    }
+    println!("{fitting} lower tasks that fit; the greedy sequence alone dropped {greedy_dropped}");
+    assert!(fitting > 600, "only {fitting} lower tasks that fit");
+    assert!(
+        greedy_dropped > 0,
+        "no problem where the greedy sequence drops a fitting task"
     );
 }
 

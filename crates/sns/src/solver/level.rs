@@ -300,12 +300,14 @@ impl Workspace {
             Some(s) if s < 1.0 && full_rank => self.certified_optimal(m, r, lo, hi),
             _ => false,
         };
-        // The primary task's scale is always made exact. Below it, confirming that no
-        // scale fits costs a full LP phase 1 and is common, so a lower task the greedy
-        // drops stays dropped; an uncertified scaled answer still goes to the LP.
-        let primary = self.locked == 0;
+        // Every level's scale is made exact. A task the greedy sequence drops goes to the
+        // LP too, lower ones included: the sequence saturates the joint that limits the
+        // scale first, which can leave the free joints unable to meet the task at any
+        // scale where another set could (paper-velocity's tip, 42 periods "infeasible"
+        // with joint 7 held at its acceleration window; `optimal_scale.rs`). An
+        // uncertified scaled answer goes to the LP as well.
         let needs_lp = match scale {
-            None => primary,
+            None => true,
             Some(s) => s < 1.0 && !certified,
         };
         if config.exact_scale && full_rank && needs_lp {

@@ -131,9 +131,8 @@ pub struct SolverConfig {
     /// λ_max: the damping reached as a singular value goes to zero.
     pub damping_max: f64,
     /// Make scales exact: a greedy answer that the KKT check cannot certify goes to an
-    /// exact LP, whose scale is taken when larger. For the primary task this includes a
-    /// greedy "infeasible"; for lower tasks a dropped task is not LP-checked (see
-    /// [`crate::TaskStatus::Infeasible`]).
+    /// exact LP, whose scale is taken when larger; so does a greedy "infeasible", at every
+    /// level (see [`crate::TaskStatus::Infeasible`]).
     pub exact_scale: bool,
     /// A task counts as achieved when |J q̇ − s ẋ|∞ ≤ this × max(1, |ẋ|∞).
     pub residual_tolerance: f64,

@@ -43,6 +43,39 @@ pub fn lp_primary_scale_with_bias(
     lp.solve().ok().map(|sol| sol.objective())
 }
 
+/// max s₂ subject to J₁ q̇ = ẋ₁ (the primary task met), J₂ q̇ = s₂ ẋ₂, lo ≤ q̇ ≤ hi,
+/// 0 ≤ s₂ ≤ 1, solved by minilp. None when even s₂ = 0 is infeasible.
+pub fn lp_second_scale(
+    j1: &DMatrix<f64>,
+    dx1: &DVector<f64>,
+    j2: &DMatrix<f64>,
+    dx2: &DVector<f64>,
+    lo: &[f64],
+    hi: &[f64],
+) -> Option<f64> {
+    let mut lp = Problem::new(OptimizationDirection::Maximize);
+    let s = lp.add_var(1.0, (0.0, 1.0));
+    let dq: Vec<_> = (0..j1.ncols())
+        .map(|i| lp.add_var(0.0, (lo[i], hi[i])))
+        .collect();
+    for (j, dx, scaled) in [(j1, dx1, false), (j2, dx2, true)] {
+        for r in 0..j.nrows() {
+            let mut terms: Vec<(minilp::Variable, f64)> = dq
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (v, j[(r, i)]))
+                .collect();
+            if scaled {
+                terms.push((s, -dx[r]));
+                lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, 0.0);
+            } else {
+                lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, dx[r]);
+            }
+        }
+    }
+    lp.solve().ok().map(|sol| sol.objective())
+}
+
 /// Pseudo-inverse of a full-row-rank matrix, Aᵀ (A Aᵀ)⁻¹ by LU. (nalgebra's SVD-based
 /// `pseudo_inverse` was seen off by 1e-7 relative on well-conditioned 6×12 products, too
 /// coarse for a reference.)

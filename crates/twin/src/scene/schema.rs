@@ -270,7 +270,8 @@ pub struct ControllerSection {
     /// Damped least squares: singular-value threshold ε and largest damping λ.
     pub damping_threshold: f64,
     pub damping_max: f64,
-    /// Exact (LP-certified) primary-task scale.
+    /// LP-certified scales: the largest primary scale, and no task dropped that a scale
+    /// fits.
     pub exact_scale: bool,
     /// Acceleration level: `"extended"` (Algorithm 1) or `"original"` (eqs. (5)–(6)).
     pub acceleration_box: AccelerationBox,
