@@ -307,3 +307,34 @@ fn drift_when_still_on_the_multibody_is_its_tracking_lag() {
     assert!(e1 > 3e-4 && e16 < 0.2 * e1, "RCM rms {e1} m, {e16} m");
     assert!(l16 < 0.5 * l1, "tracking lag {l1} rad, {l16} rad");
 }
+
+/// Acceleration level on the multibody (a 4 mm/s helix, 4 ms period, 2 solver
+/// iterations): the tip task reported `met` while the commanded tip velocity was 50–60°
+/// off the command in every moving period, 33 mm of drift, because the twist gap was
+/// closed on the measured joint velocity, which trails the command. Closed on the
+/// command's own velocity it keeps the direction as the ideal plant does.
+#[test]
+fn acceleration_helix_on_the_multibody_keeps_its_direction() {
+    let (scene, r) = run_scene("acceleration-helix-physics", &[]);
+    assert_no_crossing(&scene, &r);
+    let tip = &r.summary.tip;
+    let share = tip.path.off_direction_periods as f64 / tip.path.moving_periods.max(1) as f64;
+    assert!(
+        share < 0.01 && tip.path.max_off_path_m < 1e-3,
+        "{} of {} moving periods off direction, {} m",
+        tip.path.off_direction_periods,
+        tip.path.moving_periods,
+        tip.path.max_off_path_m
+    );
+    let (_, paper) = run_scene(
+        "acceleration-helix-physics",
+        &["controller.tip_feedback=\"measured\""],
+    );
+    let p = &paper.summary.tip.path;
+    assert!(
+        p.off_direction_periods as f64 > 0.9 * p.moving_periods as f64,
+        "{} of {}",
+        p.off_direction_periods,
+        p.moving_periods
+    );
+}

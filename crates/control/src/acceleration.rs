@@ -56,12 +56,33 @@ pub struct AccelerationConfig {
     pub synchronized_stop: bool,
     /// What the tip does when its full command cannot be realized.
     pub tip_infeasible: TipInfeasible,
+    /// Which joint velocity the tip task's twist gap K'_p input − J q̇ is closed on.
+    pub tip_feedback: TipFeedback,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
     pub insertion: Option<InsertionRange>,
     pub shaft_start: String,
     pub shaft_end: String,
     pub tip: String,
+}
+
+/// Which joint velocity q̇ the acceleration-level tip task closes its twist gap on.
+///
+/// A joint-position-actuated arm follows the command with a lag: its measured velocity
+/// trails the commanded one. Closing the gap on the measured velocity makes the command
+/// chase that lag: each period it adds what the plant has not yet done, and the commanded
+/// twist leaves the command's direction (50–60° on a 4 mm/s helix whose multibody tracks
+/// to 0.26 mrad) while the task reports `met`. The controller's own commanded velocity is
+/// what it integrates and sends; closing the gap on it keeps the commanded twist on the
+/// command whatever the plant's lag, and the plant follows the command as at velocity
+/// level. On a plant without lag the two are the same.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TipFeedback {
+    /// The velocity the controller commanded (and integrates).
+    #[default]
+    Command,
+    /// The measured joint velocity, as the paper writes the task.
+    Measured,
 }
 
 /// How the robot brakes when the RCM task is infeasible (or the look-ahead holds it).
@@ -246,11 +267,15 @@ impl AccelerationController {
             &mut st.b_rcm,
         )?;
         let t = self.config.period_s;
+        let dq_tip: &[f64] = match self.config.tip_feedback {
+            TipFeedback::Command => &self.dq,
+            TipFeedback::Measured => dq_measured,
+        };
         st.tip.evaluate_acceleration(
             &st.chain,
             &st.data,
             input_twist,
-            dq_measured,
+            dq_tip,
             self.config.tip_accel_gain,
             &mut st.j_tip,
             &mut st.x_tip,
@@ -287,7 +312,7 @@ impl AccelerationController {
                 } else {
                     0.0
                 };
-                let now = st.tip.achieved(dq_measured);
+                let now = st.tip.achieved(dq_tip);
                 // Moving along the shaft faster than the range's braking envelope allows
                 // while the tasks fall short: an insertion runaway, braked as an e-stop
                 // (issue 12, case 606: saturated joints drove the shaft in at 0.5 m/s).
@@ -320,7 +345,7 @@ impl AccelerationController {
             // Scale the commanded twist, not the acceleration: the gap term −K_a J q̇ moves
             // into the unscaled part, so scale 0 brakes the tip to rest at the rate K_a
             // (the paper's form, kept by "release", coasts at scale 0 instead).
-            let now = st.tip.achieved(dq_measured);
+            let now = st.tip.achieved(dq_tip);
             let gain = self.config.tip_accel_gain;
             for r in 0..st.x_tip.len() {
                 st.x_tip[r] += gain * now[r];

@@ -20,7 +20,7 @@ mod stack;
 mod tip_stop;
 
 pub use acceleration::{
-    AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind,
+    AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind, TipFeedback,
 };
 pub use config_rules::{
     check_period, ConfigError, Rule, MAX_ANGULAR_WEIGHT_M, MAX_LOOK_AHEAD, MAX_SCALE_GAIN,

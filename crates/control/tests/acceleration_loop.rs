@@ -6,7 +6,6 @@
 mod common;
 
 use common::{acceleration_config, chain, port_at_q0, tight_joint_1, urdf_limits, Q0, T};
-use nalgebra::Vector6;
 use pivot_control::{AccelerationConfig, AccelerationController, EstopKind};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
@@ -50,10 +49,7 @@ fn run_with(
     let mut stop_start: Option<Vec<f64>> = None;
     for k in 0..(seconds / T).round() as usize {
         let t = k as f64 * T;
-        let phase = std::f64::consts::TAU * hz * t;
-        let ramp = (t / 0.5).min(1.0);
-        let v = (u * -phase.sin() + w * phase.cos()) * (std::f64::consts::TAU * hz * r * ramp);
-        let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        let twist = common::lateral_circle(&u, &w, t, r, hz);
         let rep = ctl.step(&q, &dq, &trocar, &twist).unwrap();
         for i in 0..9 {
             let l = &check[i];

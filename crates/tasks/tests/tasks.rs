@@ -217,15 +217,13 @@ fn acceleration_tasks_bias_is_the_derivative_of_the_task_velocity() {
         let (mut jr, mut xr, mut br) = (DMatrix::zeros(2, n), DVector::zeros(2), DVector::zeros(2));
         let st = rcm
             .evaluate_acceleration(
-                &chain, &mut data, &trocar, &dq, gains, &mut jr, &mut xr, &mut br,
+                &chain, &data, &trocar, &dq, gains, &mut jr, &mut xr, &mut br,
             )
             .unwrap();
         let (mut jt, mut xt, mut bt) = (DMatrix::zeros(6, n), DVector::zeros(6), DVector::zeros(6));
         let input = Vector6::new(0.01, -0.02, 0.03, 0.1, 0.0, -0.1);
-        tip.evaluate_acceleration(
-            &chain, &mut data, &input, &dq, 7.0, &mut jt, &mut xt, &mut bt,
-        )
-        .unwrap();
+        tip.evaluate_acceleration(&chain, &data, &input, &dq, 7.0, &mut jt, &mut xt, &mut bt)
+            .unwrap();
         let ddq_v = DVector::from_column_slice(&ddq);
         let dq_v = DVector::from_column_slice(&dq);
         // Velocities of the port point (λ held), projected on i, m, and of the tip.

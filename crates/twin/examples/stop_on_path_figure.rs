@@ -66,6 +66,7 @@ fn main() {
                 "controller.estop=\"on-path\"",
                 "controller.synchronized_stop=true",
                 "controller.tip_infeasible=\"stop\"",
+                "controller.tip_feedback=\"command\"",
             ],
         ),
     );

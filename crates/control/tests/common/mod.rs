@@ -1,7 +1,7 @@
 //! The robot, limits and controller settings shared by the controller tests.
 #![allow(dead_code)]
 
-use pivot_control::{AccelerationConfig, ControllerConfig, EstopKind, TipInfeasible};
+use pivot_control::{AccelerationConfig, ControllerConfig, EstopKind, TipFeedback, TipInfeasible};
 use pivot_kinematics::Chain;
 use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
@@ -80,6 +80,7 @@ pub fn acceleration_config(box_kind: AccelerationBoxKind, look_ahead: usize) -> 
         estop: EstopKind::PerJoint,
         synchronized_stop: false,
         tip_infeasible: TipInfeasible::Release,
+        tip_feedback: TipFeedback::Measured,
         solver: SolverConfig::default(),
         insertion: None,
         shaft_start: "shaft_start_link".into(),
@@ -106,4 +107,20 @@ pub fn port_at_q0(
     let u = axis.cross(&nalgebra::Vector3::z()).normalize();
     let w = axis.cross(&u);
     (nalgebra::Point3::from(pe - axis * 0.1), u, w)
+}
+
+/// The tip twist (linear only) at `t_s` of a lateral circle of radius `r_m` in the plane of
+/// `u` and `w`, `hz` laps per second, its speed ramped up over the first 0.5 s.
+#[allow(dead_code)]
+pub fn lateral_circle(
+    u: &nalgebra::Vector3<f64>,
+    w: &nalgebra::Vector3<f64>,
+    t_s: f64,
+    r_m: f64,
+    hz: f64,
+) -> nalgebra::Vector6<f64> {
+    let phase = std::f64::consts::TAU * hz * t_s;
+    let ramp = (t_s / 0.5).min(1.0);
+    let v = (u * -phase.sin() + w * phase.cos()) * (std::f64::consts::TAU * hz * r_m * ramp);
+    nalgebra::Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0)
 }

@@ -42,6 +42,23 @@ impl From<EstopKey> for pivot_control::EstopKind {
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
+pub enum TipFeedbackKey {
+    #[default]
+    Command,
+    Measured,
+}
+
+impl From<TipFeedbackKey> for pivot_control::TipFeedback {
+    fn from(k: TipFeedbackKey) -> Self {
+        match k {
+            TipFeedbackKey::Command => Self::Command,
+            TipFeedbackKey::Measured => Self::Measured,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
 pub enum ArmModelKey {
     JointSpace,
     #[default]

@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-pub use super::policy_keys::{ArmModelKey, ContactModelKey, EstopKey, TipInfeasibleKey};
+pub use super::policy_keys::{
+    ArmModelKey, ContactModelKey, EstopKey, TipFeedbackKey, TipInfeasibleKey,
+};
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -297,6 +299,9 @@ pub struct ControllerSection {
     /// Acceleration level e-stop: `"on-path"` (joints brake together, RCM held) or
     /// `"per-joint"` (the paper's: each joint as hard as it can).
     pub estop: EstopKey,
+    /// Acceleration level: the joint velocity the tip task closes its gap on, `"command"`
+    /// (the controller's own) or `"measured"` (the paper's).
+    pub tip_feedback: TipFeedbackKey,
     /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
     pub allow_task_conflict: bool,
 }
@@ -337,6 +342,7 @@ impl Default for ControllerSection {
             synchronized_stop: true,
             tip_infeasible: TipInfeasibleKey::Stop,
             estop: EstopKey::OnPath,
+            tip_feedback: TipFeedbackKey::Command,
             allow_task_conflict: false,
         }
     }
