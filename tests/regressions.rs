@@ -254,11 +254,14 @@ fn still_from(r: &RunResult) -> usize {
 /// mm/s when the command ends.
 const TIP_STOP_S: f64 = 0.5;
 
-/// A 6-D tip task on the 9-DoF arm with five joints in narrow ranges: the tip task fits
-/// at no scale in almost every period. The tip wandered at 2–10 mm/s after the command
-/// went to zero at t = 3.66 s, one episode of 8.4 mm. Now at rest within its stopping
-/// time on the ideal plant and the joint-space arm, drifting under 0.2 mm to the end (0.04
-/// and 0.15 mm); on the physics plant the run's note names the pinned joints.
+/// A 6-D tip task on the 9-DoF arm with five joints in narrow ranges: on the physics plant
+/// the tip task fits at no scale in almost every period. The reproduction reports the tip
+/// moving at 2–10 mm/s after the command goes to zero at t = 3.66 s; that is the
+/// *commanded* tip twist (J q̇ command, `tip_ach`), which keeps correcting the RCM. Where
+/// the tip really is, from the plant's joints: at rest within its stopping time on the
+/// ideal plant and the joint-space arm, drifting under 0.2 mm to the end (0.04 and
+/// 0.15 mm; 0.00 and 0.11 mm at 3e9691b, so this guards the figure rather than a fix). On
+/// the physics plant the run's note names the pinned joints.
 #[test]
 fn drift_when_still_holds_the_tip_still() {
     for plant in [
@@ -311,11 +314,15 @@ fn drift_when_still_on_the_multibody_is_its_tracking_lag() {
 /// Acceleration level on the multibody (a 4 mm/s helix, 4 ms period, 2 solver
 /// iterations): the tip task reported `met` while the commanded tip velocity was 50–60°
 /// off the command in every moving period, 33 mm of drift, because the twist gap was
-/// closed on the measured joint velocity, which trails the command. Closed on the
-/// command's own velocity it keeps the direction as the ideal plant does.
+/// closed on the measured joint velocity, which trails the command (still the default:
+/// scenes/README.md says why). Closed on the command's own velocity it keeps the
+/// direction as the ideal plant does.
 #[test]
 fn acceleration_helix_on_the_multibody_keeps_its_direction() {
-    let (scene, r) = run_scene("acceleration-helix-physics", &[]);
+    let (scene, r) = run_scene(
+        "acceleration-helix-physics",
+        &["controller.tip_feedback=\"command\""],
+    );
     assert_no_crossing(&scene, &r);
     let tip = &r.summary.tip;
     let share = tip.path.off_direction_periods as f64 / tip.path.moving_periods.max(1) as f64;

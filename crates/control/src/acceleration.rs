@@ -18,6 +18,7 @@ const MAX_LAG_S: f64 = 1e3;
 /// short, before it counts as a runaway: the tip's lag behind its command, not a drive.
 const RUNAWAY_SLACK_M_S: f64 = 0.01;
 
+pub use crate::acceleration_policy::{EstopKind, TipFeedback};
 use crate::braking::{abandoned, on_path_stop_box};
 use crate::controller::{check_finite, check_inputs, shape_insertion, start_within, TipInfeasible};
 use crate::period_solve::{Form, InsertionHold};
@@ -56,7 +57,8 @@ pub struct AccelerationConfig {
     pub synchronized_stop: bool,
     /// What the tip does when its full command cannot be realized.
     pub tip_infeasible: TipInfeasible,
-    /// Which joint velocity the tip task's twist gap K'_p input − J q̇ is closed on.
+    /// Which joint velocity q̇ the tasks' feedback reads (the tip's twist gap, the RCM's
+    /// damping).
     pub tip_feedback: TipFeedback,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
@@ -64,39 +66,6 @@ pub struct AccelerationConfig {
     pub shaft_start: String,
     pub shaft_end: String,
     pub tip: String,
-}
-
-/// Which joint velocity q̇ the acceleration-level tip task closes its twist gap on.
-///
-/// A joint-position-actuated arm follows the command with a lag: its measured velocity
-/// trails the commanded one. Closing the gap on the measured velocity makes the command
-/// chase that lag: each period it adds what the plant has not yet done, and the commanded
-/// twist leaves the command's direction (50–60° on a 4 mm/s helix whose multibody tracks
-/// to 0.26 mrad) while the task reports `met`. The controller's own commanded velocity is
-/// what it integrates and sends; closing the gap on it keeps the commanded twist on the
-/// command whatever the plant's lag, and the plant follows the command as at velocity
-/// level. On a plant without lag the two are the same.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum TipFeedback {
-    /// The velocity the controller commanded (and integrates).
-    #[default]
-    Command,
-    /// The measured joint velocity, as the paper writes the task.
-    Measured,
-}
-
-/// How the robot brakes when the RCM task is infeasible (or the look-ahead holds it).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum EstopKind {
-    /// Every joint decelerates at the same fraction of its speed, q̈ = −r q̇ with
-    /// r = minᵢ Aᵢ/|q̇ᵢ|, so all reach rest together along the current joint-space
-    /// direction; the RCM task rides at first priority in the acceleration left over
-    /// (Aᵢ − r|q̇ᵢ|), inside the extended box so the stop ends before the position limits.
-    #[default]
-    OnPath,
-    /// The paper's e-stop: each joint brakes as hard as its own box allows (Fig. 8). The
-    /// joints stop at different times and the shaft can leave the port.
-    PerJoint,
 }
 
 /// What one period decided; borrowed from the controller until the next step.
@@ -256,11 +225,15 @@ impl AccelerationController {
         let held = !self.stopping && self.foresees_oscillation(trocar, input_twist)?;
         let st = &mut self.stack;
         st.chain.forward_kinematics(q_measured, &mut st.data)?;
+        let dq_fb: &[f64] = match self.config.tip_feedback {
+            TipFeedback::Command => &self.dq,
+            TipFeedback::Measured => dq_measured,
+        };
         let rcm = st.rcm.evaluate_acceleration(
             &st.chain,
             &st.data,
             trocar,
-            dq_measured,
+            dq_fb,
             self.config.rcm,
             &mut st.j_rcm,
             &mut st.x_rcm,

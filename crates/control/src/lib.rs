@@ -10,6 +10,7 @@
 //! it. After construction a step allocates nothing.
 
 mod acceleration;
+mod acceleration_policy;
 mod braking;
 mod config_rules;
 mod controller;

@@ -66,7 +66,6 @@ fn main() {
                 "controller.estop=\"on-path\"",
                 "controller.synchronized_stop=true",
                 "controller.tip_infeasible=\"stop\"",
-                "controller.tip_feedback=\"command\"",
             ],
         ),
     );

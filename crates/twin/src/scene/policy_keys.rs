@@ -43,8 +43,8 @@ impl From<EstopKey> for pivot_control::EstopKind {
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum TipFeedbackKey {
-    #[default]
     Command,
+    #[default]
     Measured,
 }
 
@@ -89,4 +89,13 @@ impl From<ContactModelKey> for pivot_physics::ContactModel {
             ContactModelKey::Pivot => Self::Pivot,
         }
     }
+}
+
+/// Acceleration level: `"extended"` (Algorithm 1) or `"original"` (eqs. (5)–(6)).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelerationBox {
+    #[default]
+    Extended,
+    Original,
 }

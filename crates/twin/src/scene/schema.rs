@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 pub use super::policy_keys::{
-    ArmModelKey, ContactModelKey, EstopKey, TipFeedbackKey, TipInfeasibleKey,
+    AccelerationBox, ArmModelKey, ContactModelKey, EstopKey, TipFeedbackKey, TipInfeasibleKey,
 };
 
 #[derive(Clone, Debug, Deserialize)]
@@ -306,14 +306,6 @@ pub struct ControllerSection {
     pub allow_task_conflict: bool,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum AccelerationBox {
-    #[default]
-    Extended,
-    Original,
-}
-
 impl Default for ControllerSection {
     fn default() -> Self {
         Self {
@@ -342,7 +334,7 @@ impl Default for ControllerSection {
             synchronized_stop: true,
             tip_infeasible: TipInfeasibleKey::Stop,
             estop: EstopKey::OnPath,
-            tip_feedback: TipFeedbackKey::Command,
+            tip_feedback: TipFeedbackKey::Measured,
             allow_task_conflict: false,
         }
     }
