@@ -116,6 +116,11 @@ pub struct MeasuredViolations {
     /// The tolerances used: rad, and a fraction of each speed limit.
     pub position_tolerance_rad: f64,
     pub velocity_tolerance: f64,
+    /// The plant's largest true joint speed as a share of its limit (above 1: the servo
+    /// overshot the commanded speed limit), when, and the joint's index.
+    pub max_speed_share: f64,
+    pub max_speed_share_at_s: f64,
+    pub max_speed_share_joint: usize,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -393,6 +398,9 @@ impl Summary {
                     ],
                     position_tolerance_rad: tol.position_rad,
                     velocity_tolerance: tol.velocity,
+                    max_speed_share: trace.speed_share.0,
+                    max_speed_share_at_s: trace.speed_share.1,
+                    max_speed_share_joint: trace.speed_share.2,
                 }),
                 _ => None,
             },

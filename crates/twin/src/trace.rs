@@ -56,6 +56,9 @@ pub struct Trace {
     pub port: Vec<PortMeasurement>,
     /// Largest |q_true − q_cmd| and when.
     pub tracking_error_rad: (f64, f64),
+    /// The plant's largest true joint speed as a share of that joint's limit, when, and
+    /// which joint (the tracking overshoot of the speed limits).
+    pub speed_share: (f64, f64, usize),
     /// Periods with a plant joint beyond its position or velocity limit (with tolerance).
     pub measured_violations: [Count; 2],
     /// The summary's figures over every period, kept or not.
@@ -273,6 +276,7 @@ impl Trace {
             dq_true: Vec::with_capacity(truth),
             port: Vec::with_capacity(if measured { steps } else { 0 }),
             tracking_error_rad: (0.0, 0.0),
+            speed_share: (0.0, 0.0, 0),
             measured_violations: [Count::default(); 2],
             tally: RunTally::new(
                 joints,
@@ -378,6 +382,10 @@ impl Trace {
             let e = (q - self.q_cmd[k * self.joints + j]).abs();
             if e > self.tracking_error_rad.0 {
                 self.tracking_error_rad = (e, t);
+            }
+            let share = dq.abs() / l.velocity_max;
+            if share > self.speed_share.0 {
+                self.speed_share = (share, t, j);
             }
         }
         self.measured_violations[0].add(pos, t);

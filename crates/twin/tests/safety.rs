@@ -440,3 +440,40 @@ fn a_non_finite_value_stops_the_run_at_its_period() {
     }
     let _ = std::fs::remove_file(&twists);
 }
+
+/// The plant's speeds against the limits, said plainly: the summary's largest true speed
+/// share is the trace's own (recomputed from `dq_true`), and a run whose true speeds pass
+/// (1 + tolerance) × a limit is counted in `measured_violations.velocity`.
+#[test]
+fn the_plants_true_speeds_are_reported_as_shares_of_their_limits() {
+    let (scene, r) = run_with(
+        "paper-velocity.toml",
+        &["duration_s=2", "limits.joints.joint_1.velocity=0.05"],
+    );
+    let tr = &r.trace;
+    let n = tr.joints;
+    let mut worst = (0.0f64, 0);
+    for k in 0..tr.len() {
+        for (j, l) in scene.limits.iter().enumerate() {
+            let share = tr.dq_true[k * n + j].abs() / l.velocity_max;
+            if share > worst.0 {
+                worst = (share, j);
+            }
+        }
+    }
+    let m = r
+        .summary
+        .measured_violations
+        .as_ref()
+        .expect("a physics run");
+    assert_eq!(m.max_speed_share, worst.0);
+    assert_eq!(m.max_speed_share_joint, worst.1);
+    let over = m.max_speed_share > 1.0 + m.velocity_tolerance;
+    assert_eq!(
+        over,
+        m.velocity > 0,
+        "{} against {}",
+        m.max_speed_share,
+        m.velocity
+    );
+}
