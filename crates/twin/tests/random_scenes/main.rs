@@ -311,8 +311,9 @@ fn a_link_driven_into_the_cannula_does_not_blow_up_the_joint_space_arm() {
 /// joint 4 in a 0.11 rad range): when the synchronized stop's bounds left the RCM task
 /// short, the period used to be solved in the hard box; for 360 periods joint 4 ran on
 /// towards its limit alone, the RCM was lost all the same, and in the stop that followed
-/// the model RCM error reached 17.6 mm and the insertion left its range by 20 mm. The
-/// bounds now hold: the loss is reported while the arm can still stop together.
+/// the model RCM error reached 17.6 mm and the insertion left its range by 20 mm. Such a
+/// period is now solved in the hard box with the tip's command at zero (the tip gives way
+/// to the RCM), so nothing drives joint 4 on, and the depth is held at its envelope.
 #[test]
 fn the_synchronized_stop_holds_when_it_leaves_the_rcm_short() {
     let bases = Base::both();
