@@ -20,33 +20,14 @@ fn run_scene(name: &str, overrides: &[&str]) -> (Scene, RunResult) {
     (scene, result)
 }
 
-/// No commanded position or speed beyond its limit (and no acceleration, where the level
-/// bounds it), recomputed from the trace.
+/// The twin's own trace check (no commanded position, speed or bounded acceleration
+/// beyond its limit), shared with its scene tests.
+#[path = "../crates/twin/tests/common/mod.rs"]
+mod trace_checks;
+
 fn assert_no_crossing(scene: &Scene, r: &RunResult) {
-    const TOL: f64 = 1e-9;
-    let tr = &r.trace;
-    let bounded = scene.acceleration.is_some() || scene.controller.acceleration_window;
-    for k in 0..tr.len() {
-        for (j, l) in scene.limits.iter().enumerate() {
-            let (q, dq) = (tr.at(&tr.q_cmd, k, j), tr.at(&tr.dq_cmd, k, j));
-            let prev = if k == 0 {
-                0.0
-            } else {
-                tr.at(&tr.dq_cmd, k - 1, j)
-            };
-            let at = format!("{}: t = {:.4} s, joint {j}", scene.name, tr.t_s[k]);
-            assert!(q.is_finite() && dq.is_finite(), "{at}: non-finite command");
-            assert!(
-                q >= l.position_min - TOL && q <= l.position_max + TOL,
-                "{at}: q {q}"
-            );
-            assert!(dq.abs() <= l.velocity_max + TOL, "{at}: dq {dq}");
-            let ddq = (dq - prev) / scene.period_s;
-            assert!(
-                !bounded || ddq.abs() <= l.acceleration_max + TOL,
-                "{at}: ddq {ddq}"
-            );
-        }
+    if let Some(crossing) = trace_checks::first_crossing(scene, &r.trace) {
+        panic!("{crossing}");
     }
 }
 
@@ -321,7 +302,7 @@ fn drift_when_still_on_the_multibody_is_its_tracking_lag() {
 fn acceleration_helix_on_the_multibody_keeps_its_direction() {
     let (scene, r) = run_scene(
         "acceleration-helix-physics",
-        &["controller.tip_feedback=\"command\""],
+        &["controller.velocity_feedback=\"command\""],
     );
     assert_no_crossing(&scene, &r);
     let tip = &r.summary.tip;
@@ -335,7 +316,7 @@ fn acceleration_helix_on_the_multibody_keeps_its_direction() {
     );
     let (_, paper) = run_scene(
         "acceleration-helix-physics",
-        &["controller.tip_feedback=\"measured\""],
+        &["controller.velocity_feedback=\"measured\""],
     );
     let p = &paper.summary.tip.path;
     assert!(

@@ -18,7 +18,7 @@ const MAX_LAG_S: f64 = 1e3;
 /// short, before it counts as a runaway: the tip's lag behind its command, not a drive.
 const RUNAWAY_SLACK_M_S: f64 = 0.01;
 
-pub use crate::acceleration_policy::{EstopKind, TipFeedback};
+pub use crate::acceleration_policy::{EstopKind, VelocityFeedback};
 use crate::braking::{abandoned, on_path_stop_box};
 use crate::controller::{check_finite, check_inputs, shape_insertion, start_within, TipInfeasible};
 use crate::period_solve::{Form, InsertionHold};
@@ -59,7 +59,7 @@ pub struct AccelerationConfig {
     pub tip_infeasible: TipInfeasible,
     /// Which joint velocity q̇ the tasks' feedback reads (the tip's twist gap, the RCM's
     /// damping).
-    pub tip_feedback: TipFeedback,
+    pub velocity_feedback: VelocityFeedback,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
     pub insertion: Option<InsertionRange>,
@@ -225,9 +225,9 @@ impl AccelerationController {
         let held = !self.stopping && self.foresees_oscillation(trocar, input_twist)?;
         let st = &mut self.stack;
         st.chain.forward_kinematics(q_measured, &mut st.data)?;
-        let dq_fb: &[f64] = match self.config.tip_feedback {
-            TipFeedback::Command => &self.dq,
-            TipFeedback::Measured => dq_measured,
+        let dq_fb: &[f64] = match self.config.velocity_feedback {
+            VelocityFeedback::Command => &self.dq,
+            VelocityFeedback::Measured => dq_measured,
         };
         let rcm = st.rcm.evaluate_acceleration(
             &st.chain,
@@ -240,15 +240,11 @@ impl AccelerationController {
             &mut st.b_rcm,
         )?;
         let t = self.config.period_s;
-        let dq_tip: &[f64] = match self.config.tip_feedback {
-            TipFeedback::Command => &self.dq,
-            TipFeedback::Measured => dq_measured,
-        };
         st.tip.evaluate_acceleration(
             &st.chain,
             &st.data,
             input_twist,
-            dq_tip,
+            dq_fb,
             self.config.tip_accel_gain,
             &mut st.j_tip,
             &mut st.x_tip,
@@ -285,7 +281,7 @@ impl AccelerationController {
                 } else {
                     0.0
                 };
-                let now = st.tip.achieved(dq_tip);
+                let now = st.tip.achieved(dq_fb);
                 // Moving along the shaft faster than the range's braking envelope allows
                 // while the tasks fall short: an insertion runaway, braked as an e-stop
                 // (issue 12, case 606: saturated joints drove the shaft in at 0.5 m/s).
@@ -318,7 +314,7 @@ impl AccelerationController {
             // Scale the commanded twist, not the acceleration: the gap term −K_a J q̇ moves
             // into the unscaled part, so scale 0 brakes the tip to rest at the rate K_a
             // (the paper's form, kept by "release", coasts at scale 0 instead).
-            let now = st.tip.achieved(dq_tip);
+            let now = st.tip.achieved(dq_fb);
             let gain = self.config.tip_accel_gain;
             for r in 0..st.x_tip.len() {
                 st.x_tip[r] += gain * now[r];
@@ -369,12 +365,7 @@ impl AccelerationController {
             &mut self.reports,
         )?;
         let estop = self.reports[0].status == TaskStatus::Infeasible || runaway;
-        let factor = if solved.tip_gave_way {
-            0.0
-        } else {
-            cap.command_factor
-        };
-        self.reports[1] = restated(self.reports[1], factor);
+        self.reports[1] = restated(self.reports[1], solved.tip_factor(cap.command_factor));
         let braking = estop || held || self.stopping;
         if !braking {
             self.ddq.copy_from_slice(st.solver.last().dq.as_slice());

@@ -14,7 +14,7 @@
 /// default until the commanded one keeps the insertion range on every plant (see
 /// scenes/README.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum TipFeedback {
+pub enum VelocityFeedback {
     /// The velocity the controller commanded (and integrates), for the tip and the RCM.
     Command,
     /// The measured joint velocity, as the paper writes the tasks.

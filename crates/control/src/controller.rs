@@ -408,12 +408,7 @@ impl VelocityController {
             hold,
             &mut self.tasks,
         )?;
-        let factor = if solved.tip_gave_way {
-            0.0
-        } else {
-            cap.command_factor
-        };
-        self.tasks[1] = restated(self.tasks[1], factor);
+        self.tasks[1] = restated(self.tasks[1], solved.tip_factor(cap.command_factor));
         let solution = st.solver.last();
         let t = self.config.period_s;
         for i in 0..self.q_command.len() {

@@ -21,7 +21,7 @@ mod stack;
 mod tip_stop;
 
 pub use acceleration::{
-    AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind, TipFeedback,
+    AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind, VelocityFeedback,
 };
 pub use config_rules::{
     check_period, ConfigError, Rule, MAX_ANGULAR_WEIGHT_M, MAX_LOOK_AHEAD, MAX_SCALE_GAIN,

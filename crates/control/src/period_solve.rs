@@ -69,6 +69,18 @@ pub(crate) struct Solved {
     pub insertion_held: bool,
 }
 
+impl Solved {
+    /// The factor the tip's report is restated with: the stopping cap's `command_factor`,
+    /// or 0 when the tip gave way (its commanded part was zero).
+    pub fn tip_factor(&self, command_factor: f64) -> f64 {
+        if self.tip_gave_way {
+            0.0
+        } else {
+            command_factor
+        }
+    }
+}
+
 /// How far (in the solved variable's unit) g·x may pass the hold before it is pinned.
 const HOLD_SLACK: f64 = 1e-12;
 
@@ -106,9 +118,9 @@ impl TaskStack {
         }
         if let Some(h) = hold {
             self.rcm.insertion_row(&h.axis, &mut self.j_ins);
-            let rate: f64 = (0..self.j_ins.ncols())
-                .map(|c| self.j_ins[(0, c)] * self.solver.last().dq[c])
-                .sum();
+            let rate = self
+                .rcm
+                .insertion_rate(&h.axis, self.solver.last().dq.as_slice());
             if rate > h.hi + HOLD_SLACK || rate < h.lo - HOLD_SLACK {
                 self.x_ins[0] = rate.clamp(h.lo, h.hi.max(h.lo));
                 self.solve_levels(form, slide, true)?;

@@ -6,7 +6,7 @@
 mod common;
 
 use common::{acceleration_config, chain, port_at_q0, urdf_limits, Q0, T};
-use pivot_control::{AccelerationController, TipFeedback};
+use pivot_control::{AccelerationController, VelocityFeedback};
 use pivot_sns::AccelerationBoxKind;
 
 /// The servo's time constant (s): the plant's joint velocity follows the command's as a
@@ -16,11 +16,11 @@ const LAG_S: f64 = 0.02;
 /// 95th percentile over the run's last 2 s of the angle (deg) between the commanded tip
 /// velocity and the tip velocity the command gives (J q̇ command), on a lateral circle of
 /// 2 cm at 0.25 laps per second.
-fn commanded_off_angle_deg(feedback: TipFeedback) -> f64 {
+fn commanded_off_angle_deg(feedback: VelocityFeedback) -> f64 {
     let chain = chain();
     let (trocar, u, w) = port_at_q0(&chain);
     let config = pivot_control::AccelerationConfig {
-        tip_feedback: feedback,
+        velocity_feedback: feedback,
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };
     let mut ctl = AccelerationController::new(chain, urdf_limits(&common::chain()), config)
@@ -51,8 +51,8 @@ fn commanded_off_angle_deg(feedback: TipFeedback) -> f64 {
 /// Measured: 0.22° on the command, 4.8° on the measurement (a 20 ms lag).
 #[test]
 fn a_lagging_plant_does_not_turn_the_commanded_tip_velocity() {
-    let command = commanded_off_angle_deg(TipFeedback::Command);
-    let measured = commanded_off_angle_deg(TipFeedback::Measured);
+    let command = commanded_off_angle_deg(VelocityFeedback::Command);
+    let measured = commanded_off_angle_deg(VelocityFeedback::Measured);
     assert!(
         command < 1.0 && measured > 3.0 && measured > 10.0 * command,
         "off the command: {command}° closing on the command, {measured}° on the measurement"

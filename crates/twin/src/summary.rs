@@ -54,7 +54,7 @@ pub struct Summary {
     pub teleop: Option<serde_json::Value>,
     pub assertions: Vec<Verdict>,
     /// What the scene's load adjusted on its own (a default fitted to a value the scene
-    /// set).
+    /// set), and what the run showed that the scene did not (`pinned_note`).
     pub notes: Vec<String>,
 }
 
@@ -175,8 +175,8 @@ pub struct Tip {
     pub deviation_rms_rad: f64,
     pub commanded_path_m: f64,
     pub achieved_path_m: f64,
-    /// The share of periods (0 to 1) whose tip task fit at no scale: the command was
-    /// the closest the box allows, not the commanded direction.
+    /// The share of periods (0 to 1) whose tip task fit at no scale (what the tip got
+    /// then is the `tip_infeasible` policy's).
     pub infeasible_share: f64,
     /// Direction kept, off-direction episodes, frozen periods (see `path_summary`).
     #[serde(flatten)]

@@ -1,7 +1,9 @@
 //! The robot, limits and controller settings shared by the controller tests.
 #![allow(dead_code)]
 
-use pivot_control::{AccelerationConfig, ControllerConfig, EstopKind, TipFeedback, TipInfeasible};
+use pivot_control::{
+    AccelerationConfig, ControllerConfig, EstopKind, TipInfeasible, VelocityFeedback,
+};
 use pivot_kinematics::Chain;
 use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
@@ -80,7 +82,7 @@ pub fn acceleration_config(box_kind: AccelerationBoxKind, look_ahead: usize) -> 
         estop: EstopKind::PerJoint,
         synchronized_stop: false,
         tip_infeasible: TipInfeasible::Release,
-        tip_feedback: TipFeedback::Measured,
+        velocity_feedback: VelocityFeedback::Measured,
         solver: SolverConfig::default(),
         insertion: None,
         shaft_start: "shaft_start_link".into(),

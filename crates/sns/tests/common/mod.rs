@@ -26,20 +26,8 @@ pub fn lp_primary_scale_with_bias(
     lo: &[f64],
     hi: &[f64],
 ) -> Option<f64> {
-    let mut lp = Problem::new(OptimizationDirection::Maximize);
-    let s = lp.add_var(1.0, (0.0, 1.0));
-    let dq: Vec<_> = (0..j.ncols())
-        .map(|i| lp.add_var(0.0, (lo[i], hi[i])))
-        .collect();
-    for r in 0..j.nrows() {
-        let mut terms: Vec<(minilp::Variable, f64)> = dq
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| (v, j[(r, i)]))
-            .collect();
-        terms.push((s, -dx[r]));
-        lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, bias[r]);
-    }
+    let (mut lp, s, dq) = scale_lp(lo, hi);
+    add_rows(&mut lp, &dq, j, Some((s, dx)), bias);
     lp.solve().ok().map(|sol| sol.objective())
 }
 
@@ -53,27 +41,41 @@ pub fn lp_second_scale(
     lo: &[f64],
     hi: &[f64],
 ) -> Option<f64> {
+    let (mut lp, s, dq) = scale_lp(lo, hi);
+    add_rows(&mut lp, &dq, j1, None, dx1);
+    add_rows(&mut lp, &dq, j2, Some((s, dx2)), &DVector::zeros(dx2.len()));
+    lp.solve().ok().map(|sol| sol.objective())
+}
+
+/// An LP maximizing a scale s ∈ [0, 1] over joint variables q̇ ∈ [lo, hi].
+fn scale_lp(lo: &[f64], hi: &[f64]) -> (Problem, minilp::Variable, Vec<minilp::Variable>) {
     let mut lp = Problem::new(OptimizationDirection::Maximize);
     let s = lp.add_var(1.0, (0.0, 1.0));
-    let dq: Vec<_> = (0..j1.ncols())
+    let dq = (0..lo.len())
         .map(|i| lp.add_var(0.0, (lo[i], hi[i])))
         .collect();
-    for (j, dx, scaled) in [(j1, dx1, false), (j2, dx2, true)] {
-        for r in 0..j.nrows() {
-            let mut terms: Vec<(minilp::Variable, f64)> = dq
-                .iter()
-                .enumerate()
-                .map(|(i, &v)| (v, j[(r, i)]))
-                .collect();
-            if scaled {
-                terms.push((s, -dx[r]));
-                lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, 0.0);
-            } else {
-                lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, dx[r]);
-            }
+    (lp, s, dq)
+}
+
+/// The rows J q̇ − s ẋ = rhs (without the s term when `scaled` is `None`).
+fn add_rows(
+    lp: &mut Problem,
+    dq: &[minilp::Variable],
+    j: &DMatrix<f64>,
+    scaled: Option<(minilp::Variable, &DVector<f64>)>,
+    rhs: &DVector<f64>,
+) {
+    for r in 0..j.nrows() {
+        let mut terms: Vec<(minilp::Variable, f64)> = dq
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (v, j[(r, i)]))
+            .collect();
+        if let Some((s, dx)) = scaled {
+            terms.push((s, -dx[r]));
         }
+        lp.add_constraint(terms.as_slice(), ComparisonOp::Eq, rhs[r]);
     }
-    lp.solve().ok().map(|sol| sol.objective())
 }
 
 /// Pseudo-inverse of a full-row-rank matrix, Aᵀ (A Aᵀ)⁻¹ by LU. (nalgebra's SVD-based

@@ -20,6 +20,16 @@ const FIXED_ARRAYS: [(&str, usize); 11] = [
     ("target_m", 3),
 ];
 
+/// Lengths computed from the chain's poses are trusted to this fraction (at least 1 m ×
+/// it): a value written as a computed length is not refused for the rounding in between.
+const LENGTH_ROUNDING: f64 = 1e-12;
+
+/// Whether `value_m` lies in [0, `length_m`] up to the rounding of a computed length.
+pub(super) fn within_length(value_m: f64, length_m: f64) -> bool {
+    let rounding = LENGTH_ROUNDING * length_m.max(1.0);
+    value_m >= -rounding && value_m <= length_m + rounding
+}
+
 /// For serde's "invalid length N" (no span): the path of the first array of that length
 /// under a key that takes a fixed-size array of another length.
 pub(super) fn wrong_length_array(table: &toml::Table, message: &str) -> Option<String> {

@@ -123,7 +123,7 @@ pub(super) fn controller_configs(
         estop: c.estop.into(),
         synchronized_stop: c.synchronized_stop,
         tip_infeasible: c.tip_infeasible.into(),
-        tip_feedback: c.tip_feedback.into(),
+        velocity_feedback: c.velocity_feedback.into(),
         box_kind: match c.acceleration_box {
             AccelerationBox::Extended => AccelerationBoxKind::Extended,
             AccelerationBox::Original => AccelerationBoxKind::Original,

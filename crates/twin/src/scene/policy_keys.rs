@@ -42,17 +42,17 @@ impl From<EstopKey> for pivot_control::EstopKind {
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
-pub enum TipFeedbackKey {
+pub enum VelocityFeedbackKey {
     Command,
     #[default]
     Measured,
 }
 
-impl From<TipFeedbackKey> for pivot_control::TipFeedback {
-    fn from(k: TipFeedbackKey) -> Self {
+impl From<VelocityFeedbackKey> for pivot_control::VelocityFeedback {
+    fn from(k: VelocityFeedbackKey) -> Self {
         match k {
-            TipFeedbackKey::Command => Self::Command,
-            TipFeedbackKey::Measured => Self::Measured,
+            VelocityFeedbackKey::Command => Self::Command,
+            VelocityFeedbackKey::Measured => Self::Measured,
         }
     }
 }

@@ -10,7 +10,9 @@ use pivot_kinematics::{Chain, RobotDescription};
 use pivot_sns::JointLimits;
 use serde::Deserialize;
 
-use super::checks::{periods, readable, wrong_length_array, MAX_JOINTS, MAX_NAME_BYTES};
+use super::checks::{
+    periods, readable, within_length, wrong_length_array, MAX_JOINTS, MAX_NAME_BYTES,
+};
 use super::controller::controller_configs;
 use super::limits::joint_limits;
 use super::locate::{finite3, Locator};
@@ -23,10 +25,6 @@ use super::SceneError;
 use crate::assertions::Assertion;
 use crate::input::Input;
 use crate::physics_plant::PhysicsSetup;
-
-/// Lengths computed from the chain's poses are trusted to this fraction (at least 1 m ×
-/// it): a value written as a computed length is not refused for the rounding in between.
-const LENGTH_ROUNDING: f64 = 1e-12;
 
 /// A scene ready to run.
 #[derive(Clone, Debug)]
@@ -265,8 +263,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
             // The shaft's length is computed through the chain's poses: a depth written as
             // the length (0.3 on a 0.3 m rod) may exceed it by rounding.
             let length = shaft.norm();
-            let rounding = LENGTH_ROUNDING * length.max(1.0);
-            if !(d.is_finite() && d >= -rounding && d <= length + rounding) {
+            if !(d.is_finite() && within_length(d, length)) {
                 return Err(at.error(
                     "trocar.insertion_depth_m",
                     format!(

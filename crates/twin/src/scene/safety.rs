@@ -36,7 +36,7 @@ pub(super) fn insertion_range(
             range
                 .check()
                 .map_err(|e| super::controller::located(&e, at))?;
-            if max_m > shaft_m * (1.0 + 1e-12) {
+            if !super::checks::within_length(max_m, shaft_m) {
                 return Err(at.error(
                     key,
                     format!("max {max_m} m is beyond the shaft's length ({shaft_m:.4} m)"),

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 pub use super::policy_keys::{
-    AccelerationBox, ArmModelKey, ContactModelKey, EstopKey, TipFeedbackKey, TipInfeasibleKey,
+    AccelerationBox, ArmModelKey, ContactModelKey, EstopKey, TipInfeasibleKey, VelocityFeedbackKey,
 };
 
 #[derive(Clone, Debug, Deserialize)]
@@ -301,7 +301,7 @@ pub struct ControllerSection {
     pub estop: EstopKey,
     /// Acceleration level: the joint velocity the tip task closes its gap on, `"command"`
     /// (the controller's own) or `"measured"` (the paper's).
-    pub tip_feedback: TipFeedbackKey,
+    pub velocity_feedback: VelocityFeedbackKey,
     /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
     pub allow_task_conflict: bool,
 }
@@ -334,7 +334,7 @@ impl Default for ControllerSection {
             synchronized_stop: true,
             tip_infeasible: TipInfeasibleKey::Stop,
             estop: EstopKey::OnPath,
-            tip_feedback: TipFeedbackKey::Measured,
+            velocity_feedback: VelocityFeedbackKey::Measured,
             allow_task_conflict: false,
         }
     }

@@ -151,7 +151,7 @@ const VELOCITY: Bounds = Bounds {
 };
 
 /// At acceleration level with the velocity feedback on the command
-/// (`controller.tip_feedback = "command"`): 4.0 % and 4.7 % on the halves, worst episode
+/// (`controller.velocity_feedback = "command"`): 4.0 % and 4.7 % on the halves, worst episode
 /// 1.27 mm, one case of 520 beyond the stopping bound (0.18 mm over); with the paper's
 /// feedback on the measured velocity 38 % and 107 cases. Issue 27's goal is 2 % with every
 /// episode within the bound: not met yet.
@@ -161,7 +161,7 @@ const ACCELERATION: Bounds = Bounds {
     within_braking: false,
     level: &[
         "controller.level=\"acceleration\"",
-        "controller.tip_feedback=\"command\"",
+        "controller.velocity_feedback=\"command\"",
     ],
 };
 
