@@ -275,6 +275,38 @@ fn drift_when_still_holds_the_tip_still() {
     }
 }
 
+/// The largest commanded joint speed (rad/s) `after_s` after the command goes still.
+fn joint_speed_after_still(r: &RunResult, period_s: f64, after_s: f64) -> f64 {
+    let tr = &r.trace;
+    let k = still_from(r) + (after_s / period_s) as usize;
+    assert!(k < tr.len(), "the run ends before {after_s} s of stillness");
+    tr.dq_cmd[k * tr.joints..(k + 1) * tr.joints]
+        .iter()
+        .fold(0.0, |m, v| m.max(v.abs()))
+}
+
+/// The same scene at acceleration level on the ideal plant: minimizing the acceleration
+/// alone leaves the joints' speed in the tasks' null space as it was when the command
+/// stopped, so without the null-space damping level the arm keeps moving at 0.035 rad/s
+/// with the tip still until a position limit brakes it (1.5 s later). With the level (its
+/// default rate, 20/s) the arm is at rest within the tip's stopping time.
+#[test]
+fn drift_when_still_at_acceleration_level_comes_to_rest() {
+    let level = r#"controller.level="acceleration""#;
+    let ideal = r#"plant="ideal""#;
+    let (scene, damped) = run_scene("drift-when-still", &[ideal, level]);
+    assert_no_crossing(&scene, &damped);
+    let t = scene.controller.period_s;
+    let still = joint_speed_after_still(&damped, t, TIP_STOP_S);
+    assert!(still < 1e-3, "{still} rad/s after {TIP_STOP_S} s");
+    let (_, undamped) = run_scene(
+        "drift-when-still",
+        &[ideal, level, "controller.null_space_damping_per_s=0"],
+    );
+    let moving = joint_speed_after_still(&undamped, t, 2.0 * TIP_STOP_S);
+    assert!(moving > 1e-2, "undamped: {moving} rad/s");
+}
+
 /// The same scene on Rapier's multibody: the model RCM error does not converge (0.58 mm
 /// rms) because one solver iteration leaves the joint motors lagging their commands
 /// (0.47 mrad at most), and the RCM feedback chases that lag with most joints held at a

@@ -360,14 +360,21 @@ fn episodes(mask: &[bool], gap: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// The paper-velocity scene shows, in its own log, what the paper's Figs. 4–5 show: a joint
-/// at its position limit for a while with the tip task fully met (saturation without
-/// scaling), then a velocity limit followed by a position limit on that joint forcing the
-/// tip task to scale down; afterwards it recovers, and the tip keeps its direction.
+/// The paper-velocity scene with the paper's controller and limits (no null-space damping
+/// level, joint 2 at its URDF speed) shows, in its own log, what the paper's Figs. 4–5
+/// show: a joint at its position limit for a while with the tip task fully met (saturation
+/// without scaling), then a velocity limit followed by a position limit on that joint
+/// forcing the tip task to scale down; afterwards it recovers, and the tip keeps its
+/// direction. (With the damping level the spare freedom keeps joint 1 off its limits:
+/// `stop_on_path.rs`, `paper_velocity_scales_in_smooth_stretches`.)
 #[test]
 fn paper_velocity_saturates_without_scaling_then_scales_and_recovers() {
     let dir = scratch("paper");
-    let out = run_quietly("paper-velocity.toml", &dir, &[]);
+    let paper = [
+        "controller.null_space_damping_per_s=0",
+        "limits.joints.joint_2.velocity=1.3963",
+    ];
+    let out = run_quietly("paper-velocity.toml", &dir, &paper);
     assert!(out.status.success(), "{}", stderr(&out));
     let summary = read_summary(&dir);
     let limits = &summary["limits"];

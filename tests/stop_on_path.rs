@@ -55,6 +55,60 @@ fn path_figures(dir: &std::path::Path, period_s: f64) -> (usize, usize, f64, usi
     (moving, off, worst, frozen)
 }
 
+/// From log.csv: the shortest run of periods with the tip scaled down (s), the largest
+/// tip acceleration (m/s², backward differences of the commanded tip velocity), and the
+/// longest run of periods whose tip status differs from the period before.
+fn smoothness(dir: &std::path::Path, period_s: f64) -> (f64, f64, usize) {
+    let (header, rows) = csv(&dir.join("log.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (scale, status) = (col("scale.tip"), col("status.tip"));
+    let v: Vec<[f64; 3]> = rows
+        .iter()
+        .map(|r| ["vx", "vy", "vz"].map(|a| r[col(&format!("tip_ach.{a}"))].parse().unwrap()))
+        .collect();
+    let (mut shortest, mut dip, mut accel) = (f64::INFINITY, 0usize, 0.0f64);
+    let (mut run, mut longest) = (0usize, 0usize);
+    for (k, r) in rows.iter().enumerate() {
+        let s: f64 = r[scale].parse().unwrap();
+        if s < 1.0 - 1e-9 {
+            dip += 1;
+        } else if dip > 0 {
+            shortest = shortest.min(dip as f64 * period_s);
+            dip = 0;
+        }
+        if k > 0 {
+            let dv = (0..3).map(|i| (v[k][i] - v[k - 1][i]).powi(2)).sum::<f64>();
+            accel = accel.max(dv.sqrt() / period_s);
+            run = if r[status] != rows[k - 1][status] {
+                run + 1
+            } else {
+                0
+            };
+            longest = longest.max(run);
+        }
+    }
+    (shortest, accel, longest)
+}
+
+/// paper-velocity scaled as the paper's Fig. 4 shows it, in stretches entered and left
+/// smoothly: no dip of the tip's scale shorter than 100 ms, the tip's acceleration at
+/// most 1 m/s² and no run of more than 4 status flips. With the paper's controller (no
+/// null-space damping level) the tip's scale dipped six times for 24–55 ms, down to
+/// 0.10, with tip accelerations up to 3.1 m/s², as joint 1 braked at its position limit.
+#[test]
+fn paper_velocity_scales_in_smooth_stretches() {
+    let dir = scratch("smooth-paper-velocity");
+    let out = run_quietly("paper-velocity.toml", &dir, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let period = read_summary(&dir)["period_s"].as_f64().unwrap();
+    let (shortest, accel, flips) = smoothness(&dir, period);
+    assert!(shortest.is_finite(), "the tip was never scaled");
+    assert!(shortest >= 0.1, "a scale dip of {shortest} s");
+    assert!(accel <= 1.0, "tip acceleration {accel} m/s²");
+    assert!(flips <= 4, "a run of {flips} status flips");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// At velocity level with the acceleration window (the default), on both velocity-level
 /// bundled scenes: at most 0.1 % of the moving periods off direction and no episode over
 /// 0.2 mm sideways; the summary's fields equal the log's.

@@ -22,7 +22,7 @@ pub use crate::acceleration_policy::{EstopKind, VelocityFeedback};
 use crate::braking::{abandoned, on_path_stop_box};
 use crate::controller::{check_finite, check_inputs, shape_insertion, start_within, TipInfeasible};
 use crate::period_solve::{Form, InsertionHold};
-use crate::stack::{Frames, TaskStack, INSERTION_WEIGHT};
+use crate::stack::{rest_weights, Frames, TaskStack, INSERTION_WEIGHT};
 use crate::tip_stop::{restated, StopCap};
 use crate::{ControllerError, InsertionRange, RcmOutlook};
 
@@ -60,6 +60,8 @@ pub struct AccelerationConfig {
     /// Which joint velocity q̇ the tasks' feedback reads (the tip's twist gap, the RCM's
     /// damping).
     pub velocity_feedback: VelocityFeedback,
+    /// See [`crate::ControllerConfig::null_space_damping_per_s`].
+    pub null_space_damping_per_s: f64,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
     pub insertion: Option<InsertionRange>,
@@ -144,7 +146,7 @@ impl AccelerationController {
         // The velocity-level RCM gains are not used here: the acceleration ones are in
         // `config`.
         let (solver, slide) = config.tip_infeasible.apply(config.solver);
-        let stack = TaskStack::new(
+        let mut stack = TaskStack::new(
             chain.clone(),
             frames,
             (0.0, 0.0),
@@ -153,6 +155,11 @@ impl AccelerationController {
             config.tip_angular_weight_m,
             solver,
         )?;
+        if config.null_space_damping_per_s > 0.0 {
+            // Set each period from the commanded speed (in `step`).
+            stack.rest_target = Some(DVector::zeros(chain.dof()));
+            stack.rest_base = rest_weights(&limits, |l| l.acceleration_max);
+        }
         let triggers = limits
             .iter()
             .map(|l| TriggerPoints::new(l, config.period_s))
@@ -354,6 +361,14 @@ impl AccelerationController {
         }
         let rate_m_s = st.rcm.insertion_rate(&rcm.axis, &self.dq);
         let hold = shaping_range.map(|r| InsertionHold::acceleration(&r, &rcm, t, rate_m_s));
+        if let Some(rest) = st.rest_target.as_mut() {
+            // Internal motion brakes at the damping rate: q̈ = −K q̇.
+            let k = self.config.null_space_damping_per_s;
+            for (r, v) in rest.iter_mut().zip(&self.dq) {
+                *r = -k * v;
+            }
+            st.weigh_rest(&self.limits, &self.q, &self.dq);
+        }
         let (limits, q, dq) = (&self.limits, &self.q, &self.dq);
         let solved = st.solve_period(
             Form::Acceleration,

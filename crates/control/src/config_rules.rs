@@ -174,6 +174,7 @@ impl ControllerConfig {
                 ("rcm_error_filter_s", self.rcm_error_filter_s),
                 ("tip_gain", self.tip_gain),
                 ("tip_stop_distance_m", self.tip_stop_distance_m),
+                ("null_space_damping_per_s", self.null_space_damping_per_s),
             ],
             Rule::NonNegative,
         )?;
@@ -212,11 +213,17 @@ impl AccelerationConfig {
                 ("tip_gain", self.tip_gain),
                 ("tip_accel_gain", self.tip_accel_gain),
                 ("tip_stop_distance_m", self.tip_stop_distance_m),
+                ("null_space_damping_per_s", self.null_space_damping_per_s),
             ],
             Rule::NonNegative,
         )?;
         check_solver(&self.solver)?;
         let per_period = |power| Rule::PerPeriod { period_s: t, power };
+        check(
+            "null_space_damping_per_s",
+            self.null_space_damping_per_s,
+            per_period(1),
+        )?;
         check("rcm.kd", self.rcm.kd, per_period(1))?;
         check("tip_accel_gain", self.tip_accel_gain, per_period(1))?;
         check("rcm.kp", self.rcm.kp, per_period(2))?;

@@ -1,4 +1,4 @@
-use nalgebra::{Point3, Vector6};
+use nalgebra::{DVector, Point3, Vector6};
 use pivot_kinematics::Chain;
 use pivot_sns::{
     synchronized_velocity_bounds, velocity_box, JointLimits, SolverConfig, TaskReport,
@@ -8,7 +8,7 @@ use pivot_tasks::RcmState;
 
 use crate::insertion::InsertionRange;
 use crate::period_solve::{Form, InsertionHold};
-use crate::stack::{Frames, TaskStack, INSERTION_WEIGHT};
+use crate::stack::{rest_weights, Frames, TaskStack, INSERTION_WEIGHT};
 use crate::tip_stop::{restated, StopCap};
 use crate::RcmOutlook;
 
@@ -78,6 +78,13 @@ pub struct ControllerConfig {
     pub synchronized_stop: bool,
     /// What the tip does when its full command cannot be realized.
     pub tip_infeasible: TipInfeasible,
+    /// The null-space damping level below the tip (0: off, the paper's): at velocity level
+    /// the freedom the tasks leave takes the least joint speed, each joint's speed counted
+    /// as a share of its limit; at acceleration level that freedom brakes the joints'
+    /// speed at this rate (1/s), each acceleration counted as a share of its limit. Motion
+    /// no task asks for then decays instead of running into a position limit; no task's
+    /// answer changes.
+    pub null_space_damping_per_s: f64,
     pub solver: SolverConfig,
     /// Keep the port on the shaft: limits on the insertion depth (`None`: unlimited).
     pub insertion: Option<InsertionRange>,
@@ -127,6 +134,7 @@ impl ControllerError {
                         | E::NonFiniteTarget { .. }
                         | E::NonFiniteBias { .. }
                         | E::NonFiniteSolution { .. }
+                        | E::BadRest { .. }
                         | E::NonFiniteResidual { .. }
                 )
         )
@@ -273,7 +281,7 @@ impl VelocityController {
             tip: &config.tip,
         };
         let (solver, slide) = config.tip_infeasible.apply(config.solver);
-        let stack = TaskStack::new(
+        let mut stack = TaskStack::new(
             chain,
             frames,
             (config.rcm_kp, config.rcm_kv),
@@ -282,6 +290,11 @@ impl VelocityController {
             config.tip_angular_weight_m,
             solver,
         )?;
+        if config.null_space_damping_per_s > 0.0 {
+            // Least speed: the rest is zero.
+            stack.rest_target = Some(DVector::zeros(n));
+            stack.rest_base = rest_weights(&limits, |l| l.velocity_max);
+        }
         Ok(Self {
             stack,
             slide,
@@ -398,6 +411,9 @@ impl VelocityController {
         }
         let hold = range.map(|r| InsertionHold::velocity(&r, &rcm, self.config.period_s));
         let (limits, q, dq) = (&self.limits, &self.q_command, &self.dq_command);
+        if st.rest_target.is_some() {
+            st.weigh_rest(limits, q, dq);
+        }
         let period = self.config.period_s;
         let solved = st.solve_period(
             Form::Velocity,

@@ -15,7 +15,7 @@
 //!    space.
 
 use nalgebra::Vector3;
-use pivot_sns::{SnsError, Task, TaskReport, TaskStatus};
+use pivot_sns::{Rest, SnsError, Task, TaskReport, TaskStatus};
 use pivot_tasks::RcmState;
 
 use crate::stack::TaskStack;
@@ -145,11 +145,17 @@ impl TaskStack {
             .weighed(&self.w_tip)
             .sliding(slide);
         let (lo, hi) = (&self.boxes.lo, &self.boxes.hi);
+        let rest = self
+            .rest_target
+            .as_ref()
+            .map(|d| Rest::new(d, &self.rest_weights));
         if insertion {
             let ins = Task::new(&self.j_ins, &self.x_ins);
-            self.solver.solve(&[rcm, ins, tip], lo, hi)?;
+            self.solver
+                .solve_resting(&[rcm, ins, tip], rest.as_ref(), lo, hi)?;
         } else {
-            self.solver.solve(&[rcm, tip], lo, hi)?;
+            self.solver
+                .solve_resting(&[rcm, tip], rest.as_ref(), lo, hi)?;
         }
         Ok(())
     }

@@ -37,7 +37,61 @@ pub(crate) struct TaskStack {
     /// pinned to the range's envelope (`period_solve.rs`).
     pub j_ins: DMatrix<f64>,
     pub x_ins: DVector<f64>,
+    /// The null-space damping level below the tip (`None`: off): each joint pulled
+    /// towards `rest_target` (rad/s, or rad/s² at acceleration level), weighed by
+    /// `rest_weights` (see [`rest_weights`]).
+    pub rest_target: Option<DVector<f64>>,
+    /// Each joint's weight far from its limits ([`rest_weights`]), and this period's
+    /// ([`TaskStack::weigh_rest`]).
+    pub rest_base: DVector<f64>,
+    pub rest_weights: DVector<f64>,
     pub boxes: PeriodBox,
+}
+
+/// The damping level's weights far from the position limits: joint i's motion counts in
+/// shares of its limit `limit(i)` (its speed limit at velocity level, its acceleration
+/// limit at acceleration level), normalized so the smallest weight is 1 (the level's
+/// singular values then stay at 1 or more, clear of the solver's damping) and held to
+/// `REST_MAX_FACTOR` (a limit of 1e308 beside one of 0.1 must not make a weight infinite).
+pub(crate) fn rest_weights(
+    limits: &[JointLimits],
+    limit: impl Fn(&JointLimits) -> f64,
+) -> DVector<f64> {
+    let largest = limits.iter().map(&limit).fold(0.0f64, f64::max);
+    let weight = |l: &JointLimits| (largest / limit(l)).min(REST_MAX_FACTOR);
+    DVector::from_iterator(limits.len(), limits.iter().map(weight))
+}
+
+/// The share of the way to its position limit a joint needs to stop at which its damping
+/// weight has doubled: from there the freedom the tasks leave hands its motion to the
+/// other joints, gradually, before its box has to brake it alone.
+const REST_KNEE: f64 = 0.05;
+/// The largest factor between two joints' base weights, and the largest a joint's weight
+/// grows by near its limit.
+const REST_MAX_FACTOR: f64 = 1e3;
+
+impl TaskStack {
+    /// This period's damping weights at the commanded state `(q, dq)`: the base weight
+    /// times 1 + (ρ / `REST_KNEE`)², ρ the joint's stopping distance at its acceleration
+    /// limit over its distance to the position limit it moves towards.
+    pub fn weigh_rest(&mut self, limits: &[JointLimits], q: &[f64], dq: &[f64]) {
+        for (i, l) in limits.iter().enumerate() {
+            let v = dq[i];
+            let room = if v > 0.0 {
+                l.position_max - q[i]
+            } else {
+                q[i] - l.position_min
+            };
+            let stop = v * v / (2.0 * l.acceleration_max);
+            let rho = if stop > 0.0 {
+                stop / room.max(f64::MIN_POSITIVE)
+            } else {
+                0.0
+            };
+            let factor = (1.0 + (rho / REST_KNEE).powi(2)).min(REST_MAX_FACTOR);
+            self.rest_weights[i] = self.rest_base[i] * factor;
+        }
+    }
 }
 
 impl TaskStack {
@@ -75,6 +129,9 @@ impl TaskStack {
             w_tip: DVector::from_fn(rows, |l, _| if l < 3 { 1.0 } else { angular_weight_m }),
             j_ins: DMatrix::zeros(1, n),
             x_ins: DVector::zeros(1),
+            rest_target: None,
+            rest_base: DVector::from_element(n, 1.0),
+            rest_weights: DVector::from_element(n, 1.0),
             boxes: PeriodBox::new(n),
             chain,
             rcm,

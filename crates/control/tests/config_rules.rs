@@ -24,6 +24,7 @@ fn valid_velocity(rng: &mut Rng) -> ControllerConfig {
     c.tip_angular_weight_m = 10f64.powf(rng.uniform(-4.0, 1.0));
     c.solver.damping_max = rng.uniform(0.0, 1.0);
     c.solver.damping_threshold = rng.uniform(0.0, 1.0);
+    c.null_space_damping_per_s = rng.uniform(0.0, 100.0);
     c.insertion = Some(InsertionRange {
         min_m: rng.uniform(0.0, 0.1),
         max_m: rng.uniform(0.2, 0.4),
@@ -41,6 +42,7 @@ fn valid_acceleration(rng: &mut Rng) -> AccelerationConfig {
     c.tip_accel_gain = rng.uniform(0.0, 1.0) / t;
     c.tip_gain = rng.uniform(0.0, 1000.0);
     c.tip_angular_weight_m = 10f64.powf(rng.uniform(-4.0, 1.0));
+    c.null_space_damping_per_s = rng.uniform(0.0, 1.0) / t;
     c
 }
 
@@ -93,6 +95,12 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
                 c.solver.damping_max = -rng.uniform(1e-9, 1.0);
                 "solver.damping_max"
             }
+            4 => {
+                // Not a rate: negative or not finite (any finite rate is a velocity-level
+                // switch).
+                c.null_space_damping_per_s = breaking(&mut rng, f64::INFINITY);
+                "null_space_damping_per_s"
+            }
             5 => {
                 // Past the overdamped bound (with a gain), or not a time at all.
                 c.rcm_error_filter_s = if c.rcm_kp > 1e-6 && rng.below(2) == 0 {
@@ -144,6 +152,10 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
             3 => {
                 c.tip_gain = breaking(&mut rng, 1e3);
                 "tip_gain"
+            }
+            4 => {
+                c.null_space_damping_per_s = breaking(&mut rng, 1.0 / t);
+                "null_space_damping_per_s"
             }
             5 => {
                 c.tip_angular_weight_m = breaking_weight(&mut rng);

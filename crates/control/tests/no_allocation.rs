@@ -84,6 +84,7 @@ fn the_stop_on_the_path_allocates_nothing() {
             tip_infeasible: policy,
             // Small enough to bind: the cap on the tip's stopping distance too.
             tip_stop_distance_m: 1e-4,
+            null_space_damping_per_s: 20.0,
             ..config(0.1)
         };
         let mut ctl = VelocityController::new(chain, limits, cfg).unwrap();
@@ -106,6 +107,7 @@ fn the_stop_on_the_path_allocates_nothing() {
         estop: EstopKind::OnPath,
         synchronized_stop: true,
         tip_infeasible: TipInfeasible::Release,
+        null_space_damping_per_s: 20.0,
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };
     let (trocar, u, w) = common::port_at_q0(&chain);

@@ -27,6 +27,19 @@ pub enum SnsError {
     /// The task's unscaled bias (acceleration level: −J̇q̇ and the feedback terms).
     #[error("tasks[{task}]: bias entry {row} is not finite ({value})")]
     NonFiniteBias { task: usize, row: usize, value: f64 },
+    #[error("rest: {target} targets and {weights} weights given; the box has {joints} joints")]
+    RestShape {
+        target: usize,
+        weights: usize,
+        joints: usize,
+    },
+    /// A rest weight must be finite and positive, a rest target finite.
+    #[error("rest: {what} of joint {joint} is {value}; it must be finite{}", if *what == "weight" { " and positive" } else { "" })]
+    BadRest {
+        what: &'static str,
+        joint: usize,
+        value: f64,
+    },
     #[error("the stack has no joints")]
     NoJoints,
     /// Finite input whose answer overflowed (e.g. entries near 1e308): no command is

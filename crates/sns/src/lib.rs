@@ -33,7 +33,7 @@ pub use limits::{
 };
 pub use readable::readable;
 pub use solution::{Solution, TaskReport, TaskStatus};
-pub use solver::{Solver, SolverConfig, Task};
+pub use solver::{Rest, Solver, SolverConfig, Task};
 pub use synchronized::{
     capped_horizon, room, synchronized_acceleration_bounds, synchronized_horizon,
     synchronized_speeds, synchronized_stop_bound, synchronized_stop_time,

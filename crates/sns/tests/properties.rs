@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{nested_pseudo_inverse, projected_sigma_min, solve};
+use common::{assert_in_box, nested_pseudo_inverse, projected_sigma_min, solve};
 use nalgebra::DVector;
 use pivot_sns::{Solver, TaskStatus};
 use pivot_testkit::{Rng, StackProblem};
@@ -38,16 +38,7 @@ fn every_command_is_inside_the_box_and_every_scale_is_honest() {
     for case in 0..12_000 {
         let p = draw(&mut rng);
         let sol = solve(&mut solver, &p);
-        for i in 0..p.lo.len() {
-            assert!(
-                sol.dq[i] >= p.lo[i] - 1e-12 && sol.dq[i] <= p.hi[i] + 1e-12,
-                "case {case}: joint {i} at {} outside [{}, {}]",
-                sol.dq[i],
-                p.lo[i],
-                p.hi[i]
-            );
-            assert!(sol.dq[i].is_finite());
-        }
+        assert_in_box(case, &sol.dq, &p);
         for (k, report) in sol.tasks.iter().enumerate() {
             let (j, dx) = (&p.jacobians[k], &p.targets[k]);
             let residual = inf_norm(&(j * &sol.dq - dx * report.scale));

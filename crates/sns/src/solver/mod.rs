@@ -24,12 +24,15 @@ mod certificate;
 mod closest;
 mod exact_lp;
 mod level;
+mod rest;
 mod validate;
 mod workspace;
 
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 
 use crate::{SnsError, Solution, TaskReport, TaskStatus};
+pub use rest::Rest;
+use rest::RestBuffers;
 use workspace::Workspace;
 
 /// A task: J q̇ = ẋ, with J in the same joint order as the box.
@@ -161,6 +164,7 @@ impl Default for SolverConfig {
 pub struct Solver {
     config: SolverConfig,
     ws: Workspace,
+    rest: RestBuffers,
 }
 
 enum Scale {
@@ -185,6 +189,7 @@ impl Solver {
         Self {
             config,
             ws: Workspace::new(),
+            rest: RestBuffers::new(),
         }
     }
 
@@ -201,7 +206,8 @@ impl Solver {
     /// to `rows` rows, so that even the first solve does not allocate.
     pub fn with_capacity(config: SolverConfig, joints: usize, tasks: usize, rows: usize) -> Self {
         let mut s = Self::new(config);
-        s.ws.reserve(joints, tasks, rows);
+        s.ws.reserve(joints, tasks, rows.max(joints));
+        s.rest.reserve(joints);
         // One dry solve at full size grows every inner buffer.
         let j = DMatrix::from_fn(rows, joints, |i, k| if i == k { 1.0 } else { 0.0 });
         let dx = DVector::from_element(rows, 10.0);
@@ -214,9 +220,25 @@ impl Solver {
 
     /// Solves the stack for joint velocities inside [lo, hi] (one entry per joint).
     pub fn solve(&mut self, tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<&Solution, SnsError> {
+        self.solve_resting(tasks, None, lo, hi)
+    }
+
+    /// Solves the stack, then moves the answer towards `rest` in the freedom the tasks
+    /// leave (see [`Rest`]): every task's answer and report are as without it.
+    pub fn solve_resting(
+        &mut self,
+        tasks: &[Task],
+        rest: Option<&Rest>,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Result<&Solution, SnsError> {
         validate::validate(tasks, lo, hi)?;
         let n = lo.len();
+        if let Some(r) = rest {
+            validate::validate_rest(r, n)?;
+        }
         let rows = tasks.iter().map(|t| t.jacobian.nrows()).max().unwrap_or(0);
+        let rows = if rest.is_some() { rows.max(n) } else { rows };
         self.ws.reserve(n, tasks.len(), rows);
 
         self.ws.basis.reshape(n, n);
@@ -234,11 +256,14 @@ impl Solver {
         self.ws.closest_scale.clear();
         for (k, task) in tasks.iter().enumerate() {
             self.ws.closest_scale.push(0.0);
-            let last = k + 1 == tasks.len();
+            let last = k + 1 == tasks.len() && rest.is_none();
             let (scale, lp_solved, fallback) = self.ws.solve_task(&self.config, task, lo, hi, last);
             self.ws.achieved.push(scale);
             self.ws.lp_solved.push(lp_solved);
             self.ws.fallback.push(fallback);
+        }
+        if let Some(r) = rest {
+            self.rest.pull(&mut self.ws, &self.config, r, lo, hi);
         }
 
         // Report from the final command, so every status describes what is sent. The

@@ -1,7 +1,7 @@
 //! The solver's input checks: shapes, a non-empty box with finite, ordered bounds, finite
 //! Jacobians and targets.
 
-use super::Task;
+use super::{Rest, Task};
 use crate::SnsError;
 
 pub(super) fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), SnsError> {
@@ -69,6 +69,35 @@ pub(super) fn validate(tasks: &[Task], lo: &[f64], hi: &[f64]) -> Result<(), Sns
                     value,
                 });
             }
+        }
+    }
+    Ok(())
+}
+
+/// A rest level has one finite target and one finite, positive weight per joint.
+pub(super) fn validate_rest(rest: &Rest, n: usize) -> Result<(), SnsError> {
+    if rest.target.len() != n || rest.weights.len() != n {
+        return Err(SnsError::RestShape {
+            target: rest.target.len(),
+            weights: rest.weights.len(),
+            joints: n,
+        });
+    }
+    for joint in 0..n {
+        let (d, w) = (rest.target[joint], rest.weights[joint]);
+        if !d.is_finite() {
+            return Err(SnsError::BadRest {
+                what: "target",
+                joint,
+                value: d,
+            });
+        }
+        if !(w.is_finite() && w > 0.0) {
+            return Err(SnsError::BadRest {
+                what: "weight",
+                joint,
+                value: w,
+            });
         }
     }
     Ok(())

@@ -109,6 +109,20 @@ pub fn nested_pseudo_inverse(
     levels
 }
 
+/// Every joint of `dq` finite and inside the problem's box (to 1e-12).
+#[allow(dead_code)]
+pub fn assert_in_box(case: usize, dq: &DVector<f64>, p: &StackProblem) {
+    for i in 0..p.lo.len() {
+        assert!(
+            dq[i].is_finite() && dq[i] >= p.lo[i] - 1e-12 && dq[i] <= p.hi[i] + 1e-12,
+            "case {case}: joint {i} at {} outside [{}, {}]",
+            dq[i],
+            p.lo[i],
+            p.hi[i]
+        );
+    }
+}
+
 pub fn tasks(problem: &StackProblem) -> Vec<Task<'_>> {
     problem
         .jacobians

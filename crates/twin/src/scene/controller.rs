@@ -26,6 +26,10 @@ const SCENE_KEYS: &[(&str, &str)] = &[
     ("solver.damping_threshold", "controller.damping_threshold"),
     ("solver.damping_max", "controller.damping_max"),
     ("look_ahead", "controller.look_ahead"),
+    (
+        "null_space_damping_per_s",
+        "controller.null_space_damping_per_s",
+    ),
     ("insertion.max_m", "trocar.insertion_range_m"),
     (
         "insertion.deceleration_m_s2",
@@ -97,6 +101,7 @@ pub(super) fn controller_configs(
         acceleration_window: c.acceleration_window,
         synchronized_stop: c.synchronized_stop,
         tip_infeasible: c.tip_infeasible.into(),
+        null_space_damping_per_s: c.null_space_damping_per_s,
         solver: SolverConfig {
             damping_threshold: c.damping_threshold,
             damping_max: c.damping_max,
@@ -124,6 +129,7 @@ pub(super) fn controller_configs(
         synchronized_stop: c.synchronized_stop,
         tip_infeasible: c.tip_infeasible.into(),
         velocity_feedback: c.velocity_feedback.into(),
+        null_space_damping_per_s: c.null_space_damping_per_s,
         box_kind: match c.acceleration_box {
             AccelerationBox::Extended => AccelerationBoxKind::Extended,
             AccelerationBox::Original => AccelerationBoxKind::Original,

@@ -302,6 +302,8 @@ pub struct ControllerSection {
     /// Acceleration level: the joint velocity the tip task closes its gap on, `"command"`
     /// (the controller's own) or `"measured"` (the paper's).
     pub velocity_feedback: VelocityFeedbackKey,
+    /// The null-space damping level (1/s; 0: off): see the library's config.
+    pub null_space_damping_per_s: f64,
     /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
     pub allow_task_conflict: bool,
 }
@@ -335,6 +337,7 @@ impl Default for ControllerSection {
             tip_infeasible: TipInfeasibleKey::Stop,
             estop: EstopKey::OnPath,
             velocity_feedback: VelocityFeedbackKey::Measured,
+            null_space_damping_per_s: 20.0,
             allow_task_conflict: false,
         }
     }
