@@ -18,17 +18,22 @@ fn problems(n: usize, rows: &[usize], seed: u64) -> Vec<StackProblem> {
         .collect()
 }
 
+/// One solve of `p`'s stack (outside the timed loops).
+fn solve_once<'a>(solver: &'a mut Solver, p: &StackProblem) -> &'a pivot_sns::Solution {
+    let tasks: Vec<Task> = p
+        .jacobians
+        .iter()
+        .zip(&p.targets)
+        .map(|(j, dx)| Task::new(j, dx))
+        .collect();
+    solver.solve(&tasks, &p.lo, &p.hi).unwrap()
+}
+
 fn describe(name: &str, set: &[StackProblem]) {
     let mut solver = Solver::default();
     let (mut free, mut saturated, mut scaled, mut fallback) = (0, 0, 0, 0);
     for p in set {
-        let tasks: Vec<Task> = p
-            .jacobians
-            .iter()
-            .zip(&p.targets)
-            .map(|(j, dx)| Task::new(j, dx))
-            .collect();
-        let sol = solver.solve(&tasks, &p.lo, &p.hi).unwrap();
+        let sol = solve_once(&mut solver, p);
         if matches!(sol.tasks[0].status, TaskStatus::Scaled(_))
             || sol.tasks.iter().any(|t| t.status == TaskStatus::Infeasible)
         {
@@ -66,6 +71,59 @@ fn bench_set(c: &mut Criterion, name: &str, set: &[StackProblem], config: Solver
     });
 }
 
+/// What a solve of `p` gives: every task met, a task scaled (none dropped), or a task
+/// dropped (infeasible, answered with its closest command).
+fn kind(solver: &mut Solver, p: &StackProblem) -> &'static str {
+    let sol = solve_once(solver, p);
+    if sol.tasks.iter().any(|t| t.status == TaskStatus::Infeasible) {
+        "dropped"
+    } else if sol
+        .tasks
+        .iter()
+        .any(|t| matches!(t.status, TaskStatus::Scaled(_)))
+    {
+        "scaled"
+    } else {
+        "met"
+    }
+}
+
+/// The 9-joint set split by what the solve gives, each kind timed on its own.
+fn bench_kinds(c: &mut Criterion, set: &[StackProblem]) {
+    let mut solver = Solver::default();
+    for name in ["met", "scaled", "dropped"] {
+        let of_kind: Vec<StackProblem> = set
+            .iter()
+            .filter(|p| kind(&mut solver, p) == name)
+            .cloned()
+            .collect();
+        println!("9 joints 2+6 rows, {name}: {} problems", of_kind.len());
+        bench_set(
+            c,
+            &format!("sns/9 joints 2+6 rows, {name}"),
+            &of_kind,
+            SolverConfig::default(),
+        );
+        if name == "dropped" {
+            let no_lp = SolverConfig {
+                exact_scale: false,
+                ..Default::default()
+            };
+            bench_set(c, "sns/9 joints 2+6 rows, dropped, no LP", &of_kind, no_lp);
+            let no_closest = SolverConfig {
+                closest_when_infeasible: false,
+                ..Default::default()
+            };
+            bench_set(
+                c,
+                "sns/9 joints 2+6 rows, dropped, no closest",
+                &of_kind,
+                no_closest,
+            );
+        }
+    }
+}
+
 fn bench(c: &mut Criterion) {
     c.bench_function("calibration/200 dependent multiply-adds", |b| {
         b.iter(|| pivot_testkit::dependent_chain(200, black_box(1.0)))
@@ -85,6 +143,7 @@ fn bench(c: &mut Criterion) {
         },
     );
     bench_set(c, "sns/7 joints 6 rows", &seven, SolverConfig::default());
+    bench_kinds(c, &nine);
 }
 
 criterion_group!(benches, bench);

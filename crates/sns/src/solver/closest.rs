@@ -1,11 +1,56 @@
 //! The command closest to a task's target or ray, inside the box and the tasks above
 //! (`crate::box_lsq`), for a task that fits at no scale or slides.
 
+use super::level::Level;
 use super::workspace::Workspace;
-use super::SCALE_TOLERANCE;
+use super::{SolverConfig, Task, OFF_RAY_PROOF, SCALE_TOLERANCE};
 use crate::dense::dot;
 
 impl Workspace {
+    /// For a task the greedy sequence drops (and the LP would be asked about): its closest
+    /// command to the ray first, kept for `commit`. When that optimum stays clearly off the
+    /// ray, no scale fits — what the LP would prove, for the price of the answer needed
+    /// anyway. Returns whether that proof holds.
+    pub(super) fn closest_off_the_ray(
+        &mut self,
+        config: &SolverConfig,
+        task: &Task,
+        level: &mut Level,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> bool {
+        if task.slide || !config.closest_when_infeasible || !config.exact_scale || !level.full_rank
+        {
+            return false;
+        }
+        let s = self.closest_command(level.m, level.r, false, lo, hi);
+        level.closest_s = Some(s);
+        if !self.closest.converged {
+            return false;
+        }
+        let n = self.n;
+        let (worst, dx_max) = self.ray_residual(level.m, s, |i| self.closest.x[i], n);
+        worst > OFF_RAY_PROOF * dx_max.max(1.0)
+    }
+
+    /// The largest |J x − s ẋ − bias| over the level's rows for the command x(i), and the
+    /// largest |ẋ|.
+    pub(super) fn ray_residual(
+        &self,
+        m: usize,
+        s: f64,
+        x: impl Fn(usize) -> f64,
+        n: usize,
+    ) -> (f64, f64) {
+        let (mut worst, mut dx_max) = (0.0f64, 0.0f64);
+        for l in 0..m {
+            let jx: f64 = (0..n).map(|i| self.jac[(l, i)] * x(i)).sum();
+            worst = worst.max((jx - s * self.dx[l] - self.bias[l]).abs());
+            dx_max = dx_max.max(self.dx[l].abs());
+        }
+        (worst, dx_max)
+    }
+
     /// The bounded least-squares command inside the tasks above, from the current q̇:
     /// J q̇ as close as the box allows to bias + target (`full`), or to the task's ray
     /// bias + s·target with s ∈ [0, 1] a further unknown (the command closest to the task's

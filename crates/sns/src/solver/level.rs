@@ -13,12 +13,14 @@ use crate::lsq::Damping;
 /// permutation (the primary task), the damping of its factorization, and (after the
 /// saturation sequence) whether it has full row rank in the free space.
 #[derive(Clone, Copy)]
-struct Level {
-    m: usize,
-    r: usize,
+pub(super) struct Level {
+    pub m: usize,
+    pub r: usize,
     permuted: bool,
     damping: Damping,
-    full_rank: bool,
+    pub full_rank: bool,
+    /// The closest command to the task's ray is already in `closest`, at this scale.
+    pub closest_s: Option<f64>,
 }
 
 /// Where the saturation sequence ended: an answer inside the box at full scale, else the
@@ -53,7 +55,12 @@ impl Workspace {
         } else {
             None
         };
-        let (scale, lp_solved, fallback) = self.make_exact(config, &level, scale, lo, hi);
+        let proven = scale.is_none() && self.closest_off_the_ray(config, task, &mut level, lo, hi);
+        let (scale, lp_solved, fallback) = if proven {
+            (None, false, false)
+        } else {
+            self.make_exact(config, &level, scale, lo, hi)
+        };
         self.commit(
             config,
             task,
@@ -131,6 +138,7 @@ impl Workspace {
             permuted,
             damping,
             full_rank: false,
+            closest_s: None,
         }
     }
 
@@ -346,8 +354,12 @@ impl Workspace {
         let (n, m, r, damping) = (self.n, level.m, level.r, level.damping);
         let slide = task.slide && scale.is_none_or(|s| s < 1.0);
         if slide || (scale.is_none() && config.closest_when_infeasible) {
-            // Closest to the full target (sliding) or to the task's ray.
-            let s = self.closest_command(m, r, slide, lo, hi);
+            // Closest to the full target (sliding) or to the task's ray (perhaps already
+            // solved for the proof that no scale fits).
+            let s = match level.closest_s {
+                Some(s) if !slide => s,
+                _ => self.closest_command(m, r, slide, lo, hi),
+            };
             if let Some(last) = self.closest_scale.last_mut() {
                 *last = s;
             }
@@ -364,13 +376,7 @@ impl Workspace {
             if slide {
                 return (Some(1.0), lp_solved, fallback);
             }
-            let mut worst = 0.0f64;
-            let mut dx_max = 0.0f64;
-            for l in 0..m {
-                let v = dot(self.jac.row(l), &self.dq[..n]) - s * self.dx[l] - self.bias[l];
-                worst = worst.max(v.abs());
-                dx_max = dx_max.max(self.dx[l].abs());
-            }
+            let (worst, dx_max) = self.ray_residual(m, s, |i| self.dq[i], n);
             let on_ray = worst <= config.residual_tolerance * dx_max.max(1.0);
             return (on_ray.then_some(s), lp_solved, fallback);
         }

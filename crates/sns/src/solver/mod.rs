@@ -120,6 +120,10 @@ pub(super) const LEVEL_RANK_TOLERANCE: f64 = 1e-10;
 /// least squares in a saturated null space leave up to about 5e-10 on random scenes (more
 /// than `BOX_TOLERANCE`, which decides saturation, not rounding); beyond this it is a bug.
 pub(super) const ROUNDING_BEFORE_CLAMP: f64 = 1e-8;
+/// A dropped task's closest command (at its optimum) further than this from the task's
+/// ray, relative to max(1, |ẋ|∞), proves that no scale fits without the LP: far above the
+/// residual tolerance and the closest command's regularization (`box_lsq.rs`).
+pub(super) const OFF_RAY_PROOF: f64 = 1e-6;
 /// Below this a reflection cannot move a joint: the free space is blind to it.
 pub(super) const PIVOT_TOLERANCE: f64 = 1e-12;
 /// A scaled direction whose component is below this does not move the joint.
