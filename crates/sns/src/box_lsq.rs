@@ -95,6 +95,20 @@ impl BoxLeastSquares {
     /// Solves from x₀ (inside [lo, hi]); the answer is in `x`, inside the box. `tol` is the
     /// per-joint slack within which a value counts as on its bound.
     pub fn solve(&mut self, x0: &[f64], lo: &[f64], hi: &[f64], tol: &[f64]) {
+        let n = self.z.rows();
+        self.solve_within(x0, lo, hi, tol, 4 * n + 8);
+    }
+
+    /// As [`Self::solve`], stopping after `iterations` steps at the feasible point reached
+    /// (each step adds or drops one bound; `converged` says whether the optimum was).
+    pub fn solve_within(
+        &mut self,
+        x0: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        tol: &[f64],
+        iterations: usize,
+    ) {
         let (n, r, m) = (self.z.rows(), self.z.cols(), self.a.rows());
         self.x[..n].copy_from_slice(&x0[..n]);
         self.y[..r].fill(0.0);
@@ -122,9 +136,9 @@ impl BoxLeastSquares {
                 break;
             }
         }
-        // Each iteration adds or drops one bound; a loop longer than this is cycling on a
+        // Each iteration adds or drops one bound; a loop longer than 4n + 8 is cycling on a
         // degenerate vertex, and the current (feasible) point is kept.
-        for _ in 0..(4 * n + 8) {
+        for _ in 0..iterations {
             let k = self.working.len();
             self.gradient(r, m, mu);
             self.reduced_step(k, r, m, mu);

@@ -76,7 +76,8 @@ fn the_rest_level_changes_no_task_and_keeps_the_box_on_random_stacks() {
 }
 
 /// Without binding limits the answer is the closed form of min |W (q̇ − d)| subject to
-/// every task met: q̇ = d + W⁻² Jᵀ (J W⁻² Jᵀ)⁻¹ (ẋ − J d), J and ẋ the stacked tasks.
+/// every task met: q̇ = d + W⁻² Jᵀ (J W⁻² Jᵀ)⁻¹ (ẋ − J d), J and ẋ the stacked tasks
+/// (to 1e-7 relative; measured up to 1e-8).
 #[test]
 fn the_unlimited_rest_is_the_weighted_closed_form() {
     let mut rng = Rng::seeded(2027);
@@ -116,7 +117,9 @@ fn the_unlimited_rest_is_the_weighted_closed_form() {
         let want =
             &target + &w_inv2 * j.transpose() * gram.lu().solve(&(&x - &j * &target)).unwrap();
         let err = (&got - &want).amax();
-        assert!(err <= 1e-9 * want.amax().max(1.0), "case {case}: {err}");
+        // The bounded least squares is regularized by 1e-10 |W Z|² (a unique answer where
+        // several are equally near), which moves it by about 1e-8 relative.
+        assert!(err <= 1e-7 * want.amax().max(1.0), "case {case}: {err}");
     }
 }
 

@@ -210,5 +210,43 @@ fn arm_models(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, whole_runs, stages, stop_on_path, arm_models);
+/// Issue 27: the controller step with the null-space damping level (pivot's default) beside
+/// the same scene without it, in the same run, at both levels (paper-acceleration with
+/// pivot's defaults otherwise).
+fn null_space_damping(c: &mut Criterion) {
+    let off = "controller.null_space_damping_per_s=0";
+    let defaults = [
+        "controller.synchronized_stop=true",
+        "controller.tip_infeasible=\"stop\"",
+        "controller.estop=\"on-path\"",
+        "controller.null_space_damping_per_s=20",
+    ];
+    let mut g = c.benchmark_group("controller step: null-space damping");
+    closed_step(&mut g, "velocity, without", "paper-velocity.toml", &[off]);
+    closed_step(&mut g, "velocity, with", "paper-velocity.toml", &[]);
+    let mut without = defaults.to_vec();
+    without[3] = off;
+    closed_step(
+        &mut g,
+        "acceleration, without",
+        "paper-acceleration.toml",
+        &without,
+    );
+    closed_step(
+        &mut g,
+        "acceleration, with",
+        "paper-acceleration.toml",
+        &defaults,
+    );
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    whole_runs,
+    stages,
+    stop_on_path,
+    arm_models,
+    null_space_damping
+);
 criterion_main!(benches);

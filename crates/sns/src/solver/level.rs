@@ -184,10 +184,8 @@ impl Workspace {
             self.lsq.factor(&self.a, p, f, damping, full_rank_only);
             match rank0 {
                 None => rank0 = Some(self.lsq.rank),
-                // Saturation cost the task a direction: no further saturation can help
-                // (except at the rest level, whose rows are one per joint: every
-                // saturation costs it one, and the rest is still worth pulling).
-                Some(r0) if self.lsq.rank < r0 && !self.resting => break,
+                // Saturation cost the task a direction: no further saturation can help.
+                Some(r0) if self.lsq.rank < r0 => break,
                 _ => {}
             }
             self.lsq.solve(&self.a, p, &self.dx[..m], &mut self.wa[..f]);

@@ -32,7 +32,6 @@ use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 
 use crate::{SnsError, Solution, TaskReport, TaskStatus};
 pub use rest::Rest;
-use rest::RestBuffers;
 use workspace::Workspace;
 
 /// A task: J q̇ = ẋ, with J in the same joint order as the box.
@@ -168,7 +167,6 @@ impl Default for SolverConfig {
 pub struct Solver {
     config: SolverConfig,
     ws: Workspace,
-    rest: RestBuffers,
 }
 
 enum Scale {
@@ -193,7 +191,6 @@ impl Solver {
         Self {
             config,
             ws: Workspace::new(),
-            rest: RestBuffers::new(),
         }
     }
 
@@ -211,7 +208,6 @@ impl Solver {
     pub fn with_capacity(config: SolverConfig, joints: usize, tasks: usize, rows: usize) -> Self {
         let mut s = Self::new(config);
         s.ws.reserve(joints, tasks, rows.max(joints));
-        s.rest.reserve(joints);
         // One dry solve at full size grows every inner buffer.
         let j = DMatrix::from_fn(rows, joints, |i, k| if i == k { 1.0 } else { 0.0 });
         let dx = DVector::from_element(rows, 10.0);
@@ -267,7 +263,7 @@ impl Solver {
             self.ws.fallback.push(fallback);
         }
         if let Some(r) = rest {
-            self.rest.pull(&mut self.ws, &self.config, r, lo, hi);
+            self.ws.pull_to_rest(r, lo, hi);
         }
 
         // Report from the final command, so every status describes what is sent. The

@@ -2,15 +2,14 @@
 //! (zero joint speed at velocity level, decaying speed at acceleration level), so that
 //! motion no task asks for decays instead of wandering into a limit.
 
-use nalgebra::{DMatrix, DVector, DVectorView};
+use nalgebra::{DVector, DVectorView};
 
 use super::workspace::Workspace;
-use super::{SolverConfig, Task};
 
 /// The rest level: pull each joint i towards `target[i]`, its distance from it weighed
 /// by `weights[i]` (e.g. 1 / speed limit: motion is paid for in shares of a joint's limit).
-/// Solved only in the null space of every task, as far towards the target as the box
-/// allows: no task's answer changes.
+/// Solved only in the null space of every task, as near the target as the box allows: no
+/// task's answer changes.
 #[derive(Clone, Copy, Debug)]
 pub struct Rest<'a> {
     pub target: DVectorView<'a, f64>,
@@ -26,61 +25,35 @@ impl<'a> Rest<'a> {
     }
 }
 
-/// The rest level's task buffers: W, W (d − q̇) and W q̇ for the answer q̇ so far.
-#[derive(Clone, Debug)]
-pub(super) struct RestBuffers {
-    jacobian: DMatrix<f64>,
-    target: DVector<f64>,
-    bias: DVector<f64>,
-}
+/// The most active-set steps the rest level takes in one solve: every step moves the
+/// answer nearer the rest inside the box, and the next period goes on from there, so a
+/// few bound changes a period are enough and keep the level cheap.
+const REST_STEPS: usize = 3;
 
-impl RestBuffers {
-    pub fn new() -> Self {
-        Self {
-            jacobian: DMatrix::zeros(0, 0),
-            target: DVector::zeros(0),
-            bias: DVector::zeros(0),
-        }
-    }
-
-    pub fn reserve(&mut self, n: usize) {
-        if self.target.len() != n {
-            self.jacobian = DMatrix::zeros(n, n);
-            self.target = DVector::zeros(n);
-            self.bias = DVector::zeros(n);
-        }
-    }
-
-    /// Moves the answer in `ws` towards `rest` in the free space the tasks left: the task
-    /// W x = s·W (d − q̇) + W q̇, whose scale s is the share of the way taken. No exact
-    /// scale and no closest command: when the box allows no share, the answer stays.
-    pub fn pull(
-        &mut self,
-        ws: &mut Workspace,
-        config: &SolverConfig,
-        rest: &Rest,
-        lo: &[f64],
-        hi: &[f64],
-    ) {
-        let n = ws.n;
-        if ws.locked >= n {
+impl Workspace {
+    /// Moves the answer to the point of the tasks' solution set (inside the box) nearest
+    /// the rest in its weights: min |W (q̇ + Z w − d)| with lo ≤ q̇ + Z w ≤ hi, Z the
+    /// free space's basis. The bounded least squares of the closest command
+    /// (`crate::box_lsq`), started at the answer so far, for at most `REST_STEPS` steps.
+    pub(super) fn pull_to_rest(&mut self, rest: &Rest, lo: &[f64], hi: &[f64]) {
+        let n = self.n;
+        let r = n - self.locked;
+        if r == 0 {
             return;
         }
-        self.reserve(n);
+        let ls = &mut self.closest;
+        ls.setup(n, r, n);
         for i in 0..n {
             let w = rest.weights[i];
-            self.jacobian[(i, i)] = w;
-            self.target[i] = w * (rest.target[i] - ws.dq[i]);
-            self.bias[i] = w * ws.dq[i];
+            for c in 0..r {
+                let z = self.basis[(i, self.locked + c)];
+                ls.z[(i, c)] = z;
+                ls.a[(i, c)] = w * z;
+            }
+            ls.c[i] = w * (rest.target[i] - self.dq[i]);
         }
-        let plain = SolverConfig {
-            exact_scale: false,
-            closest_when_infeasible: false,
-            ..*config
-        };
-        let task = Task::with_bias(&self.jacobian, &self.target, &self.bias);
-        ws.resting = true;
-        ws.solve_task(&plain, &task, lo, hi, true);
-        ws.resting = false;
+        self.ext_x0[..n].copy_from_slice(&self.dq[..n]);
+        ls.solve_within(&self.ext_x0[..n], lo, hi, &self.tol[..n], REST_STEPS);
+        self.dq[..n].copy_from_slice(&ls.x[..n]);
     }
 }

@@ -26,8 +26,6 @@ pub(super) struct Workspace {
     pub dq: Vec<f64>,
     /// Per joint, how far outside the box still counts as inside (`BOX_TOLERANCE` × size).
     pub tol: Vec<f64>,
-    /// The level being solved is the rest level (`rest.rs`).
-    pub resting: bool,
 
     // The level being solved (m task rows, r = n − locked free directions).
     /// The task's Jacobian (m×n), copied so that reflections never touch the caller's.
@@ -119,7 +117,6 @@ impl Workspace {
             locked: 0,
             dq: Vec::new(),
             tol: Vec::new(),
-            resting: false,
             jac: Mat::default(),
             dx: Vec::new(),
             bias: Vec::new(),
