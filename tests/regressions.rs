@@ -327,9 +327,9 @@ fn drift_when_still_on_the_multibody_is_its_tracking_lag() {
 /// Acceleration level on the multibody (a 4 mm/s helix, 4 ms period, 2 solver
 /// iterations): the tip task reported `met` while the commanded tip velocity was 50–60°
 /// off the command in every moving period, 33 mm of drift, because the twist gap was
-/// closed on the measured joint velocity, which trails the command (still the default:
-/// scenes/README.md says why). Closed on the command's own velocity it keeps the
-/// direction as the ideal plant does.
+/// closed on the measured joint velocity, which trails the command (the paper's form).
+/// Closed on the command's own velocity (pivot's default now) it keeps the direction as
+/// the ideal plant does.
 #[test]
 fn acceleration_helix_on_the_multibody_keeps_its_direction() {
     let (scene, r) = run_scene(

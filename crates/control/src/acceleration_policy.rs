@@ -10,15 +10,14 @@
 /// to 0.26 mrad) while the task reports `met`. The controller's own commanded velocity is
 /// what it integrates and sends; closing the gap on it keeps the commanded twist on the
 /// command whatever the plant's lag, and the plant follows the command as at velocity
-/// level. On a plant without lag the two are the same. The measured form stays the
-/// default until the commanded one keeps the insertion range on every plant (see
-/// scenes/README.md).
+/// level. On a plant without lag the two are the same. The commanded form is the default;
+/// the measured one is the paper's (scenes/README.md has the figures of both).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum VelocityFeedback {
     /// The velocity the controller commanded (and integrates), for the tip and the RCM.
+    #[default]
     Command,
     /// The measured joint velocity, as the paper writes the tasks.
-    #[default]
     Measured,
 }
 

@@ -284,10 +284,11 @@ fn an_infeasible_tip_task_at_the_insertion_bound_keeps_the_range() {
 /// short from the first periods, and zeroing the tip command did not stop the arm: joints
 /// saturated at their acceleration bounds drove the shaft into the port at 0.5 m/s
 /// (model RCM error 100 mm, depth at the shaft's end). The stop now brakes as the on-path
-/// e-stop does.
+/// e-stop does. (The loss needs the paper's feedback on the measured velocity: with
+/// pivot's defaults the RCM holds, `case_606_holds_the_port_with_the_feedback_on_the_command`.)
 #[test]
 fn the_rcm_loss_stop_at_acceleration_level_brakes_instead_of_driving_on() {
-    let (scene, r) = run_606("stop");
+    let (scene, r) = run_606("stop", PAPER_FEEDBACK);
     let range = scene.controller.insertion.unwrap();
     let s = &r.summary;
     assert_eq!(s.stop_kind, Some(StopKind::RcmLost), "{:?}", s.stopped);
@@ -305,7 +306,7 @@ fn the_rcm_loss_stop_at_acceleration_level_brakes_instead_of_driving_on() {
 /// e-stop (the tip fitting at no scale, faster along the shaft than the range's envelope).
 #[test]
 fn an_insertion_runaway_at_acceleration_level_is_braked_as_an_estop() {
-    let (scene, r) = run_606("warn");
+    let (scene, r) = run_606("warn", PAPER_FEEDBACK);
     let range = scene.controller.insertion.unwrap();
     let s = &r.summary;
     assert!(s.completed, "{:?}", s.stopped);
@@ -318,39 +319,54 @@ fn an_insertion_runaway_at_acceleration_level_is_braked_as_an_estop() {
     );
 }
 
-fn run_606(on_rcm_lost: &str) -> (Scene, RunResult) {
+/// The acceleration level's tasks with the feedback on the measured joint velocity, as
+/// the paper writes them.
+const PAPER_FEEDBACK: &[&str] = &["controller.velocity_feedback=\"measured\""];
+
+/// Case 606 with pivot's defaults (the feedback on the command's velocity, K_a = 100/s):
+/// the RCM task is short in most periods but the port holds (model error 35 µm), the
+/// depth stays within 0.1 mm of its start and the run completes.
+#[test]
+fn case_606_holds_the_port_with_the_feedback_on_the_command() {
+    let (_, r) = run_606("stop", &[]);
+    let s = &r.summary;
+    assert!(s.completed && s.rcm.lost.is_empty(), "{:?}", s.stopped);
+    assert!(s.rcm.model_max_m < 1e-4, "RCM {} m", s.rcm.model_max_m);
+    assert!(s.insertion.max_m - s.insertion.min_m < 1e-4);
+}
+
+fn run_606(on_rcm_lost: &str, extra: &[&str]) -> (Scene, RunResult) {
     let policy = format!("controller.on_rcm_lost=\"{on_rcm_lost}\"");
-    run_with(
-        "paper-velocity.toml",
-        &[
-            &policy,
-            "duration_s=2",
-            "plant=\"physics\"",
-            "controller.level=\"acceleration\"",
-            "controller.period_s=0.0007221699919930063",
-            "limits.acceleration_rad_s2=23.332441107417374",
-            "limits.joints.joint_1.position=[-0.28721706108560396,0.0]",
-            "limits.joints.joint_1.velocity=0.03589038794369802",
-            "limits.joints.joint_1.acceleration=0.06988901303946875",
-            "limits.joints.joint_3.position=[-0.3201785486481098,9.582893797986615e-5]",
-            "limits.joints.joint_3.velocity=0.012158735623023543",
-            "limits.joints.joint_5.position=[-0.487308292041009,0.0]",
-            "limits.joints.joint_5.velocity=0.060971151811601274",
-            "limits.joints.joint_6.position=[0.9,1.3535572292036404]",
-            "limits.joints.joint_6.velocity=0.024093057374377128",
-            "limits.joints.wrist_pitch_joint.position=[-0.24732322344511357,0.3892140109318527]",
-            "limits.joints.wrist_pitch_joint.velocity=0.03806437308003122",
-            "trocar.insertion_depth_m=0.09429718157123472",
-            "encoder.quantum_rad=1e-5",
-            "encoder.delay=true",
-            "encoder.seed=413",
-            "input={kind=\"figure-eight\"}",
-            "input.radius_m=0.01691818543618679",
-            "input.lap_s=4.510636171986944",
-            "input.ramp_s=0.046418832909487215",
-            "controller.translation_only=true",
-        ],
-    )
+    let mut sets = vec![policy.as_str()];
+    sets.extend_from_slice(extra);
+    sets.extend_from_slice(&[
+        "duration_s=2",
+        "plant=\"physics\"",
+        "controller.level=\"acceleration\"",
+        "controller.period_s=0.0007221699919930063",
+        "limits.acceleration_rad_s2=23.332441107417374",
+        "limits.joints.joint_1.position=[-0.28721706108560396,0.0]",
+        "limits.joints.joint_1.velocity=0.03589038794369802",
+        "limits.joints.joint_1.acceleration=0.06988901303946875",
+        "limits.joints.joint_3.position=[-0.3201785486481098,9.582893797986615e-5]",
+        "limits.joints.joint_3.velocity=0.012158735623023543",
+        "limits.joints.joint_5.position=[-0.487308292041009,0.0]",
+        "limits.joints.joint_5.velocity=0.060971151811601274",
+        "limits.joints.joint_6.position=[0.9,1.3535572292036404]",
+        "limits.joints.joint_6.velocity=0.024093057374377128",
+        "limits.joints.wrist_pitch_joint.position=[-0.24732322344511357,0.3892140109318527]",
+        "limits.joints.wrist_pitch_joint.velocity=0.03806437308003122",
+        "trocar.insertion_depth_m=0.09429718157123472",
+        "encoder.quantum_rad=1e-5",
+        "encoder.delay=true",
+        "encoder.seed=413",
+        "input={kind=\"figure-eight\"}",
+        "input.radius_m=0.01691818543618679",
+        "input.lap_s=4.510636171986944",
+        "input.ramp_s=0.046418832909487215",
+        "controller.translation_only=true",
+    ]);
+    run_with("paper-velocity.toml", &sets)
 }
 
 /// Campaign `paper-velocity-trocar`, case 69: joints 7 and wrist pitch start on bounds;

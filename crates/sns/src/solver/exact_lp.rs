@@ -1,12 +1,38 @@
-//! The exact LP of a level's scale (set up from the level and the tasks above), and the
-//! polish of its answer onto the LP's equality rows.
+//! The exact LP of a level's scale (set up from the level and the tasks above), the check
+//! that its answer does not go through a nearly singular direction, and the polish of its
+//! answer onto the LP's equality rows.
 
 use super::workspace::Workspace;
-use super::POLISH_RANK_TOLERANCE;
+use super::{SolverConfig, POLISH_RANK_TOLERANCE};
 use crate::dense::dot;
 use crate::lp::LpOutcome;
 
 impl Workspace {
+    /// Whether the LP's answer moves the task through directions the damped least squares
+    /// would follow: the task motion the level adds, |s_LP ẋ + bias − J q̇₀|, per unit of
+    /// the joint motion it adds, |q̇_LP − q̇₀| (q̇₀ the answer of the levels above), at least
+    /// the damping threshold ε (in the Jacobian's units). Below it the LP buys its scale
+    /// with a large motion through a nearly singular direction of the free joints, where
+    /// SNS damps (a random case: 12 % of a 9 µm RCM correction for 0.17 rad/s on two
+    /// joints, which slid the shaft 7 cm along the port).
+    pub(super) fn lp_answer_is_well_conditioned(
+        &self,
+        config: &SolverConfig,
+        m: usize,
+        s_lp: f64,
+    ) -> bool {
+        let n = self.n;
+        let moved = (0..n)
+            .map(|i| (self.lp.x[i] - self.dq[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let task = (0..m)
+            .map(|l| (s_lp.min(1.0) * self.dx[l] + self.t0[l]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        task >= config.damping_threshold * moved
+    }
+
     /// The exact LP: max s subject to J q̇ − s ẋ = bias, Bᵀ q̇ = Bᵀ q̇_prev (higher tasks
     /// unchanged; B spans their rows), lo ≤ q̇ ≤ hi, 0 ≤ s ≤ 1.
     pub(super) fn exact_scale(&mut self, m: usize, lo: &[f64], hi: &[f64]) -> Option<f64> {

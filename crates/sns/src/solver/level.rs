@@ -321,7 +321,8 @@ impl Workspace {
         if config.exact_scale && full_rank && needs_lp {
             lp_solved = true;
             if let Some(s_lp) = self.exact_scale(m, lo, hi) {
-                if scale.is_none_or(|s| s_lp > s + SCALE_TOLERANCE) {
+                let gains = scale.is_none_or(|s| s_lp > s + SCALE_TOLERANCE);
+                if gains && self.lp_answer_is_well_conditioned(config, m, s_lp) {
                     for i in 0..n {
                         self.trial[i] = self.lp.x[i];
                     }

@@ -46,6 +46,12 @@ pub(super) fn located(e: &ConfigError, at: &Locator) -> SceneError {
     at.error(key, e.message())
 }
 
+/// The acceleration level's tip gain K_a (1/s) when the scene does not set one, held to
+/// 0.5 / T so that any period the scene may set keeps the rule K_a T ≤ 1. With the
+/// feedback on the command's own velocity the gap it closes is the controller's own, so a
+/// fast gain costs no noise; scenes/README.md says what it does to the path.
+pub const DEFAULT_TIP_ACCEL_GAIN: f64 = 100.0;
+
 /// The RCM error filter's time constant (s) when the scene does not set one.
 pub const DEFAULT_RCM_ERROR_FILTER_S: f64 = 0.01;
 
@@ -120,7 +126,9 @@ pub(super) fn controller_configs(
             kd: c.rcm_accel_kd,
         },
         tip_gain: c.tip_gain,
-        tip_accel_gain: c.tip_accel_gain,
+        tip_accel_gain: c
+            .tip_accel_gain
+            .unwrap_or(DEFAULT_TIP_ACCEL_GAIN.min(0.5 / period)),
         translation_only: c.translation_only,
         tip_angular_weight_m: c.tip_angular_weight_m,
         tip_stop_distance_m: c.tip_stop_distance_m,

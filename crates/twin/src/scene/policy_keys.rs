@@ -43,8 +43,8 @@ impl From<EstopKey> for pivot_control::EstopKind {
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum VelocityFeedbackKey {
-    Command,
     #[default]
+    Command,
     Measured,
 }
 

@@ -280,8 +280,9 @@ pub struct ControllerSection {
     /// Acceleration level RCM task: K_p (1/s²) and K_d (1/s).
     pub rcm_accel_kp: f64,
     pub rcm_accel_kd: f64,
-    /// Acceleration level tip task: the twist gap closes at this rate (1/s).
-    pub tip_accel_gain: f64,
+    /// Acceleration level tip task: the twist gap closes at this rate (1/s). Unset:
+    /// `DEFAULT_TIP_ACCEL_GAIN`, held to half a correction a period.
+    pub tip_accel_gain: Option<f64>,
     /// Acceleration level look-ahead window (periods; 0 = off).
     pub look_ahead: usize,
     /// The RCM counts as lost above this model error (m), after `rcm_settling_s` (s).
@@ -328,7 +329,7 @@ impl Default for ControllerSection {
             acceleration_box: AccelerationBox::Extended,
             rcm_accel_kp: 400.0,
             rcm_accel_kd: 40.0,
-            tip_accel_gain: 30.0,
+            tip_accel_gain: None,
             look_ahead: 0,
             rcm_alarm_m: crate::rcm_watch::RcmWatch::default().alarm_m,
             rcm_settling_s: crate::rcm_watch::RcmWatch::default().settling_s,
@@ -336,7 +337,7 @@ impl Default for ControllerSection {
             synchronized_stop: true,
             tip_infeasible: TipInfeasibleKey::Stop,
             estop: EstopKey::OnPath,
-            velocity_feedback: VelocityFeedbackKey::Measured,
+            velocity_feedback: VelocityFeedbackKey::Command,
             null_space_damping_per_s: 20.0,
             allow_task_conflict: false,
         }

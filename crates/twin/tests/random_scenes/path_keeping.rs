@@ -22,16 +22,17 @@ use crate::common;
 use crate::generator::{case_with, Base, Options};
 
 /// Issue 13's bounds: at most 2 % of the moving periods off direction, and no episode over
-/// 1 mm in a case that runs to the end. Measured: 1.15 % and 1.32 % on the halves, worst
-/// episode 0.44 mm; the paper's controller (`PIVOT_PATH_MODE=paper`) gives about 17 % and
+/// 1 mm in a case that runs to the end. Measured: 1.07 % and 1.26 % on the halves, worst
+/// episode 0.49 mm (0.6 s cases: the start's ramp weighs more than in the 1,000 cases of
+/// 2 s, which keep issue 27's 1 %); the paper's controller (`PIVOT_PATH_MODE=paper`) gives about 17 % and
 /// 42 mm. What keeps the episodes short is the cap on the tip's stopping distance
 /// (`controller.tip_stop_distance_m`, 1.5 mm): without it (`PIVOT_RANDOM_SET=
 /// 'controller.tip_stop_distance_m=0'`) a figure-eight or helix turning faster than the
 /// joints' acceleration limits can turn the tip drifted up to 2.6 mm (case 499).
 const MAX_OFF_SHARE: f64 = 0.02;
 const MAX_EPISODE_M: f64 = GOAL_EPISODE_M;
-/// The 1,000 cases of 2 s: 2.1 mm (case 661) and 1.7 mm (case 703), both after their RCM
-/// was lost, running on in "warn" mode; one more over 1 mm (case 364, 1.09 mm).
+/// The 1,000 cases of 2 s: one case that ran to the end over 1 mm (364, 1.09 mm), and
+/// 1.79 mm in case 38 after its RCM was lost; every episode within the stopping bound.
 const MAX_EPISODE_MANY_M: f64 = 4e-3;
 
 const OPTIONS: Options = Options {
@@ -150,19 +151,17 @@ const VELOCITY: Bounds = Bounds {
     level: &[],
 };
 
-/// At acceleration level with the velocity feedback on the command
-/// (`controller.velocity_feedback = "command"`): 4.0 % and 4.7 % on the halves, worst episode
-/// 1.27 mm, one case of 520 beyond the stopping bound (0.18 mm over); with the paper's
-/// feedback on the measured velocity 38 % and 107 cases. Issue 27's goal is 2 % with every
-/// episode within the bound: not met yet.
+/// At acceleration level with pivot's defaults (the feedback on the command's velocity,
+/// K_a = 100/s), issue 27's bounds: at most 2 % of the moving periods off direction and
+/// every episode within the stopping bound. Measured: 1.66 % and 1.59 % on the halves,
+/// worst episode 0.59 mm, none beyond the bound. With K_a = 30/s 3.7–4.4 % and one case
+/// beyond (0.18 mm over); with the paper's feedback on the measured velocity 38 % and 107
+/// cases (`PIVOT_RANDOM_SET='controller.velocity_feedback="measured"'`).
 const ACCELERATION: Bounds = Bounds {
-    max_share: 0.06,
-    max_episode_m: 2e-3,
-    within_braking: false,
-    level: &[
-        "controller.level=\"acceleration\"",
-        "controller.velocity_feedback=\"command\"",
-    ],
+    max_share: 0.02,
+    max_episode_m: MAX_EPISODE_M,
+    within_braking: true,
+    level: &["controller.level=\"acceleration\""],
 };
 
 fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, bounds: Bounds) {
@@ -365,6 +364,7 @@ fn the_tip_keeps_its_direction_on_many_random_scenes() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1000);
     let bounds = Bounds {
+        max_share: 0.01,
         max_episode_m: MAX_EPISODE_MANY_M,
         ..VELOCITY
     };
@@ -469,5 +469,23 @@ fn the_insertion_bound_is_braked_no_harder_than_the_joints_can() {
         tip.worst_episode_m < 6.5e-3,
         "{} mm sideways",
         tip.worst_episode_m * 1e3
+    );
+}
+
+/// Case 408 of the 1,000-case family (gen3-6dof-translation on the physics plant, four
+/// joints held to 0.01–0.07 rad/s or narrow ranges): the RCM task could be met only
+/// through a nearly singular direction of the two free joints, and the exact LP took the
+/// scale it found there, 12 % of a 9 µm correction for 0.17 rad/s on both, so the shaft
+/// slid 7 cm along the port and the tip drifted 58 mm off its command. An LP answer that
+/// moves the task by less than the damping threshold per unit of joint motion is now left
+/// to the damped greedy answer: the tip barely moves.
+#[test]
+fn the_lp_does_not_buy_the_rcm_a_sliver_through_a_singular_direction() {
+    let tip = one_case(1300, 408, 2.0, &[]);
+    assert!(
+        tip.worst_episode_m < 1e-4 && tip.moving < 100,
+        "{} moving periods, worst episode {} m",
+        tip.moving,
+        tip.worst_episode_m
     );
 }
