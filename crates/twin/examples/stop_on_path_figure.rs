@@ -53,6 +53,7 @@ fn main() {
     let paper = [
         "controller.synchronized_stop=false",
         "controller.tip_infeasible=\"release\"",
+        "controller.null_space_damping_per_s=0",
     ];
     let (v_before, v_after) = (
         trace("paper-velocity.toml", &paper),
@@ -66,6 +67,9 @@ fn main() {
                 "controller.estop=\"on-path\"",
                 "controller.synchronized_stop=true",
                 "controller.tip_infeasible=\"stop\"",
+                "controller.velocity_feedback=\"command\"",
+                "controller.tip_accel_gain=100",
+                "controller.null_space_damping_per_s=20",
             ],
         ),
     );

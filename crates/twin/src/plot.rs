@@ -141,6 +141,9 @@ fn draw_panel<DB: DrawingBackend>(
     let pad = ((y1 - y0) * 0.06).max(1e-12 * (1.0 + y1.abs()));
     y0 -= pad;
     y1 += pad;
+    // Enough decimals that the ticks (about ten over the span) read apart.
+    let decimals = (1.0 - ((y1 - y0) / 10.0).log10().floor()).clamp(1.0, 12.0) as usize;
+    let tick = move |v: &f64| format!("{v:.decimals$}");
     if !(y0.is_finite() && y1.is_finite()) {
         return Ok(());
     }
@@ -156,6 +159,7 @@ fn draw_panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("t (s)")
         .y_desc(panel.y_label.as_str())
+        .y_label_formatter(&tick)
         .label_style(("sans-serif", 11))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
