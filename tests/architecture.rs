@@ -1,6 +1,7 @@
 //! The structure docs/ARCHITECTURE.md describes, checked on the sources themselves: no
-//! import cycle between the files of a crate, no source file over 500 lines, and the URDF
-//! read in one place (urdf-rs used by the kinematics crate alone).
+//! import cycle between the files of a crate, no source file over 500 lines, the URDF read
+//! in one place (urdf-rs used by the kinematics crate alone), and nothing pointing outside
+//! the repository.
 
 mod common;
 
@@ -23,15 +24,27 @@ fn source_roots() -> Vec<PathBuf> {
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    files_with(dir, &["rs"], out);
+}
+
+/// The files under `dir` whose extension is one of `extensions`, in a stable order,
+/// outside build output, dependencies and hidden folders.
+fn files_with(dir: &Path, extensions: &[&str], out: &mut Vec<PathBuf>) {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
     entries.sort();
     for p in entries {
+        let name = p.file_name().unwrap().to_string_lossy();
         if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|e| e == "rs") {
+            if !(name.starts_with('.') || name == "target" || name == "node_modules") {
+                files_with(&p, extensions, out);
+            }
+        } else if p
+            .extension()
+            .is_some_and(|e| extensions.iter().any(|x| e == *x))
+        {
             out.push(p);
         }
     }
@@ -251,4 +264,24 @@ fn the_urdf_is_read_by_the_kinematics_crate_alone() {
         readers.is_empty(),
         "urdf-rs used outside kinematics: {readers:?}"
     );
+}
+
+/// The repository stands on its own: no file sends the reader to the design notes or the
+/// paper outside it (what the code needs of them is in docs/).
+#[test]
+fn nothing_points_outside_the_repository() {
+    let mut files = Vec::new();
+    files_with(root(), &["rs", "md", "toml", "py"], &mut files);
+    assert!(files.len() > 100, "only {} files found", files.len());
+    // Spelled in two halves so that this file does not match itself.
+    let needle = format!("{}{}", "shared", "/");
+    let hits: Vec<String> = files
+        .iter()
+        .filter_map(|f| {
+            let text = std::fs::read_to_string(f).ok()?;
+            let line = text.lines().position(|l| l.contains(&needle))?;
+            Some(format!("{}:{}", f.display(), line + 1))
+        })
+        .collect();
+    assert!(hits.is_empty(), "{}", hits.join("\n"));
 }

@@ -79,7 +79,7 @@ fn kinematics_prints_pose_and_jacobian_of_the_published_arm() {
     let line = &stdout_lines(&out)[0];
     let t: Vec<Vec<f64>> = line["T"].as_array().unwrap().iter().map(numbers).collect();
     assert_eq!(t.len(), 4);
-    // ROBOTS.md: at q = 0 the end effector is at (0, -0.02486, 1.18738).
+    // docs/ROBOTS.md: at q = 0 the end effector is at (0, -0.02486, 1.18738).
     assert!(
         (t[0][3] - 0.0).abs() < 1e-4
             && (t[1][3] + 0.02486).abs() < 1e-4

@@ -8,7 +8,7 @@ mod common;
 use common::{csv, pivot, read_summary, run_quietly, scene, scratch, stderr};
 
 /// From log.csv: (moving periods, off direction, worst episode's sideways drift in m,
-/// frozen periods), by the definitions of STOPPING.md.
+/// frozen periods), by the definitions of docs/STOPPING.md.
 fn path_figures(dir: &std::path::Path, period_s: f64) -> (usize, usize, f64, usize) {
     let (header, rows) = csv(&dir.join("log.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();

@@ -1,4 +1,4 @@
-//! The acceleration-level controller of the paper's Section III (design SNS.md §4–5): the
+//! The acceleration-level controller of the paper's Section III (docs/SNS.md §4–5): the
 //! acceleration box (original or extended) at the commanded state, the RCM and tip tasks
 //! as time derivatives of the velocity tasks (with their −J̇ q̇ bias), SNS at acceleration
 //! level, the software e-stop when the RCM task is infeasible, and exact integration of

@@ -67,14 +67,14 @@ pub struct ControllerConfig {
     /// tip is slowed before it needs further: a command turning or reversing then costs at
     /// most about this much drift off its new direction, even on small acceleration limits.
     pub tip_stop_distance_m: f64,
-    /// Braking terms in the velocity box (SNS.md §1).
+    /// Braking terms in the velocity box (docs/SNS.md §1).
     pub braking: bool,
-    /// Also keep each joint's commanded acceleration within its limit (SNS.md §1, the
+    /// Also keep each joint's commanded acceleration within its limit (docs/SNS.md §1, the
     /// acceleration-aware window around the previous command).
     pub acceleration_window: bool,
     /// With the acceleration window: keep the motion stoppable along its own direction
     /// (every joint braking together) before any position limit, so the tip task is scaled
-    /// down early instead of one joint braking alone (STOPPING.md, principles 1–2).
+    /// down early instead of one joint braking alone (docs/STOPPING.md, rules 1–2).
     pub synchronized_stop: bool,
     /// What the tip does when its full command cannot be realized.
     pub tip_infeasible: TipInfeasible,

@@ -1,4 +1,4 @@
-//! Acceleration-level box constraints (design SNS.md §4): the original form of the paper's
+//! Acceleration-level box constraints (docs/SNS.md §4): the original form of the paper's
 //! eqs. (5)–(6) and the extended form of its Algorithm 1, which switches to "brake to rest,
 //! never harder than A_max" once a joint passes its deceleration trigger point (DTP).
 

@@ -1,5 +1,5 @@
 //! Bounded least squares inside the tasks above: the command closest to a task's target
-//! when SNS finds no scale that fits (design STOPPING.md, principle 3).
+//! when SNS finds no scale that fits (docs/STOPPING.md, rule 3).
 //!
 //! With the higher tasks' solution x₀ and an orthonormal basis Z (n × r) of their null
 //! space, it solves

@@ -1,4 +1,4 @@
-//! Joint limits and the velocity-level box constraints of SNS (design SNS.md §1).
+//! Joint limits and the velocity-level box constraints of SNS (docs/SNS.md §1).
 
 use crate::readable::readable;
 
@@ -108,7 +108,7 @@ pub struct VelocityBounds {
 /// S(v) = T Σₖ (v − k u). The bound is S⁻¹(d): with K the largest integer such that
 /// T u K (K + 1)/2 ≤ d, v = d / (T (K + 1)) + u K / 2. Along it each period's bound is
 /// exactly the previous one minus u (S(v − u) = S(v) − v T), so an acceleration-limited
-/// joint never finds its bounds crossed, which the continuous √(2 A d) of SNS.md §1 does
+/// joint never finds its bounds crossed, which the continuous √(2 A d) of docs/SNS.md §1 does
 /// not guarantee in the last periods before the limit. It is below √(2 A d) by about u/2
 /// (2.5 mrad/s at 5 rad/s² and 1 ms) and includes the one-period term d/T.
 pub fn braking_speed(distance: f64, accel: f64, period: f64) -> f64 {

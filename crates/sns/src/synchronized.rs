@@ -1,4 +1,4 @@
-//! The synchronized stop (design STOPPING.md, principles 1–2): bounds that keep the whole
+//! The synchronized stop (docs/STOPPING.md, rules 1–2): bounds that keep the whole
 //! motion stoppable with every joint decelerating together along its current joint-space
 //! direction, before any position limit, so that no joint meets its limit alone and the
 //! tip task is scaled down early instead.

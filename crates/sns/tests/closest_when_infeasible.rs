@@ -1,6 +1,6 @@
 //! A task that fits at no scale gets the bounded least-squares command inside the box and
-//! the tasks above that comes closest to its ray {s ẋ : s ∈ [0, 1]} (design STOPPING.md,
-//! principle 3), and a sliding task the one closest to its full target. Both are checked against an exact reference that enumerates every
+//! the tasks above that comes closest to its ray {s ẋ : s ∈ [0, 1]} (docs/STOPPING.md,
+//! rule 3), and a sliding task the one closest to its full target. Both are checked against an exact reference that enumerates every
 //! assignment of the joints to "free", "at lower bound", "at upper bound" (3ⁿ equality-
 //! constrained least-squares problems, solved by SVD) and keeps the best feasible one.
 

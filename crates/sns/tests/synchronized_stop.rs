@@ -1,4 +1,4 @@
-//! The synchronized stop's bounds (design STOPPING.md, principles 1–2) against a simulated
+//! The synchronized stop's bounds (docs/STOPPING.md, rules 1–2) against a simulated
 //! stop and against the property the horizon is chosen for.
 
 use pivot_sns::{

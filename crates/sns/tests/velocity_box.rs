@@ -1,4 +1,4 @@
-//! The velocity box of SNS.md §1 against its closed forms, and the property it exists
+//! The velocity box of docs/SNS.md §1 against its closed forms, and the property it exists
 //! for: a joint driven at the edge of its box every period never passes its limits.
 
 use pivot_sns::{joint_velocity_bounds, velocity_box, JointLimits, VelocityBoxConfig};

@@ -1,5 +1,5 @@
 //! The tasks of tele-operated minimally invasive surgery, as SNS task pairs (J, ẋ)
-//! (design SNS.md §3, paper eqs. (2)–(4)):
+//! (docs/SNS.md §3, paper eqs. (2)–(4)):
 //!
 //! - [`RcmTask`], priority 1: keep the instrument's straight shaft passing through the
 //!   trocar. Two rows: the lateral offset at the port, in a plane orthogonal to the shaft.

@@ -1,5 +1,5 @@
 //! Does the tip keep to the commanded direction? The path-keeping part of summary.json
-//! (design STOPPING.md, "What is measured"), from the commanded and achieved tip linear
+//! (docs/STOPPING.md, "What is measured"), from the commanded and achieved tip linear
 //! velocities of each period (base frame, m/s).
 
 use nalgebra::{Vector3, Vector6};

@@ -1,4 +1,4 @@
-//! The SNS stack solver (design SNS.md §2).
+//! The SNS stack solver (docs/SNS.md §2).
 //!
 //! Each task is solved in the null space of the tasks above it, kept as an orthonormal
 //! basis N (the nested null-space form of eq. (1): (J_k P_{k−1})# = N (J_k N)#). Inside a

@@ -1,6 +1,6 @@
 //! The solver's per-call workspace: every buffer a solve writes, sized once for the
 //! largest stack seen so that solving allocates nothing (the constant part, the
-//! configuration, lives in `Solver`). Names follow the derivation in SNS.md §2: a level
+//! configuration, lives in `Solver`). Names follow the derivation in docs/SNS.md §2: a level
 //! writes its candidate as q̇(s) = b + s·a, with a and b expressed in a working basis Z of
 //! the free space, split into saturated and free coordinates.
 

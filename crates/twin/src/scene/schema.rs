@@ -265,7 +265,7 @@ pub struct ControllerSection {
     /// Velocity level: the farthest (m) the tip may need to stop along its path (0: no
     /// cap); the tip is scaled down to keep within it.
     pub tip_stop_distance_m: f64,
-    /// Braking terms in the velocity box (SNS.md §1).
+    /// Braking terms in the velocity box (docs/SNS.md §1).
     pub braking: bool,
     /// Keep commanded accelerations within limits at velocity level.
     pub acceleration_window: bool,
@@ -291,7 +291,7 @@ pub struct ControllerSection {
     /// `"stop"` (bring the robot to rest, end the run) or `"warn"` when the RCM is lost.
     pub on_rcm_lost: crate::rcm_watch::OnRcmLost,
     /// Velocity level with the acceleration window: keep the motion stoppable with every
-    /// joint braking together (STOPPING.md), scaling the tip down early.
+    /// joint braking together (docs/STOPPING.md), scaling the tip down early.
     pub synchronized_stop: bool,
     /// When the full tip command cannot be realized: `"stop"` (scale it down along its
     /// direction), `"closest"` (follow what the limits allow), `"release"` (the paper's
