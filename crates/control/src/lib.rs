@@ -8,12 +8,51 @@
 //!
 //! Physics-free and IO-free: a plant (ideal or simulated) and the scene runner sit around
 //! it. After construction a step allocates nothing.
+//!
+//! ```
+//! use nalgebra::{Point3, Vector6};
+//! use pivot_control::{ControllerConfig, VelocityController};
+//! use pivot_kinematics::Chain;
+//! use pivot_sns::{JointLimits, TaskStatus};
+//!
+//! // The bundled 9-joint arm and its URDF limits, 5 rad/s² on every joint.
+//! let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/gen3_7dof_instrument.urdf");
+//! let chain = Chain::from_urdf_file(urdf, "base_link", "tool_tip_link")?;
+//! let limits: Vec<JointLimits> = chain
+//!     .joints()
+//!     .iter()
+//!     .map(|j| JointLimits {
+//!         position_min: j.lower,
+//!         position_max: j.upper,
+//!         velocity_max: j.velocity,
+//!         acceleration_max: 5.0,
+//!     })
+//!     .collect();
+//! // A working posture, and the port on the shaft 0.1 m above its end.
+//! let q = [0.0, 0.7, 0.0, 1.9, 0.0, 0.9, 0.0, 0.0, 0.0];
+//! let mut data = chain.new_data();
+//! chain.forward_kinematics(&q, &mut data)?;
+//! let at = |name: &str| data.link_pose(chain.link(name).unwrap()).translation.vector;
+//! let (start, end) = (at("shaft_start_link"), at("shaft_end_link"));
+//! let trocar = Point3::from(end + (start - end).normalize() * 0.1);
+//!
+//! // pivot's defaults (1 kHz, every guard on); one period from rest, the surgeon asking
+//! // for 2 mm/s along x.
+//! let mut controller = VelocityController::new(chain, limits, ControllerConfig::default())?;
+//! let twist = Vector6::new(0.002, 0.0, 0.0, 0.0, 0.0, 0.0);
+//! let step = controller.step(&q, &[0.0; 9], &trocar, &twist)?;
+//! assert_eq!(step.tasks[0].status, TaskStatus::Met); // the port first
+//! let v = step.tip_twist.fixed_rows::<3>(0);
+//! assert!(v.x > 0.0 && v.y.abs() < 1e-9 && v.z.abs() < 1e-9); // along the command
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod acceleration;
 mod acceleration_policy;
 mod braking;
 mod config_rules;
 mod controller;
+mod defaults;
 mod insertion;
 mod period_solve;
 mod rcm_outlook;

@@ -1,5 +1,18 @@
 //! The joint encoders between the plant and the controller: optional Gaussian noise,
 //! quantization and a one-period delay, deterministic for a given seed.
+//!
+//! ```
+//! use pivot_physics::encoder::{Encoder, EncoderConfig};
+//!
+//! // A 1e-3 rad resolution and a one-period delay on two joints.
+//! let config = EncoderConfig { quantum_rad: 1e-3, delay: true, ..Default::default() };
+//! let mut encoder = Encoder::new(config, 2);
+//! let (mut q, mut dq) = ([0.0; 2], [0.0; 2]);
+//! encoder.read(&[0.1234, -0.5], &[0.0; 2], &mut q, &mut dq);
+//! encoder.read(&[0.2, 0.0], &[0.0; 2], &mut q, &mut dq);
+//! // The second reading reports the first state, to the resolution.
+//! assert!((q[0] - 0.123).abs() < 1e-12 && (q[1] + 0.5).abs() < 1e-12);
+//! ```
 
 /// Encoder settings (rad or m).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

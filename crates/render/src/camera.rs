@@ -1,5 +1,24 @@
 //! The pinhole camera: world (base frame, z up) to clip space with wgpu's conventions
 //! (right-handed view, depth 0 at the near plane, 1 at the far plane).
+//!
+//! ```
+//! use nalgebra::{Point3, Vector3, Vector4};
+//! use pivot_render::camera::Camera;
+//! use pivot_twin::scene::CameraSettings;
+//!
+//! let settings = CameraSettings {
+//!     eye: Point3::new(1.6, -1.4, 0.9),
+//!     target: Point3::new(0.2, 0.0, 0.3),
+//!     up: Vector3::z(),
+//!     fov_y_rad: 0.8,
+//! };
+//! let camera = Camera::new(&settings, 1280, 720);
+//! // The point looked at lands in the middle of the picture, between the clip planes.
+//! let t = settings.target;
+//! let clip: Vector4<f64> = camera.view_projection() * Vector4::new(t.x, t.y, t.z, 1.0);
+//! let (x, y, depth) = (clip.x / clip.w, clip.y / clip.w, clip.z / clip.w);
+//! assert!(x.abs() < 1e-12 && y.abs() < 1e-12 && depth > 0.0 && depth < 1.0);
+//! ```
 
 use nalgebra::{Matrix4, Point3, Vector3};
 use pivot_twin::scene::CameraSettings;

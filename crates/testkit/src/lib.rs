@@ -2,6 +2,15 @@
 //!
 //! A tiny self-contained generator (SplitMix64) keeps every randomized test reproducible
 //! from its seed alone, independent of any external crate's stream changes.
+//!
+//! ```
+//! use pivot_testkit::Rng;
+//!
+//! let (mut a, mut b) = (Rng::seeded(7), Rng::seeded(7));
+//! assert_eq!(a.next_u64(), b.next_u64()); // the same seed, the same stream
+//! let x = a.uniform(-1.0, 1.0);
+//! assert!((-1.0..1.0).contains(&x));
+//! ```
 
 use nalgebra::{DMatrix, DVector};
 

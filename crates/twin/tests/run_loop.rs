@@ -260,3 +260,27 @@ fn a_body_wall_push_acts_in_its_window() {
     assert!(during > 10.0 * before.max(1e-6), "{before} → {during}");
     assert!(after < 0.5 * during, "{during} → {after}");
 }
+
+/// A scene that sets nothing in `[controller]` runs the library's defaults at either
+/// level (`ControllerConfig::default()`, `AccelerationConfig::default()`): one set of
+/// defaults, read by the scene format.
+#[test]
+fn an_empty_controller_section_gives_the_librarys_defaults() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
+    let scene = pivot_twin::Scene::load(&path, &["controller={}".to_string()]).unwrap();
+    let expected = pivot_control::ControllerConfig {
+        insertion: scene.controller.insertion,
+        ..Default::default()
+    };
+    assert_eq!(scene.controller, expected);
+    assert!(scene.acceleration.is_none());
+    let sets = [r#"controller={ level = "acceleration" }"#.to_string()];
+    let scene = Scene::load(&path, &sets).unwrap();
+    let a = scene.acceleration.clone().unwrap();
+    let expected = pivot_control::AccelerationConfig {
+        insertion: a.insertion,
+        ..Default::default()
+    };
+    assert_eq!(a, expected);
+}

@@ -8,6 +8,7 @@ use pivot_sns::{readable, AccelerationBoxKind, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
 
 use super::locate::Locator;
+use super::policy_keys::{EstopKey, TipInfeasibleKey, VelocityFeedbackKey};
 use super::schema::{AccelerationBox, ControllerSection, Level, RobotSection};
 use super::SceneError;
 
@@ -46,14 +47,22 @@ pub(super) fn located(e: &ConfigError, at: &Locator) -> SceneError {
     at.error(key, e.message())
 }
 
-/// The acceleration level's tip gain K_a (1/s) when the scene does not set one, held to
-/// 0.5 / T so that any period the scene may set keeps the rule K_a T ≤ 1. With the
-/// feedback on the command's own velocity the gap it closes is the controller's own, so a
-/// fast gain costs no noise; scenes/README.md says what it does to the path.
-pub const DEFAULT_TIP_ACCEL_GAIN: f64 = 100.0;
+/// The acceleration level's tip gain K_a (1/s) when the scene does not set one: the
+/// library's default, held to 0.5 / T so that any period the scene may set keeps the rule
+/// K_a T ≤ 1. With the feedback on the command's own velocity the gap it closes is the
+/// controller's own, so a fast gain costs no noise; scenes/README.md says what it does to
+/// the path.
+fn default_tip_accel_gain(period_s: f64) -> f64 {
+    AccelerationConfig::default()
+        .tip_accel_gain
+        .min(0.5 / period_s)
+}
 
-/// The RCM error filter's time constant (s) when the scene does not set one.
-pub const DEFAULT_RCM_ERROR_FILTER_S: f64 = 0.01;
+/// The RCM error filter's time constant (s) when the scene does not set one: the
+/// library's default.
+fn default_rcm_error_filter_s() -> f64 {
+    ControllerConfig::default().rcm_error_filter_s
+}
 
 /// The RCM error filter in force: the scene's, or the default shortened to 1/(4 K_p) so
 /// that a gain the user set legally is never refused for a filter the user did not set
@@ -63,9 +72,10 @@ fn rcm_error_filter_s(c: &ControllerSection, notes: &mut Vec<String>) -> f64 {
         return tau;
     }
     let overdamped = 0.25 / c.rcm_kp;
-    if c.rcm_kp > 0.0 && overdamped < DEFAULT_RCM_ERROR_FILTER_S {
+    let default_s = default_rcm_error_filter_s();
+    if c.rcm_kp > 0.0 && overdamped < default_s {
         notes.push(format!(
-            "controller.rcm_error_filter_s: the default {DEFAULT_RCM_ERROR_FILTER_S} s is shortened \
+            "controller.rcm_error_filter_s: the default {default_s} s is shortened \
              to 1/(4 rcm_kp) = {} s so that the filtered RCM loop stays overdamped at \
              rcm_kp = {} 1/s",
             readable(overdamped),
@@ -73,7 +83,7 @@ fn rcm_error_filter_s(c: &ControllerSection, notes: &mut Vec<String>) -> f64 {
         ));
         overdamped
     } else {
-        DEFAULT_RCM_ERROR_FILTER_S
+        default_s
     }
 }
 
@@ -97,7 +107,8 @@ pub(super) fn controller_configs(
         rcm_error_filter_s: if velocity {
             rcm_error_filter_s(c, notes)
         } else {
-            c.rcm_error_filter_s.unwrap_or(DEFAULT_RCM_ERROR_FILTER_S)
+            c.rcm_error_filter_s
+                .unwrap_or_else(default_rcm_error_filter_s)
         },
         tip_gain: c.tip_gain,
         translation_only: c.translation_only,
@@ -128,7 +139,7 @@ pub(super) fn controller_configs(
         tip_gain: c.tip_gain,
         tip_accel_gain: c
             .tip_accel_gain
-            .unwrap_or(DEFAULT_TIP_ACCEL_GAIN.min(0.5 / period)),
+            .unwrap_or_else(|| default_tip_accel_gain(period)),
         translation_only: c.translation_only,
         tip_angular_weight_m: c.tip_angular_weight_m,
         tip_stop_distance_m: c.tip_stop_distance_m,
@@ -154,4 +165,43 @@ pub(super) fn controller_configs(
     };
     checked.map_err(|e| located(&e, at))?;
     Ok((controller, acceleration))
+}
+
+impl Default for ControllerSection {
+    /// The library's defaults (`pivot_control`'s `Default` impls), under the scene's names.
+    fn default() -> Self {
+        let v = pivot_control::ControllerConfig::default();
+        let a = pivot_control::AccelerationConfig::default();
+        let watch = crate::rcm_watch::RcmWatch::default();
+        Self {
+            level: Level::Velocity,
+            period_s: v.period_s,
+            rcm_kp: v.rcm_kp,
+            rcm_kv: v.rcm_kv,
+            rcm_error_filter_s: None,
+            tip_gain: v.tip_gain,
+            translation_only: v.translation_only,
+            tip_angular_weight_m: v.tip_angular_weight_m,
+            tip_stop_distance_m: v.tip_stop_distance_m,
+            braking: v.braking,
+            acceleration_window: v.acceleration_window,
+            damping_threshold: v.solver.damping_threshold,
+            damping_max: v.solver.damping_max,
+            exact_scale: v.solver.exact_scale,
+            acceleration_box: AccelerationBox::Extended,
+            rcm_accel_kp: a.rcm.kp,
+            rcm_accel_kd: a.rcm.kd,
+            tip_accel_gain: None,
+            look_ahead: a.look_ahead,
+            rcm_alarm_m: watch.alarm_m,
+            rcm_settling_s: watch.settling_s,
+            on_rcm_lost: crate::rcm_watch::OnRcmLost::default(),
+            synchronized_stop: v.synchronized_stop,
+            tip_infeasible: TipInfeasibleKey::default(),
+            estop: EstopKey::default(),
+            velocity_feedback: VelocityFeedbackKey::default(),
+            null_space_damping_per_s: v.null_space_damping_per_s,
+            allow_task_conflict: false,
+        }
+    }
 }

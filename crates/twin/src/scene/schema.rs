@@ -252,7 +252,7 @@ pub struct ControllerSection {
     pub rcm_kp: f64,
     pub rcm_kv: f64,
     /// Velocity level: time constant (s) of the filter on the RCM error K_p feeds back
-    /// (0: none). Unset: `DEFAULT_RCM_ERROR_FILTER_S`, shortened to 1/(4 K_p) where the
+    /// (0: none). Unset: the library's default, shortened to 1/(4 K_p) where the
     /// RCM gain needs it (`scene/controller.rs`).
     pub rcm_error_filter_s: Option<f64>,
     /// K'_p, paper eq. (4).
@@ -307,41 +307,6 @@ pub struct ControllerSection {
     pub null_space_damping_per_s: f64,
     /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
     pub allow_task_conflict: bool,
-}
-
-impl Default for ControllerSection {
-    fn default() -> Self {
-        Self {
-            level: Level::Velocity,
-            period_s: 1e-3,
-            rcm_kp: 10.0,
-            rcm_kv: 0.0,
-            rcm_error_filter_s: None,
-            tip_gain: 1.0,
-            translation_only: false,
-            tip_angular_weight_m: 0.01,
-            tip_stop_distance_m: 1.5e-3,
-            braking: true,
-            acceleration_window: true,
-            damping_threshold: 1e-3,
-            damping_max: 1e-2,
-            exact_scale: true,
-            acceleration_box: AccelerationBox::Extended,
-            rcm_accel_kp: 400.0,
-            rcm_accel_kd: 40.0,
-            tip_accel_gain: None,
-            look_ahead: 0,
-            rcm_alarm_m: crate::rcm_watch::RcmWatch::default().alarm_m,
-            rcm_settling_s: crate::rcm_watch::RcmWatch::default().settling_s,
-            on_rcm_lost: crate::rcm_watch::OnRcmLost::default(),
-            synchronized_stop: true,
-            tip_infeasible: TipInfeasibleKey::Stop,
-            estop: EstopKey::OnPath,
-            velocity_feedback: VelocityFeedbackKey::Command,
-            null_space_damping_per_s: 20.0,
-            allow_task_conflict: false,
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
