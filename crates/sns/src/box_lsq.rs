@@ -156,7 +156,7 @@ impl BoxLeastSquares {
                     }
                 }
             }
-            let blocking = self.step_to_blocking(k, n, r, x0, lo, hi, tol);
+            let blocking = self.step_to_blocking(k, x0, lo, hi, tol);
             if let Some((joint, side)) = blocking {
                 self.add_bound(joint, side, r);
             }
@@ -168,17 +168,15 @@ impl BoxLeastSquares {
 
     /// Steps y's free part along p to the first bound a joint outside the working set
     /// meets (or the whole step), updating x; returns that bound.
-    #[allow(clippy::too_many_arguments)]
     fn step_to_blocking(
         &mut self,
         k: usize,
-        n: usize,
-        r: usize,
         x0: &[f64],
         lo: &[f64],
         hi: &[f64],
         tol: &[f64],
     ) -> Option<(usize, f64)> {
+        let (n, r) = (self.z.rows(), self.z.cols());
         let (mut alpha, mut blocking) = (1.0f64, None);
         for i in 0..n {
             if self.in_working[i] {

@@ -21,6 +21,17 @@ pub(super) struct Level {
     pub full_rank: bool,
     /// The closest command to the task's ray is already in `closest`, at this scale.
     pub closest_s: Option<f64>,
+    /// The last task of the stack (no rest level below): its directions need no lock.
+    last: bool,
+}
+
+/// What a level achieved: its scale (`None`: dropped), whether the exact LP was solved
+/// for it, and whether the LP's scale was taken.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Outcome {
+    pub scale: Option<f64>,
+    pub lp_solved: bool,
+    pub lp_won: bool,
 }
 
 /// Where the saturation sequence ended: an answer inside the box at full scale, else the
@@ -33,8 +44,7 @@ struct Saturation {
 
 impl Workspace {
     /// One level of the stack, in four steps: prepare, saturate, make the scale exact,
-    /// commit. Returns the achieved scale (None: dropped), whether the exact LP was
-    /// solved, and whether it supplied the scale.
+    /// commit. `last`: no task or rest level follows.
     pub(super) fn solve_task(
         &mut self,
         config: &SolverConfig,
@@ -42,8 +52,9 @@ impl Workspace {
         lo: &[f64],
         hi: &[f64],
         last: bool,
-    ) -> (Option<f64>, bool, bool) {
+    ) -> Outcome {
         let mut level = self.prepare(config, task);
+        level.last = last;
         let sat = self.saturate(&level, lo, hi);
         level.full_rank = sat.rank0 == Some(level.m) && level.m <= level.r;
         let n = self.n;
@@ -56,21 +67,16 @@ impl Workspace {
             None
         };
         let proven = scale.is_none() && self.closest_off_the_ray(config, task, &mut level, lo, hi);
-        let (scale, lp_solved, fallback) = if proven {
-            (None, false, false)
+        let outcome = if proven {
+            Outcome {
+                scale: None,
+                lp_solved: false,
+                lp_won: false,
+            }
         } else {
             self.make_exact(config, &level, scale, lo, hi)
         };
-        self.commit(
-            config,
-            task,
-            &level,
-            scale,
-            (lp_solved, fallback),
-            lo,
-            hi,
-            last,
-        )
+        self.commit(config, task, &level, outcome, lo, hi)
     }
 
     /// Copies the task in, and expresses it in the level's working basis (A = J Z) with
@@ -139,6 +145,7 @@ impl Workspace {
             damping,
             full_rank: false,
             closest_s: None,
+            last: false,
         }
     }
 
@@ -291,7 +298,7 @@ impl Workspace {
 
     /// Makes a short scale exact: kept when the KKT certificate proves it the largest,
     /// else the LP decides (and its answer, polished, replaces `trial` when it scales
-    /// further). Returns the scale, whether the LP was solved and whether it won.
+    /// further).
     fn make_exact(
         &mut self,
         config: &SolverConfig,
@@ -299,7 +306,7 @@ impl Workspace {
         mut scale: Option<f64>,
         lo: &[f64],
         hi: &[f64],
-    ) -> (Option<f64>, bool, bool) {
+    ) -> Outcome {
         let (n, m, r) = (self.n, level.m, level.r);
         let full_rank = level.full_rank;
         let mut fallback = false;
@@ -332,25 +339,28 @@ impl Workspace {
                 }
             }
         }
-        (scale, lp_solved, fallback)
+        Outcome {
+            scale,
+            lp_solved,
+            lp_won: fallback,
+        }
     }
 
     /// Commits the level's answer to the command: the closest command when the task
     /// slides or fits at no scale, else `trial` (clamped off its rounding); then locks
-    /// the task's directions for the tasks below. Returns the scale reported.
-    #[allow(clippy::too_many_arguments)]
+    /// the task's directions for the tasks below. Returns the outcome reported.
     fn commit(
         &mut self,
         config: &SolverConfig,
         task: &Task,
         level: &Level,
-        mut scale: Option<f64>,
-        (lp_solved, fallback): (bool, bool),
+        outcome: Outcome,
         lo: &[f64],
         hi: &[f64],
-        last: bool,
-    ) -> (Option<f64>, bool, bool) {
-        let (n, m, r, damping) = (self.n, level.m, level.r, level.damping);
+    ) -> Outcome {
+        let (n, m, r, damping, last) = (self.n, level.m, level.r, level.damping, level.last);
+        let mut scale = outcome.scale;
+        let reported = |scale| Outcome { scale, ..outcome };
         let slide = task.slide && scale.is_none_or(|s| s < 1.0);
         if slide || (scale.is_none() && config.closest_when_infeasible) {
             // Closest to the full target (sliding) or to the task's ray (perhaps already
@@ -373,11 +383,11 @@ impl Workspace {
             // after all (the greedy sequence missed it; lower tasks get no LP): it is
             // reported scaled. Otherwise it stays dropped, with its residual.
             if slide {
-                return (Some(1.0), lp_solved, fallback);
+                return reported(Some(1.0));
             }
             let (worst, dx_max) = self.ray_residual(m, s, |i| self.dq[i], n);
             let on_ray = worst <= config.residual_tolerance * dx_max.max(1.0);
-            return (on_ray.then_some(s), lp_solved, fallback);
+            return reported(on_ray.then_some(s));
         }
         if let Some(s) = scale {
             for i in 0..n {
@@ -400,7 +410,7 @@ impl Workspace {
                 self.lock(m, r, damping.rank_tol);
             }
         }
-        (scale, lp_solved, fallback)
+        reported(scale)
     }
 
     /// Largest s in [0, 1] keeping every free joint of b + s·a in its box.

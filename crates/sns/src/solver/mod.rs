@@ -257,10 +257,10 @@ impl Solver {
         for (k, task) in tasks.iter().enumerate() {
             self.ws.closest_scale.push(0.0);
             let last = k + 1 == tasks.len() && rest.is_none();
-            let (scale, lp_solved, fallback) = self.ws.solve_task(&self.config, task, lo, hi, last);
-            self.ws.achieved.push(scale);
-            self.ws.lp_solved.push(lp_solved);
-            self.ws.fallback.push(fallback);
+            let outcome = self.ws.solve_task(&self.config, task, lo, hi, last);
+            self.ws.achieved.push(outcome.scale);
+            self.ws.lp_solved.push(outcome.lp_solved);
+            self.ws.fallback.push(outcome.lp_won);
         }
         if let Some(r) = rest {
             self.ws.pull_to_rest(r, lo, hi);
