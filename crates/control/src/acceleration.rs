@@ -6,9 +6,10 @@
 
 use nalgebra::{DMatrix, DVector, Point3, Vector6};
 use pivot_kinematics::Chain;
+use pivot_sns::synchronized;
 use pivot_sns::{
-    acceleration_box, synchronized_acceleration_bounds, AccelerationBoxConfig, AccelerationBoxKind,
-    JointLimits, SolverConfig, Task, TaskReport, TaskStatus, TriggerPoints,
+    acceleration_box, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, SolverConfig, Task,
+    TaskReport, TaskStatus, TriggerPoints,
 };
 use pivot_tasks::{RcmAccelerationGains, RcmState};
 
@@ -374,7 +375,7 @@ impl AccelerationController {
             Form::Acceleration,
             self.slide,
             sync.then_some(|lo: &mut [f64], hi: &mut [f64]| {
-                synchronized_acceleration_bounds(limits, q, dq, t, cap.horizon_cap_s, lo, hi)
+                synchronized::acceleration_bounds(limits, q, dq, t, cap.horizon_cap_s, lo, hi)
             }),
             hold,
             &mut self.reports,

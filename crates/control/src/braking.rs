@@ -2,9 +2,10 @@
 //! period reports for the tip it no longer tracks.
 
 use nalgebra::{DMatrix, DVector};
+use pivot_sns::synchronized;
 use pivot_sns::{
-    joint_acceleration_bounds, room, synchronized_stop_time, AccelerationBoxConfig,
-    AccelerationBoxKind, JointLimits, TaskReport, TaskStatus, TriggerPoints,
+    joint_acceleration_bounds, AccelerationBoxConfig, AccelerationBoxKind, JointLimits, TaskReport,
+    TaskStatus, TriggerPoints,
 };
 
 /// The box and target of the on-path stop (see [`EstopKind::OnPath`](crate::EstopKind::OnPath)): the common rate
@@ -13,7 +14,7 @@ use pivot_sns::{
 /// that a joint speeds up or turns back).
 ///
 /// `lo`/`hi` come in as the extended box. A joint whose share of the stop ends before its
-/// limit (it travels |q̇ᵢ| (T + 1/(2r)), as in `pivot_sns::synchronized_stop_bound`) does not
+/// limit (it travels |q̇ᵢ| (T + 1/(2r)), as in `pivot_sns::synchronized::stop_bound`) does not
 /// need its trigger-point braking: its box is the original one (speed, one-period
 /// position, ±Aᵢ). A joint whose share would overshoot keeps the extended box. The stop's
 /// window is then intersected where it overlaps; where it does not, the box wins.
@@ -27,7 +28,7 @@ pub(crate) fn on_path_stop_box(
     target: &mut DVector<f64>,
 ) {
     // Rest in one period at most; r = 1/τ of the synchronized stop.
-    let rate = 1.0 / synchronized_stop_time(limits, dq).max(period_s);
+    let rate = 1.0 / synchronized::stop_time(limits, dq).max(period_s);
     let original = AccelerationBoxConfig {
         period_s,
         kind: AccelerationBoxKind::Original,
@@ -39,7 +40,7 @@ pub(crate) fn on_path_stop_box(
     };
     for i in 0..dq.len() {
         let l = &limits[i];
-        let room = room(l, q[i], dq[i]);
+        let room = synchronized::room(l, q[i], dq[i]);
         let travel = dq[i].abs() * (period_s + 0.5 / rate);
         if travel <= room {
             let b = joint_acceleration_bounds(l, &no_trigger, q[i], dq[i], &original);

@@ -3,7 +3,8 @@
 //! (`rcm_kp`, `solver.damping_max`, `rcm.kp`, `insertion.max_m`); the scene layer only
 //! turns that path into the scene key and its line.
 
-use pivot_sns::{readable, SolverConfig};
+use pivot_sns::numbers::readable;
+use pivot_sns::SolverConfig;
 
 use crate::{AccelerationConfig, ControllerConfig, InsertionRange};
 

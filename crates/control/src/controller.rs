@@ -1,9 +1,7 @@
 use nalgebra::{DVector, Point3, Vector6};
 use pivot_kinematics::Chain;
-use pivot_sns::{
-    synchronized_velocity_bounds, velocity_box, JointLimits, SolverConfig, TaskReport,
-    VelocityBoxConfig,
-};
+use pivot_sns::synchronized;
+use pivot_sns::{velocity_box, JointLimits, SolverConfig, TaskReport, VelocityBoxConfig};
 use pivot_tasks::RcmState;
 
 use crate::insertion::InsertionRange;
@@ -419,7 +417,7 @@ impl VelocityController {
             Form::Velocity,
             self.slide,
             sync.then_some(|lo: &mut [f64], hi: &mut [f64]| {
-                synchronized_velocity_bounds(limits, q, dq, period, cap.horizon_cap_s, lo, hi)
+                synchronized::velocity_bounds(limits, q, dq, period, cap.horizon_cap_s, lo, hi)
             }),
             hold,
             &mut self.tasks,

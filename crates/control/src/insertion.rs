@@ -4,7 +4,8 @@
 //! envelope, so it slows and stops within `deceleration_m_s2`; lateral motion stays free.
 
 use nalgebra::{Vector3, Vector6};
-use pivot_sns::{braking_speed, synchronized_stop_time, JointLimits};
+use pivot_sns::synchronized;
+use pivot_sns::{braking_speed, JointLimits};
 
 /// Limits on the insertion depth (m) and the deceleration (m/s²) used to stop at them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,7 +35,7 @@ impl InsertionRange {
         dq: &[f64],
         limits: &[JointLimits],
     ) -> Self {
-        let stop_s = synchronized_stop_time(limits, dq);
+        let stop_s = synchronized::stop_time(limits, dq);
         let joints_m_s2 = insertion_rate_m_s.abs() / stop_s;
         if stop_s > 0.0 && joints_m_s2 > 0.0 && joints_m_s2 < self.deceleration_m_s2 {
             Self {

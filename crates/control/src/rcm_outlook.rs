@@ -2,7 +2,8 @@
 //! period whose RCM task is short is a loss only if, staying as short until the arm is
 //! at rest, it would carry the error past the alarm.
 
-use pivot_sns::{synchronized_stop_time, JointLimits};
+use pivot_sns::synchronized;
+use pivot_sns::JointLimits;
 
 /// The RCM task's shortfall this period and the error it leads to within a stop.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,7 +29,7 @@ impl RcmOutlook {
         shortfall: f64,
         acceleration: bool,
     ) -> Self {
-        let stop_time_s = synchronized_stop_time(limits, dq_command) + period_s;
+        let stop_time_s = synchronized::stop_time(limits, dq_command) + period_s;
         let growth = if acceleration {
             0.5 * shortfall * stop_time_s * stop_time_s
         } else {

@@ -8,7 +8,8 @@
 //! braking at its limit), the tip's command is held to the speed that stops within the cap
 //! in the horizon it has.
 
-use pivot_sns::{capped_horizon, JointLimits, TaskReport, TaskStatus};
+use pivot_sns::synchronized;
+use pivot_sns::{JointLimits, TaskReport, TaskStatus};
 
 /// The longest synchronized stop (s) in which a tip at `tip_speed_m_s` stops within
 /// `cap_m`: 2 cap / |v|. Infinite with the cap off (0) or the tip at rest.
@@ -51,7 +52,7 @@ impl StopCap {
             return StopCap::NONE;
         }
         let horizon_cap_s = stop_time_cap_s(tip_speed_m_s, cap_m);
-        let horizon = capped_horizon(limits, q, dq_prev, period_s, horizon_cap_s);
+        let horizon = synchronized::capped_horizon(limits, q, dq_prev, period_s, horizon_cap_s);
         // While the horizon lags the cap's time, the joints cannot slow enough this period:
         // the tip's command is held to the speed that stops within the cap in the horizon
         // it has. Otherwise the horizon alone keeps the distance.

@@ -35,10 +35,10 @@ mod error;
 mod limits;
 mod lp;
 mod lsq;
-mod readable;
+pub mod numbers;
 mod solution;
 mod solver;
-mod synchronized;
+pub mod synchronized;
 
 pub use acceleration_box::{
     acceleration_box, joint_acceleration_bounds, trigger_distance, AccelerationBounds,
@@ -49,11 +49,5 @@ pub use limits::{
     braking_speed, joint_velocity_bounds, velocity_box, JointLimits, LimitError, VelocityBounds,
     VelocityBoxConfig,
 };
-pub use readable::readable;
 pub use solution::{Solution, TaskReport, TaskStatus};
 pub use solver::{Rest, Solver, SolverConfig, Task};
-pub use synchronized::{
-    capped_horizon, room, synchronized_acceleration_bounds, synchronized_horizon,
-    synchronized_speeds, synchronized_stop_bound, synchronized_stop_time,
-    synchronized_velocity_bounds,
-};

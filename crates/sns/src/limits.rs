@@ -1,6 +1,6 @@
 //! Joint limits and the velocity-level box constraints of SNS (docs/SNS.md §1).
 
-use crate::readable::readable;
+use crate::numbers::readable;
 
 /// The limits of one joint. Positions in rad (or m), speeds per second, accelerations per
 /// second squared. A continuous joint has infinite position limits.

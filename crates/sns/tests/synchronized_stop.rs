@@ -1,10 +1,8 @@
 //! The synchronized stop's bounds (docs/STOPPING.md, rules 1–2) against a simulated
 //! stop and against the property the horizon is chosen for.
 
-use pivot_sns::{
-    capped_horizon, synchronized_horizon, synchronized_speeds, synchronized_stop_bound,
-    synchronized_stop_time, JointLimits,
-};
+use pivot_sns::synchronized;
+use pivot_sns::JointLimits;
 use pivot_testkit::Rng;
 
 fn limits(rng: &mut Rng) -> JointLimits {
@@ -26,7 +24,7 @@ fn a_joint_on_the_bound_ends_its_share_of_the_stop_before_the_limit() {
         let t = rng.uniform(5e-4, 4e-3);
         let tau = rng.uniform(0.0, 0.5);
         let d = rng.uniform(0.0, 0.5);
-        let v = synchronized_stop_bound(d, tau, t);
+        let v = synchronized::stop_bound(d, tau, t);
         // This period at v, then v (1 − k T/τ) while positive.
         let mut travel = v * t;
         let mut k = 1.0;
@@ -66,7 +64,7 @@ fn stoppable(rng: &mut Rng) -> Stoppable {
     // Scale it down until every joint's share of its own synchronized stop (from before
     // its last period) ends inside its range.
     loop {
-        let tau = synchronized_stop_time(&l, &dq);
+        let tau = synchronized::stop_time(&l, &dq);
         let ok = (0..n).all(|i| {
             let before = q[i] - dq[i] * t;
             let room = if dq[i] >= 0.0 {
@@ -94,8 +92,8 @@ fn the_horizon_keeps_the_slowed_previous_command_in_the_box() {
     for case in 0..4000 {
         let Stoppable { t, l, q, dq } = stoppable(&mut rng);
         let n = l.len();
-        let tau_prev = synchronized_stop_time(&l, &dq);
-        let tau = synchronized_horizon(&l, &q, &dq, t);
+        let tau_prev = synchronized::stop_time(&l, &dq);
+        let tau = synchronized::horizon(&l, &q, &dq, t);
         assert!(
             tau >= tau_prev - t - 1e-12,
             "case {case}: {tau} < {tau_prev} − T"
@@ -108,7 +106,7 @@ fn the_horizon_keeps_the_slowed_previous_command_in_the_box() {
         binding += usize::from(sigma < 1.0);
         for i in 0..n {
             let v = sigma * dq[i];
-            let (down, up) = synchronized_speeds(&l[i], q[i], tau, t);
+            let (down, up) = synchronized::speeds(&l[i], q[i], tau, t);
             let slow_joint = dq[i].abs() <= 2.0 * l[i].acceleration_max * t;
             // Joints about to stop alone do not set the horizon (see its docs).
             if !slow_joint {
@@ -138,10 +136,10 @@ fn a_capped_horizon_meets_its_cap_as_fast_as_the_window_allows() {
     let (mut capped, mut gradual) = (0, 0);
     for case in 0..4000 {
         let Stoppable { t, l, q, mut dq } = stoppable(&mut rng);
-        let tau_prev = synchronized_stop_time(&l, &dq);
-        let free = synchronized_horizon(&l, &q, &dq, t);
+        let tau_prev = synchronized::stop_time(&l, &dq);
+        let free = synchronized::horizon(&l, &q, &dq, t);
         let cap = rng.uniform(0.0, 2.0) * tau_prev + rng.uniform(0.0, 2.0) * t;
-        let tau = capped_horizon(&l, &q, &dq, t, cap);
+        let tau = synchronized::capped_horizon(&l, &q, &dq, t, cap);
         let expected = if cap >= free {
             free
         } else {
@@ -151,7 +149,10 @@ fn a_capped_horizon_meets_its_cap_as_fast_as_the_window_allows() {
         assert!(tau <= free && tau >= free.min(tau_prev - t) - 1e-15);
         capped += usize::from(tau < free);
         gradual += usize::from(tau > cap);
-        assert_eq!(capped_horizon(&l, &q, &dq, t, f64::INFINITY), free);
+        assert_eq!(
+            synchronized::capped_horizon(&l, &q, &dq, t, f64::INFINITY),
+            free
+        );
         if tau_prev <= 0.0 {
             continue;
         }
@@ -165,17 +166,17 @@ fn a_capped_horizon_meets_its_cap_as_fast_as_the_window_allows() {
         // Period after period (the state held, the command slowed to the horizon).
         let periods = ((tau_prev - cap) / t).ceil().max(0.0) as usize + 1;
         for _ in 0..periods {
-            let before = synchronized_stop_time(&l, &dq);
-            let h = capped_horizon(&l, &q, &dq, t, cap);
+            let before = synchronized::stop_time(&l, &dq);
+            let h = synchronized::capped_horizon(&l, &q, &dq, t, cap);
             if before > 0.0 {
                 let s = (h / before).min(1.0);
                 dq.iter_mut().for_each(|v| *v *= s);
             }
         }
         assert!(
-            synchronized_stop_time(&l, &dq) <= cap.max(0.0) * (1.0 + 1e-9) + 1e-15,
+            synchronized::stop_time(&l, &dq) <= cap.max(0.0) * (1.0 + 1e-9) + 1e-15,
             "case {case}: the stop time {} never met the cap {cap}",
-            synchronized_stop_time(&l, &dq)
+            synchronized::stop_time(&l, &dq)
         );
     }
     assert!(

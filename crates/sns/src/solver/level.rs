@@ -3,8 +3,8 @@
 
 use super::workspace::Workspace;
 use super::{
-    Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE, ROUNDING_BEFORE_CLAMP,
-    SCALE_TOLERANCE, STILL_DIRECTION,
+    Outcome, Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE,
+    ROUNDING_BEFORE_CLAMP, SCALE_TOLERANCE, STILL_DIRECTION,
 };
 use crate::dense::{dot, make_householder, reflect_columns};
 use crate::lsq::Damping;
@@ -23,15 +23,6 @@ pub(super) struct Level {
     pub closest_s: Option<f64>,
     /// The last task of the stack (no rest level below): its directions need no lock.
     last: bool,
-}
-
-/// What a level achieved: its scale (`None`: dropped), whether the exact LP was solved
-/// for it, and whether the LP's scale was taken.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Outcome {
-    pub scale: Option<f64>,
-    pub lp_solved: bool,
-    pub lp_won: bool,
 }
 
 /// Where the saturation sequence ended: an answer inside the box at full scale, else the
@@ -68,11 +59,7 @@ impl Workspace {
         };
         let proven = scale.is_none() && self.closest_off_the_ray(config, task, &mut level, lo, hi);
         let outcome = if proven {
-            Outcome {
-                scale: None,
-                lp_solved: false,
-                lp_won: false,
-            }
+            Outcome::PROVEN_DROPPED
         } else {
             self.make_exact(config, &level, scale, lo, hi)
         };

@@ -169,6 +169,24 @@ pub struct Solver {
     ws: Workspace,
 }
 
+/// What a level achieved: its scale (`None`: dropped), whether the exact LP was solved
+/// for it, and whether the LP's scale was taken.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Outcome {
+    pub scale: Option<f64>,
+    pub lp_solved: bool,
+    pub lp_won: bool,
+}
+
+impl Outcome {
+    /// Dropped, proven so by the closest command (no LP solved).
+    pub(super) const PROVEN_DROPPED: Outcome = Outcome {
+        scale: None,
+        lp_solved: false,
+        lp_won: false,
+    };
+}
+
 enum Scale {
     /// The largest s in [0, 1] keeping every free joint in its box, and the joint that
     /// limits it with the bound it reaches.

@@ -89,7 +89,7 @@ pub const MIN_PERIODS_PER_LAP: f64 = 10.0;
 /// Joints of a chain: saturation is recorded as a 64-bit mask per period.
 pub const MAX_JOINTS: usize = 64;
 
-pub use pivot_sns::readable;
+pub use pivot_sns::numbers::readable;
 
 /// The number of control periods in `duration_s`: at least one, at most [`MAX_PERIODS`].
 pub(super) fn periods(duration_s: f64, period_s: f64, at: &Locator) -> Result<usize, SceneError> {

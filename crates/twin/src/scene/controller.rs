@@ -4,7 +4,8 @@
 //! located at the scene key that sets it.
 
 use pivot_control::{AccelerationConfig, ConfigError, ControllerConfig, InsertionRange};
-use pivot_sns::{readable, AccelerationBoxKind, SolverConfig};
+use pivot_sns::numbers::readable;
+use pivot_sns::{AccelerationBoxKind, SolverConfig};
 use pivot_tasks::RcmAccelerationGains;
 
 use super::locate::Locator;

@@ -2,7 +2,7 @@
 //! (or at the `--set` that wrote it), and the value checks every section shares.
 
 use nalgebra::Vector3;
-use pivot_sns::readable;
+use pivot_sns::numbers::readable;
 
 use super::source::{KeyPath, SourceMap};
 use super::SceneError;
