@@ -5,8 +5,6 @@
 //! answer 0.025 rad/s below a box [0.1, 0.2], hidden by the clamp, until the scale window
 //! was checked in joint space (`Workspace::scale`).
 
-mod common;
-
 use nalgebra::{DMatrix, DVector};
 use pivot_sns::{SnsError, Solver, Task, TaskStatus};
 use pivot_testkit::Rng;

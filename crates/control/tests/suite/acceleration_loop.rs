@@ -3,9 +3,7 @@
 //! acceleration limit (the original box asks for more than A_max near a limit); an
 //! infeasible RCM task triggers the e-stop, which brakes every joint within its box.
 
-mod common;
-
-use common::{acceleration_config, chain, port_at_q0, tight_joint_1, urdf_limits, Q0, T};
+use crate::common::{acceleration_config, chain, port_at_q0, tight_joint_1, urdf_limits, Q0, T};
 use pivot_control::{AccelerationConfig, AccelerationController, EstopKind};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
@@ -49,7 +47,7 @@ fn run_with(
     let mut stop_start: Option<Vec<f64>> = None;
     for k in 0..(seconds / T).round() as usize {
         let t = k as f64 * T;
-        let twist = common::lateral_circle(&u, &w, t, r, hz);
+        let twist = crate::common::lateral_circle(&u, &w, t, r, hz);
         let rep = ctl.step(&q, &dq, &trocar, &twist).unwrap();
         for i in 0..9 {
             let l = &check[i];

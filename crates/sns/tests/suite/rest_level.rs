@@ -2,9 +2,7 @@
 //! report as without it, the box kept, the unlimited answer the weighted closed form, and
 //! a limited one never further from the rest than the plain answer.
 
-mod common;
-
-use common::{assert_in_box, tasks};
+use crate::common::{assert_in_box, tasks};
 use nalgebra::{DMatrix, DVector};
 use pivot_sns::{Rest, Solver, TaskStatus};
 use pivot_testkit::Rng;

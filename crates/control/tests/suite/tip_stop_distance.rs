@@ -4,9 +4,7 @@
 //! period from the command (independently of the controller's own estimate): the distance
 //! the tip travels in the synchronized stop of the command, |J q̇| · maxᵢ(|q̇ᵢ|/Aᵢ) / 2.
 
-mod common;
-
-use common::{acceleration_config, chain, config, port_at_q0, urdf_limits, Q0, T};
+use crate::common::{acceleration_config, chain, config, port_at_q0, urdf_limits, Q0, T};
 use nalgebra::Vector6;
 use pivot_control::{AccelerationController, EstopKind, TipInfeasible, VelocityController};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};

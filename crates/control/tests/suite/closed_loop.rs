@@ -2,9 +2,7 @@
 //! the tip follows the input, and no command ever passes a limit — also when a tight
 //! user-defined limit forces saturation.
 
-mod common;
-
-use common::{chain, config, tight_joint_1, urdf_limits, Q0, T};
+use crate::common::{chain, config, tight_joint_1, urdf_limits, Q0, T};
 use nalgebra::{Point3, Vector3, Vector6};
 use pivot_control::VelocityController;
 use pivot_sns::{JointLimits, TaskStatus};

@@ -2,9 +2,7 @@
 //! answer is the classic nested pseudo-inverse, lower tasks never disturb higher ones,
 //! and the same input always gives the same output.
 
-mod common;
-
-use common::{assert_in_box, nested_pseudo_inverse, projected_sigma_min, solve};
+use crate::common::{assert_in_box, nested_pseudo_inverse, projected_sigma_min, solve};
 use nalgebra::DVector;
 use pivot_sns::{Solver, TaskStatus};
 use pivot_testkit::{Rng, StackProblem};

@@ -3,9 +3,7 @@
 //! chase the lag and leave the command's direction; closing it on the controller's own
 //! commanded velocity (the default) keeps the commanded twist on the command.
 
-mod common;
-
-use common::{acceleration_config, chain, port_at_q0, urdf_limits, Q0, T};
+use crate::common::{acceleration_config, chain, port_at_q0, urdf_limits, Q0, T};
 use pivot_control::{AccelerationController, VelocityFeedback};
 use pivot_sns::AccelerationBoxKind;
 
@@ -23,14 +21,14 @@ fn commanded_off_angle_deg(feedback: VelocityFeedback) -> f64 {
         velocity_feedback: feedback,
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };
-    let mut ctl = AccelerationController::new(chain, urdf_limits(&common::chain()), config)
+    let mut ctl = AccelerationController::new(chain, urdf_limits(&crate::common::chain()), config)
         .expect("a valid controller");
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut angles = Vec::new();
     let (r, hz, seconds) = (0.02, 0.25, 3.0);
     for k in 0..(seconds / T).round() as usize {
         let t = k as f64 * T;
-        let twist = common::lateral_circle(&u, &w, t, r, hz);
+        let twist = crate::common::lateral_circle(&u, &w, t, r, hz);
         let rep = ctl.step(&q, &dq, &trocar, &twist).expect("a period");
         if t >= 1.0 {
             let (c, a) = (

@@ -2,9 +2,7 @@
 //! the command on it (both levels), non-finite readings are errors naming the value, and
 //! unusable settings are refused at construction.
 
-mod common;
-
-use common::{acceleration_config, chain, config, urdf_limits, Q0};
+use crate::common::{acceleration_config, chain, config, urdf_limits, Q0};
 use nalgebra::{Point3, Vector6};
 use pivot_control::{AccelerationController, ControllerError, InsertionRange, VelocityController};
 use pivot_sns::AccelerationBoxKind;

@@ -2,9 +2,7 @@
 //! config with one setting broken is refused — by `validate` and by the controller's
 //! constructor — naming exactly that setting, whichever other settings are valid.
 
-mod common;
-
-use common::{acceleration_config, chain, config, urdf_limits, T};
+use crate::common::{acceleration_config, chain, config, urdf_limits, T};
 use pivot_control::{
     AccelerationConfig, AccelerationController, ControllerConfig, ControllerError, InsertionRange,
     VelocityController, MAX_LOOK_AHEAD,

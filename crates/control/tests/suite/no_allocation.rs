@@ -1,9 +1,7 @@
 //! A controller step allocates nothing after construction, saturating or not, at either
 //! level (the acceleration level with its look-ahead on).
 
-mod common;
-
-use common::{acceleration_config, chain, config, tight_joint_1, urdf_limits, Q0};
+use crate::common::{acceleration_config, chain, config, tight_joint_1, urdf_limits, Q0};
 use nalgebra::{Point3, Vector6};
 use pivot_control::{AccelerationController, VelocityController};
 use pivot_sns::{AccelerationBoxKind, JointLimits};
@@ -110,7 +108,7 @@ fn the_stop_on_the_path_allocates_nothing() {
         null_space_damping_per_s: 20.0,
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };
-    let (trocar, u, w) = common::port_at_q0(&chain);
+    let (trocar, u, w) = crate::common::port_at_q0(&chain);
     let mut ctl = AccelerationController::new(chain, limits, cfg).unwrap();
     let (mut estops, mut k) = (0, 0);
     assert_steps_allocate_nothing(|q, dq, _| {

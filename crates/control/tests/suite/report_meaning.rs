@@ -3,9 +3,7 @@
 //! tracked) and the twist the velocity command gives it at the measured q, checked
 //! against a central finite difference of the tip's position along that command.
 
-mod common;
-
-use common::{acceleration_config, chain, config, port_at_q0, urdf_limits, Q0};
+use crate::common::{acceleration_config, chain, config, port_at_q0, urdf_limits, Q0};
 use nalgebra::{Vector3, Vector6};
 use pivot_control::{AccelerationController, VelocityController};
 use pivot_kinematics::Chain;

@@ -1,9 +1,7 @@
 //! When the primary task must be scaled, its scale is the optimum of the LP
 //! "max s: J₁ q̇ = s ẋ₁, lo ≤ q̇ ≤ hi", solved independently by minilp.
 
-mod common;
-
-use common::{lp_primary_scale, lp_primary_scale_with_bias, lp_second_scale, solve};
+use crate::common::{lp_primary_scale, lp_primary_scale_with_bias, lp_second_scale, solve};
 use nalgebra::DVector;
 use pivot_sns::Task;
 use pivot_sns::{Solver, TaskStatus};
