@@ -3,12 +3,10 @@
 //! in one place (urdf-rs used by the kinematics crate alone), and nothing pointing outside
 //! the repository.
 
-mod common;
-
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use common::root;
+use crate::common::root;
 
 /// The source directories of the crates (and of the command line).
 fn source_roots() -> Vec<PathBuf> {
@@ -208,7 +206,7 @@ fn only_what_runs_a_whole_scene_imports_the_scene_layer() {
 /// through a brace group, and `super::` from a nested module.
 #[test]
 fn the_cycle_check_finds_a_planted_cycle() {
-    let dir = common::scratch("architecture");
+    let dir = crate::common::scratch("architecture");
     let src = dir.join("src");
     std::fs::create_dir_all(src.join("scene")).unwrap();
     std::fs::write(src.join("lib.rs"), "mod run; mod plot; mod scene;\n").unwrap();

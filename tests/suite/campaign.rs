@@ -3,11 +3,9 @@
 //! campaign assertion exits 1 naming the worst cases with their rerun commands; bad specs
 //! are refused at file, line and key; a bundled campaign passes.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
-use common::{pivot, root, scratch, stderr};
+use crate::common::{pivot, root, scratch, stderr};
 use serde_json::Value;
 
 /// A small campaign over paper-velocity (30 cases of 0.5 s on the ideal plant).
@@ -128,7 +126,7 @@ fn shards_merged_and_any_worker_count_give_what_one_process_gives() {
         assert!(dir.join(format!("one/cases/case-{case}/log.csv")).exists());
     }
     // `auto` takes the index from the scheduler's variable.
-    let auto = common::pivot_env(
+    let auto = crate::common::pivot_env(
         &[
             "campaign",
             s,
@@ -218,7 +216,7 @@ fn bad_specs_are_refused_at_file_line_and_key() {
     }
     let spec = spec(&dir, "");
     for shard in ["3/3", "x/2", "1/0", "auto/2"] {
-        let r = common::pivot_env(
+        let r = crate::common::pivot_env(
             &["campaign", spec.to_str().unwrap(), "--shard", shard, "-q"],
             &[],
         );

@@ -1,14 +1,12 @@
 //! Every bundled scene gives the log.csv and summary.json it gave when its reference was
 //! written (`tests/reference/`): the log by length and FNV-1a hash, the summary field by
 //! field apart from the wall-clock ones. A refactor must leave them as they are; a change
-//! of behaviour made on purpose rewrites them with `PIVOT_BLESS=1 cargo test --test
+//! of behaviour made on purpose rewrites them with `PIVOT_BLESS=1 cargo test --test suite
 //! reference` and says why in its commit.
-
-mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{pivot, root, scratch, stderr};
+use crate::common::{pivot, root, scratch, stderr};
 use serde_json::Value;
 
 /// Summary fields that differ between any two runs (wall-clock), or echo the command line.

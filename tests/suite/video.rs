@@ -3,11 +3,9 @@
 //! told so before anything is simulated. (The video's content is checked frame by frame
 //! in crates/render/tests/video.rs.)
 
-mod common;
-
 use std::process::{Command, Output};
 
-use common::{pivot, root, scratch, top_level_boxes};
+use crate::common::{pivot, root, scratch, top_level_boxes};
 
 fn scene() -> String {
     root()

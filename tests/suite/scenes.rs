@@ -1,9 +1,7 @@
 //! `pivot run` and `pivot check` end to end: the files a run leaves, their agreement with
 //! each other, determinism, exit codes, and bad scenes refused with file, line and key.
 
-mod common;
-
-use common::{csv, pivot, read_summary, root, run_quietly, scene, scratch, stderr};
+use crate::common::{csv, pivot, read_summary, root, run_quietly, scene, scratch, stderr};
 use serde_json::Value;
 
 /// The paper-velocity scene with its URDF made absolute, so it can live anywhere.

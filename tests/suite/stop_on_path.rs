@@ -3,9 +3,7 @@
 //! shaft at the port where the paper's per-joint e-stop lets it go; the task stack that
 //! needs more joints than the chain has refused at load.
 
-mod common;
-
-use common::{csv, pivot, read_summary, run_quietly, scene, scratch, stderr};
+use crate::common::{csv, pivot, read_summary, run_quietly, scene, scratch, stderr};
 
 /// From log.csv: (moving periods, off direction, worst episode's sideways drift in m,
 /// frozen periods), by the definitions of docs/STOPPING.md.

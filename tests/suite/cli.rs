@@ -1,12 +1,10 @@
 //! End-to-end tests of the `pivot` binary: output formats checked against the libraries
 //! and published figures, and bad input refused with exit code 2 and a message naming it.
 
-mod common;
-
 use std::path::PathBuf;
 use std::process::Output;
 
-use common::{pivot, root};
+use crate::common::{pivot, root};
 use pivot_sns::{Solver, Task};
 use pivot_testkit::Rng;
 use serde_json::Value;

@@ -22,7 +22,7 @@ fn run_scene(name: &str, overrides: &[&str]) -> (Scene, RunResult) {
 
 /// The twin's own trace check (no commanded position, speed or bounded acceleration
 /// beyond its limit), shared with its scene tests.
-#[path = "../crates/twin/tests/common/mod.rs"]
+#[path = "../../crates/twin/tests/common/mod.rs"]
 mod trace_checks;
 
 fn assert_no_crossing(scene: &Scene, r: &RunResult) {

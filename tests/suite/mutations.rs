@@ -7,17 +7,15 @@
 //!   so), or a long run that SIGTERM stops cleanly (exit 143) at the time limit;
 //! - anything else (a panic, an abort, a hang, a refusal that names nothing): a failure.
 //!
-//! CI runs a few hundred cases; `PIVOT_MUTATIONS=2000 cargo test --release --test
+//! CI runs a few hundred cases; `PIVOT_MUTATIONS=2000 cargo test --release --test suite
 //! mutations -- --nocapture` runs more and prints the counts per format.
-
-mod common;
 
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{root, scratch};
+use crate::common::{root, scratch};
 use pivot_testkit::Rng;
 
 /// Values a careless or hostile user writes.

@@ -2,12 +2,10 @@
 //! boundary, write a summary that says the run did not complete, and exit with the
 //! conventional code 128 + signal.
 
-mod common;
-
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{root, scratch, top_level_boxes};
+use crate::common::{root, scratch, top_level_boxes};
 use serde_json::Value;
 
 /// `pivot <command> paper-velocity <extra>` for 600 simulated seconds on the ideal plant.

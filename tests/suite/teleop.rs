@@ -2,14 +2,12 @@
 //! twin in real time; bad ones are dropped and counted; silence trips the watchdog and the
 //! tip comes to rest; and `pivot run` of the recording gives the same log.csv.
 
-mod common;
-
 use std::net::UdpSocket;
 use std::process::{Command, Stdio};
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
-use common::{csv, pivot, scene, scratch};
+use crate::common::{csv, pivot, scene, scratch};
 use serde_json::Value;
 
 fn free_port() -> u16 {

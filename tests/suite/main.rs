@@ -1,0 +1,16 @@
+//! The command line's and the whole repository's tests, one module per subject in a single
+//! test binary (one link step instead of one per file); `common` holds what several of them
+//! share. `cargo test --test suite <module>` runs one subject.
+
+mod architecture;
+mod campaign;
+mod cli;
+mod common;
+mod mutations;
+mod reference;
+mod regressions;
+mod scenes;
+mod signals;
+mod stop_on_path;
+mod teleop;
+mod video;
