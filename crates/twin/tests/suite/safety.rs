@@ -2,8 +2,6 @@
 //! starts on a bound read through real encoders, the insertion range, RCM loss as an
 //! event, and the non-finite guard.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
 use pivot_twin::rcm_watch::StopKind;
@@ -35,7 +33,7 @@ fn start_on_a_bound_read_through_a_noisy_encoder_is_never_commanded_beyond_it() 
             "encoder.noise_rad=1e-5",
         ],
     );
-    assert_eq!(common::first_crossing(&scene, &r.trace), None);
+    assert_eq!(crate::common::first_crossing(&scene, &r.trace), None);
     assert_eq!(r.summary.violations.position, 0);
     // The first command starts on the bound, not at the reading.
     assert!(r.trace.q_cmd[0] >= 0.0, "q_cmd = {}", r.trace.q_cmd[0]);
@@ -55,7 +53,7 @@ fn start_near_a_bound_read_through_a_coarse_encoder_has_no_acceleration_spike() 
             "encoder.quantum_rad=1e-4",
         ],
     );
-    assert_eq!(common::first_crossing(&scene, &r.trace), None);
+    assert_eq!(crate::common::first_crossing(&scene, &r.trace), None);
     let limit = &scene.limits[0];
     let first_acc = r.trace.dq_cmd[0].abs() / scene.period_s;
     assert!(first_acc <= limit.acceleration_max, "{first_acc} rad/s²");
@@ -122,7 +120,7 @@ fn withdrawing_or_pushing_in_stops_at_the_insertion_range() {
             })
             .fold(0.0, f64::max);
         assert!(lateral > 0.01, "lateral speed at the bound {lateral} m/s");
-        assert_eq!(common::first_crossing(&scene, &r.trace), None);
+        assert_eq!(crate::common::first_crossing(&scene, &r.trace), None);
         assert!(s.rcm.model_max_m < 1e-3, "RCM {}", s.rcm.model_max_m);
     }
 }
@@ -163,7 +161,7 @@ fn an_rcm_error_above_the_alarm_is_an_event_and_stops_the_robot() {
     let n = r.trace.joints;
     let last = &r.trace.dq_cmd[(r.trace.len() - 1) * n..];
     assert!(last.iter().all(|v| v.abs() < 1e-4), "{last:?}");
-    assert_eq!(common::first_crossing(&scene, &r.trace), None);
+    assert_eq!(crate::common::first_crossing(&scene, &r.trace), None);
     // Every flagged period is inside a reported event, and the other way round.
     let flagged = r.trace.rcm_lost.iter().filter(|&&l| l).count();
     assert_eq!(flagged, s.rcm.lost_periods);

@@ -5,8 +5,6 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
-
 use pivot_twin::trace::Trace;
 use pivot_twin::{run, RunOptions, Scene};
 
@@ -42,7 +40,7 @@ fn variants(path: &Path) -> Vec<Scene> {
 /// trace with the scene's own limits.
 fn assert_within_limits(scene: &Scene, trace: &Trace) {
     assert_eq!(trace.dq_cmd.len(), trace.len() * trace.joints);
-    if let Some(crossing) = common::first_crossing(scene, trace) {
+    if let Some(crossing) = crate::common::first_crossing(scene, trace) {
         panic!("{crossing}");
     }
     for k in 0..trace.len() {
