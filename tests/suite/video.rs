@@ -1,7 +1,7 @@
 //! `pivot run --video/--frames` end to end: a playable file and PNG frames for a short
 //! run, flags refused with the key they set, and a machine without a graphics adapter
 //! told so before anything is simulated. (The video's content is checked frame by frame
-//! in crates/render/tests/video.rs.)
+//! in crates/render/tests/suite/video.rs.)
 
 use std::process::{Command, Output};
 
