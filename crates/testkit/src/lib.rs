@@ -174,29 +174,28 @@ pub fn dependent_chain(n: usize, seed: f64) -> f64 {
 /// `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
 pub struct CountingAllocator;
 
-static ALLOCATIONS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-
 thread_local! {
     static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// This thread's allocations while counting: per thread, so that tests counting at the
+    /// same time in one binary do not see each other's.
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 impl CountingAllocator {
     /// Runs `f` with counting on for this thread; returns its result and the allocations
-    /// (and reallocations) it made. Other threads (the test harness's) are not counted.
+    /// (and reallocations) it made. Other threads (the test harness's, other tests') are not
+    /// counted.
     pub fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
-        let before = ALLOCATIONS.load(std::sync::atomic::Ordering::SeqCst);
+        let before = ALLOCATIONS.with(std::cell::Cell::get);
         COUNTING.with(|c| c.set(true));
         let r = f();
         COUNTING.with(|c| c.set(false));
-        (
-            r,
-            ALLOCATIONS.load(std::sync::atomic::Ordering::SeqCst) - before,
-        )
+        (r, ALLOCATIONS.with(std::cell::Cell::get) - before)
     }
 
     fn note() {
         if COUNTING.with(std::cell::Cell::get) {
-            ALLOCATIONS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
         }
     }
 }
