@@ -157,9 +157,7 @@ impl AccelerationController {
             solver,
         )?;
         if config.null_space_damping_per_s > 0.0 {
-            // Set each period from the commanded speed (in `step`).
-            stack.rest_target = Some(DVector::zeros(chain.dof()));
-            stack.rest_base = rest_weights(&limits, |l| l.acceleration_max);
+            stack.damp_null_space(rest_weights(&limits, |l| l.acceleration_max));
         }
         let triggers = limits
             .iter()

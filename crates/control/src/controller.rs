@@ -1,4 +1,4 @@
-use nalgebra::{DVector, Point3, Vector6};
+use nalgebra::{Point3, Vector6};
 use pivot_kinematics::Chain;
 use pivot_sns::synchronized;
 use pivot_sns::{velocity_box, JointLimits, SolverConfig, TaskReport, VelocityBoxConfig};
@@ -289,9 +289,7 @@ impl VelocityController {
             solver,
         )?;
         if config.null_space_damping_per_s > 0.0 {
-            // Least speed: the rest is zero.
-            stack.rest_target = Some(DVector::zeros(n));
-            stack.rest_base = rest_weights(&limits, |l| l.velocity_max);
+            stack.damp_null_space(rest_weights(&limits, |l| l.velocity_max));
         }
         Ok(Self {
             stack,

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, Dim, Dyn, Matrix, StorageMut, Vector3};
 use pivot_kinematics::{Chain, ChainData};
-use pivot_sns::{JointLimits, Solver, SolverConfig};
+use pivot_sns::{synchronized, JointLimits, Solver, SolverConfig};
 use pivot_tasks::{RcmTask, TipTask};
 
 use crate::tip_stop::StopCap;
@@ -71,20 +71,23 @@ const REST_KNEE: f64 = 0.05;
 const REST_MAX_FACTOR: f64 = 1e3;
 
 impl TaskStack {
+    /// Turns the damping level on: the rest starts at zero (velocity level: least speed;
+    /// the acceleration level sets it each period) and `base` holds the joints' weights
+    /// far from their limits ([`rest_weights`]).
+    pub fn damp_null_space(&mut self, base: DVector<f64>) {
+        self.rest_target = Some(DVector::zeros(base.len()));
+        self.rest_base = base;
+    }
+
     /// This period's damping weights at the commanded state `(q, dq)`: the base weight
     /// times 1 + (ρ / `REST_KNEE`)², ρ the joint's stopping distance at its acceleration
     /// limit over its distance to the position limit it moves towards.
     pub fn weigh_rest(&mut self, limits: &[JointLimits], q: &[f64], dq: &[f64]) {
         for (i, l) in limits.iter().enumerate() {
             let v = dq[i];
-            let room = if v > 0.0 {
-                l.position_max - q[i]
-            } else {
-                q[i] - l.position_min
-            };
             let stop = v * v / (2.0 * l.acceleration_max);
             let rho = if stop > 0.0 {
-                stop / room.max(f64::MIN_POSITIVE)
+                stop / synchronized::room(l, q[i], v).max(f64::MIN_POSITIVE)
             } else {
                 0.0
             };

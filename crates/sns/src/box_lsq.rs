@@ -212,24 +212,35 @@ impl BoxLeastSquares {
     /// with a single free entry, which the bound then fixes.
     fn add_bound(&mut self, joint: usize, side: f64, r: usize) {
         let k = self.working.len();
-        let f = r - k;
-        self.hh[..f].copy_from_slice(&self.z.row(joint)[k..r]);
-        let (beta, alpha) = make_householder(&mut self.hh[..f]);
-        if alpha == 0.0 {
+        let Some(beta) = self.absorb(joint, k, r) else {
             return; // the free space cannot move this joint
-        }
-        reflect_columns(&mut self.z, k, &self.hh[..f], beta);
-        reflect_columns(&mut self.a, k, &self.hh[..f], beta);
+        };
+        let f = r - k;
         let w = beta * dot(&self.y[k..r], &self.hh[..f]);
         for (yt, v) in self.y[k..r].iter_mut().zip(&self.hh[..f]) {
             *yt -= w * v;
         }
+        self.working.push((joint, side));
+        self.in_working[joint] = true;
+    }
+
+    /// Reflects B's and C's columns k..r so that only column k moves `joint`; the
+    /// reflection stays in `hh`. Returns its β, or `None` (nothing reflected) when those
+    /// columns cannot move the joint at all.
+    fn absorb(&mut self, joint: usize, k: usize, r: usize) -> Option<f64> {
+        let f = r - k;
+        self.hh[..f].copy_from_slice(&self.z.row(joint)[k..r]);
+        let (beta, alpha) = make_householder(&mut self.hh[..f]);
+        if alpha == 0.0 {
+            return None;
+        }
+        reflect_columns(&mut self.z, k, &self.hh[..f], beta);
+        reflect_columns(&mut self.a, k, &self.hh[..f], beta);
         self.z[(joint, k)] = alpha;
         for t in k + 1..r {
             self.z[(joint, t)] = 0.0;
         }
-        self.working.push((joint, side));
-        self.in_working[joint] = true;
+        Some(beta)
     }
 
     /// Drops the working set's `j`-th bound: B and C are rebuilt from Z and A with the
@@ -243,16 +254,7 @@ impl BoxLeastSquares {
         self.z.copy_from(&self.z0);
         self.a.copy_from(&self.a0);
         for q in 0..self.working.len() {
-            let joint = self.working[q].0;
-            let f = r - q;
-            self.hh[..f].copy_from_slice(&self.z.row(joint)[q..r]);
-            let (beta, alpha) = make_householder(&mut self.hh[..f]);
-            reflect_columns(&mut self.z, q, &self.hh[..f], beta);
-            reflect_columns(&mut self.a, q, &self.hh[..f], beta);
-            self.z[(joint, q)] = alpha;
-            for t in q + 1..r {
-                self.z[(joint, t)] = 0.0;
-            }
+            self.absorb(self.working[q].0, q, r);
         }
         // B has orthonormal columns: y = Bᵀ d.
         for t in 0..r {

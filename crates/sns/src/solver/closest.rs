@@ -28,20 +28,14 @@ impl Workspace {
         if !self.closest.converged {
             return false;
         }
-        let n = self.n;
-        let (worst, dx_max) = self.ray_residual(level.m, s, |i| self.closest.x[i], n);
+        let (worst, dx_max) = self.ray_residual(level.m, s, |i| self.closest.x[i]);
         worst > OFF_RAY_PROOF * dx_max.max(1.0)
     }
 
     /// The largest |J x − s ẋ − bias| over the level's rows for the command x(i), and the
     /// largest |ẋ|.
-    pub(super) fn ray_residual(
-        &self,
-        m: usize,
-        s: f64,
-        x: impl Fn(usize) -> f64,
-        n: usize,
-    ) -> (f64, f64) {
+    pub(super) fn ray_residual(&self, m: usize, s: f64, x: impl Fn(usize) -> f64) -> (f64, f64) {
+        let n = self.n;
         let (mut worst, mut dx_max) = (0.0f64, 0.0f64);
         for l in 0..m {
             let jx: f64 = (0..n).map(|i| self.jac[(l, i)] * x(i)).sum();
@@ -49,6 +43,16 @@ impl Workspace {
             dx_max = dx_max.max(self.dx[l].abs());
         }
         (worst, dx_max)
+    }
+
+    /// Copies the free space's basis (columns `locked..locked + r` of the stack's basis)
+    /// into the closest command's Z, the first n rows and r columns.
+    pub(super) fn load_free_basis(&mut self, r: usize) {
+        for i in 0..self.n {
+            for c in 0..r {
+                self.closest.z[(i, c)] = self.basis[(i, self.locked + c)];
+            }
+        }
     }
 
     /// The bounded least-squares command inside the tasks above, from the current q̇:
@@ -66,14 +70,10 @@ impl Workspace {
         let n = self.n;
         // The ray's scale is one more variable, bounded to [0, 1], with its own column.
         let (vars, cols) = if full { (n, r) } else { (n + 1, r + 1) };
+        self.closest.setup(vars, cols, m);
+        self.closest.z.fill(0.0);
+        self.load_free_basis(r);
         let ls = &mut self.closest;
-        ls.setup(vars, cols, m);
-        ls.z.fill(0.0);
-        for i in 0..n {
-            for c in 0..r {
-                ls.z[(i, c)] = self.basis[(i, self.locked + c)];
-            }
-        }
         // Row l measured in the task's weight w_l (`Task::row_weights`).
         for l in 0..m {
             let w = self.weight[l];

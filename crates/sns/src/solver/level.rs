@@ -372,7 +372,7 @@ impl Workspace {
             if slide {
                 return reported(Some(1.0));
             }
-            let (worst, dx_max) = self.ray_residual(m, s, |i| self.dq[i], n);
+            let (worst, dx_max) = self.ray_residual(m, s, |i| self.dq[i]);
             let on_ray = worst <= config.residual_tolerance * dx_max.max(1.0);
             return reported(on_ray.then_some(s));
         }

@@ -41,14 +41,13 @@ impl Workspace {
         if r == 0 {
             return;
         }
+        self.closest.setup(n, r, n);
+        self.load_free_basis(r);
         let ls = &mut self.closest;
-        ls.setup(n, r, n);
         for i in 0..n {
             let w = rest.weights[i];
             for c in 0..r {
-                let z = self.basis[(i, self.locked + c)];
-                ls.z[(i, c)] = z;
-                ls.a[(i, c)] = w * z;
+                ls.a[(i, c)] = w * ls.z[(i, c)];
             }
             ls.c[i] = w * (rest.target[i] - self.dq[i]);
         }
