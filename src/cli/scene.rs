@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use pivot_twin::assertions::TASK_NAMES;
-use pivot_twin::rcm_watch::StopKind;
-use pivot_twin::sweep::sweep_runs;
+use pivot_twin::campaign::sweep::sweep_runs;
+use pivot_twin::record::assertions::TASK_NAMES;
+use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{RunOptions, RunResult, Scene, Summary};
 
 use super::video::{self, VideoArgs};
@@ -83,7 +83,7 @@ fn run_one(
     out_dir: Option<PathBuf>,
     progress: bool,
     label: &str,
-    observer: Option<&mut (dyn pivot_twin::observe::Observer + 'static)>,
+    observer: Option<&mut (dyn pivot_twin::run::observe::Observer + 'static)>,
 ) -> Result<RunResult, CliError> {
     let bar = progress.then(|| {
         let bar = ProgressBar::new(scene.steps as u64);
@@ -113,7 +113,7 @@ fn run_one(
         stop: Some(&STOP),
         progress: Some(&mut tick),
         // Each use gets its own reborrow: the run's options live shorter than the recorder.
-        observer: observer.map(|o| -> &mut dyn pivot_twin::observe::Observer { o }),
+        observer: observer.map(|o| -> &mut dyn pivot_twin::run::observe::Observer { o }),
         ..RunOptions::default()
     };
     let result = pivot_twin::run(scene, options).map_err(|e| CliError::Run(e.to_string()));
@@ -306,7 +306,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     }
 }
 
-/// The sweep's outputs (`pivot_twin::sweep::write_sweep`); `not_run` are the runs a
+/// The sweep's outputs (`pivot_twin::campaign::sweep::write_sweep`); `not_run` are the runs a
 /// cut-short sweep did not reach.
 fn write_sweep(
     dir: &Path,
@@ -315,7 +315,7 @@ fn write_sweep(
     not_run: &[(Option<String>, Scene)],
 ) -> Result<(), CliError> {
     let not_run: Vec<String> = not_run.iter().filter_map(|(l, _)| l.clone()).collect();
-    pivot_twin::sweep::write_sweep(dir, &scene.name, results, &not_run)
+    pivot_twin::campaign::sweep::write_sweep(dir, &scene.name, results, &not_run)
         .map_err(|e| CliError::Run(e.to_string()))
 }
 

@@ -6,9 +6,9 @@
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
+use pivot_twin::record::trace::Retention;
 use pivot_twin::run::write_json;
 use pivot_twin::teleop::{StateSender, Teleop, LIVE_TRACE_ROWS};
-use pivot_twin::trace::Retention;
 use pivot_twin::{RunOptions, Scene};
 
 use super::scene::{failures, install_interrupt, interrupted, non_finite, print_table, STOP};
@@ -66,7 +66,7 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         eprintln!(
             "pivot teleop: listening on {} for {:.1} s (Ctrl-C ends it)",
             live.local_addr().map_or(args.listen, |a| a),
-            scene.steps as f64 * scene.period_s
+            scene.steps as f64 * scene.period_s()
         );
     }
     let mut state = match args.state_to {
@@ -90,7 +90,7 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         },
         observer: state
             .as_mut()
-            .map(|s| -> &mut dyn pivot_twin::observe::Observer { s }),
+            .map(|s| -> &mut dyn pivot_twin::run::observe::Observer { s }),
         ..RunOptions::default()
     };
     let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()))?;

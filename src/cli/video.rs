@@ -110,7 +110,7 @@ impl Recording {
         })
     }
 
-    pub fn observer(&mut self) -> &mut (dyn pivot_twin::observe::Observer + 'static) {
+    pub fn observer(&mut self) -> &mut (dyn pivot_twin::run::observe::Observer + 'static) {
         &mut self.recorder
     }
 
@@ -148,7 +148,7 @@ impl Recording {
         ))
     }
 
-    pub fn observer(&mut self) -> &mut (dyn pivot_twin::observe::Observer + 'static) {
+    pub fn observer(&mut self) -> &mut (dyn pivot_twin::run::observe::Observer + 'static) {
         unreachable!("a recording never starts without the render feature")
     }
 

@@ -182,8 +182,12 @@ fn no_file_imports_from_a_file_that_imports_from_it() {
 fn only_what_runs_a_whole_scene_imports_the_scene_layer() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/twin/src");
     let graph = import_graph(&src);
-    let runs_scenes =
-        |m: &str| m == "run" || m == "sweep" || m == "campaign" || m.starts_with("campaign::");
+    // The run's entry, its loop and its files read the scene; its plants, input and
+    // watches are given what they need.
+    let runs_scenes = |m: &str| {
+        ["run", "run::periods", "run::outputs", "campaign"].contains(&m)
+            || m.starts_with("campaign::")
+    };
     let offenders: Vec<String> = graph
         .iter()
         .filter(|(m, _)| !m.is_empty() && !m.starts_with("scene") && !runs_scenes(m))
@@ -281,5 +285,130 @@ fn nothing_points_outside_the_repository() {
             Some(format!("{}:{}", f.display(), line + 1))
         })
         .collect();
+    assert!(hits.is_empty(), "{}", hits.join("\n"));
+}
+
+/// The longest a function may be in the code a reader must follow period by period.
+const MAX_FUNCTION_LINES: usize = 80;
+
+/// Each function of `text` whose body spans more than `max` lines, by name and line. A
+/// function starts at a line whose first word after any `pub`, `pub(..)`, `const` or
+/// `unsafe` is `fn`, and ends where its braces close (braces in strings, characters and
+/// line comments are skipped).
+fn long_functions(text: &str, max: usize) -> Vec<(String, usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (start, line) in lines.iter().enumerate() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let at = words
+            .iter()
+            .position(|w| !(w.starts_with("pub") || *w == "const" || *w == "unsafe"));
+        let Some(name) = at
+            .filter(|&i| words[i] == "fn")
+            .and_then(|i| words.get(i + 1))
+        else {
+            continue;
+        };
+        let name: String = name
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let (mut depth, mut opened) = (0i64, false);
+        for (k, l) in lines.iter().enumerate().skip(start) {
+            depth += brace_balance(l);
+            opened |= depth > 0;
+            if l.trim_end().ends_with(';') && !opened {
+                break; // a declaration without a body
+            }
+            if opened && depth == 0 {
+                if k - start + 1 > max {
+                    out.push((name.clone(), start + 1, k - start + 1));
+                }
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Opening minus closing braces on a line, outside strings, characters and comments.
+fn brace_balance(line: &str) -> i64 {
+    let (mut balance, mut in_str, mut prev) = (0, false, ' ');
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if prev != '\\' => in_str = !in_str,
+            '/' if !in_str && chars.peek() == Some(&'/') => break,
+            '\'' if !in_str => {
+                // A character literal ('{', '\''); a lifetime has no closing quote nearby.
+                let rest: String = chars.clone().take(3).collect();
+                if rest.chars().nth(1) == Some('\'') || rest.starts_with("\\") {
+                    for _ in 0..rest.find('\'').map_or(0, |i| i + 1).max(2) {
+                        chars.next();
+                    }
+                }
+            }
+            '{' if !in_str => balance += 1,
+            '}' if !in_str => balance -= 1,
+            _ => {}
+        }
+        prev = if prev == '\\' && c == '\\' { ' ' } else { c };
+    }
+    balance
+}
+
+#[test]
+fn no_function_over_80_lines_where_the_period_is_decided() {
+    let mut long = Vec::new();
+    for dir in [
+        "crates/control/src",
+        "crates/sns/src/solver",
+        "crates/twin/src/run",
+        "crates/twin/src/scene",
+    ] {
+        let mut files = Vec::new();
+        rust_files(&root().join(dir), &mut files);
+        assert!(!files.is_empty(), "{dir}");
+        for f in files {
+            let text = std::fs::read_to_string(&f).unwrap();
+            for (name, line, n) in long_functions(&text, MAX_FUNCTION_LINES) {
+                long.push(format!("{}:{line}: fn {name}, {n} lines", f.display()));
+            }
+        }
+    }
+    assert!(long.is_empty(), "split these:\n{}", long.join("\n"));
+}
+
+/// The length check sees a long function, and not a short one, a declaration or braces in
+/// strings and characters.
+#[test]
+fn the_length_check_finds_a_planted_long_function() {
+    let body = "    let x = 1;\n".repeat(85);
+    let text = format!(
+        "pub(crate) fn short() {{\n    let s = \"}}}}\"; let c = '{{';\n}}\n\
+         fn declared();\n\
+         pub fn long_one(a: u8) -> u8 {{\n{body}    a\n}}\n"
+    );
+    let found = long_functions(&text, 80);
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert_eq!(
+        (found[0].0.as_str(), found[0].1, found[0].2),
+        ("long_one", 5, 88)
+    );
+}
+
+#[test]
+fn no_lint_is_allowed_for_too_many_arguments() {
+    let mut hits = Vec::new();
+    for src in source_roots() {
+        let mut files = Vec::new();
+        rust_files(&src, &mut files);
+        for f in files {
+            let text = std::fs::read_to_string(&f).unwrap();
+            if let Some(i) = text.lines().position(|l| l.contains("too_many_arguments")) {
+                hits.push(format!("{}:{}", f.display(), i + 1));
+            }
+        }
+    }
     assert!(hits.is_empty(), "{}", hits.join("\n"));
 }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pivot_twin::rcm_watch::StopKind;
+use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{run, RunOptions, RunResult, Scene};
 
 fn scene_path(name: &str) -> PathBuf {

@@ -1,12 +1,11 @@
-//! The rules a controller's settings must meet, written once. Both controllers refuse a
-//! config that breaks one with a [`ConfigError`] naming the setting by its field path
-//! (`rcm_kp`, `solver.damping_max`, `rcm.kp`, `insertion.max_m`); the scene layer only
-//! turns that path into the scene key and its line.
+//! The rules a controller's settings must meet, written once. The controller refuses a
+//! config that breaks one with a [`ConfigError`] naming the setting by its field
+//! (`rcm_kp`, `damping_max`, `insertion.max_m`): in a scene's `[controller]` section the
+//! same name is the key. Only the running level's settings are checked; the other
+//! level's are not used.
 
+use crate::{ControllerConfig, InsertionRange, Level};
 use pivot_sns::numbers::readable;
-use pivot_sns::SolverConfig;
-
-use crate::{AccelerationConfig, ControllerConfig, InsertionRange};
 
 /// The largest dimensionless gain (motion scaling, velocity feedback) a controller takes:
 /// beyond it, one period's correction of any error a robot meets overflows.
@@ -116,17 +115,6 @@ pub fn check_period(period_s: f64) -> Result<(), ConfigError> {
     check("period_s", period_s, Rule::Positive)
 }
 
-/// The solver settings a scene can set.
-pub fn check_solver(solver: &SolverConfig) -> Result<(), ConfigError> {
-    each(
-        &[
-            ("solver.damping_threshold", solver.damping_threshold),
-            ("solver.damping_max", solver.damping_max),
-        ],
-        Rule::NonNegative,
-    )
-}
-
 impl InsertionRange {
     /// A finite range 0 ≤ min < max and a positive deceleration.
     pub fn check(&self) -> Result<(), ConfigError> {
@@ -159,85 +147,91 @@ fn check_tip_weight(weight_m: f64) -> Result<(), ConfigError> {
     )
 }
 
-fn check_insertion(range: Option<&InsertionRange>) -> Result<(), ConfigError> {
-    range.map_or(Ok(()), InsertionRange::check)
-}
-
 impl ControllerConfig {
-    /// Every rule of the velocity level's settings.
+    /// Every rule of the settings the running level uses.
+    ///
+    /// ```
+    /// use pivot_control::ControllerConfig;
+    /// let fast = ControllerConfig { rcm_kp: 2e3, ..ControllerConfig::default() };
+    /// let e = fast.validate().unwrap_err();
+    /// assert_eq!(e.setting, "rcm_kp"); // K_p T = 2 > 1 at 1 kHz
+    /// ```
     pub fn validate(&self) -> Result<(), ConfigError> {
+        check_period(self.period_s)?;
+        match self.level {
+            Level::Velocity => self.velocity_rules()?,
+            Level::Acceleration => self.acceleration_rules()?,
+        }
+        check_tip_weight(self.tip_angular_weight_m)?;
+        self.insertion
+            .as_ref()
+            .map_or(Ok(()), InsertionRange::check)
+    }
+
+    fn solver_rules(&self) -> Result<(), ConfigError> {
+        each(
+            &[
+                ("damping_threshold", self.damping_threshold),
+                ("damping_max", self.damping_max),
+            ],
+            Rule::NonNegative,
+        )
+    }
+
+    fn velocity_rules(&self) -> Result<(), ConfigError> {
         let t = self.period_s;
-        check_period(t)?;
+        let filter_s = self.rcm_error_filter_in_force_s();
         each(
             &[
                 ("rcm_kp", self.rcm_kp),
                 ("rcm_kv", self.rcm_kv),
-                ("rcm_error_filter_s", self.rcm_error_filter_s),
+                ("rcm_error_filter_s", filter_s),
                 ("tip_gain", self.tip_gain),
                 ("tip_stop_distance_m", self.tip_stop_distance_m),
                 ("null_space_damping_per_s", self.null_space_damping_per_s),
             ],
             Rule::NonNegative,
         )?;
-        check_solver(&self.solver)?;
-        check(
-            "rcm_kp",
-            self.rcm_kp,
-            Rule::PerPeriod {
-                period_s: t,
-                power: 1,
-            },
-        )?;
+        self.solver_rules()?;
+        let per_period = Rule::PerPeriod {
+            period_s: t,
+            power: 1,
+        };
+        check("rcm_kp", self.rcm_kp, per_period)?;
         each(
             &[("rcm_kv", self.rcm_kv), ("tip_gain", self.tip_gain)],
             gain_cap(),
         )?;
-        check(
-            "rcm_error_filter_s",
-            self.rcm_error_filter_s,
-            Rule::Overdamped { gain: self.rcm_kp },
-        )?;
-        check_tip_weight(self.tip_angular_weight_m)?;
-        check_insertion(self.insertion.as_ref())
+        let overdamped = Rule::Overdamped { gain: self.rcm_kp };
+        check("rcm_error_filter_s", filter_s, overdamped)
     }
-}
 
-impl AccelerationConfig {
-    /// Every rule of the acceleration level's settings.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    fn acceleration_rules(&self) -> Result<(), ConfigError> {
         let t = self.period_s;
-        check_period(t)?;
+        let k_a = self.tip_accel_gain_in_force();
         each(
             &[
-                ("rcm.kp", self.rcm.kp),
-                ("rcm.kd", self.rcm.kd),
+                ("rcm_accel_kp", self.rcm_accel_kp),
+                ("rcm_accel_kd", self.rcm_accel_kd),
                 ("tip_gain", self.tip_gain),
-                ("tip_accel_gain", self.tip_accel_gain),
+                ("tip_accel_gain", k_a),
                 ("tip_stop_distance_m", self.tip_stop_distance_m),
                 ("null_space_damping_per_s", self.null_space_damping_per_s),
             ],
             Rule::NonNegative,
         )?;
-        check_solver(&self.solver)?;
+        self.solver_rules()?;
         let per_period = |power| Rule::PerPeriod { period_s: t, power };
-        check(
-            "null_space_damping_per_s",
-            self.null_space_damping_per_s,
-            per_period(1),
-        )?;
-        check("rcm.kd", self.rcm.kd, per_period(1))?;
-        check("tip_accel_gain", self.tip_accel_gain, per_period(1))?;
-        check("rcm.kp", self.rcm.kp, per_period(2))?;
+        let damping = self.null_space_damping_per_s;
+        check("null_space_damping_per_s", damping, per_period(1))?;
+        check("rcm_accel_kd", self.rcm_accel_kd, per_period(1))?;
+        check("tip_accel_gain", k_a, per_period(1))?;
+        check("rcm_accel_kp", self.rcm_accel_kp, per_period(2))?;
         check("tip_gain", self.tip_gain, gain_cap())?;
-        check(
-            "look_ahead",
-            self.look_ahead as f64,
-            Rule::AtMost {
-                max: MAX_LOOK_AHEAD as f64,
-                unit: " periods",
-            },
-        )?;
-        check_tip_weight(self.tip_angular_weight_m)?;
-        check_insertion(self.insertion.as_ref())
+        let most = Rule::AtMost {
+            max: MAX_LOOK_AHEAD as f64,
+            unit: " periods",
+        };
+        check("look_ahead", self.look_ahead as f64, most)
     }
 }

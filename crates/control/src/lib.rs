@@ -1,17 +1,18 @@
-//! The paper's two controllers, one period at a time. At velocity level (Section II,
-//! `controller.rs`): joint box constraints from the commanded state and the limits in force,
-//! the RCM task (priority 1) and the tool-tip task (priority 2) at the measured
-//! configuration, SNS, and integration of q̇ into the joint position command the robot
-//! receives. At acceleration level (Section III, `acceleration.rs`): the extended
-//! acceleration box, the biased tasks, SNS on q̈, the software e-stop and the look-ahead.
-//! Both keep the insertion range (`insertion.rs`) and can stop on the path (`braking.rs`).
+//! The paper's controller, one period at a time, at either of its levels
+//! ([`ControllerConfig::level`]). At velocity level (Section II, `velocity.rs`): joint box
+//! constraints from the commanded state and the limits in force, the RCM task (priority 1)
+//! and the tool-tip task (priority 2) at the measured configuration, SNS, and integration
+//! of q̇ into the joint position command the robot receives. At acceleration level
+//! (Section III, `acceleration.rs`): the extended acceleration box, the biased tasks, SNS
+//! on q̈, the software e-stop and the look-ahead. Both keep the insertion range
+//! (`insertion.rs`) and can stop on the path (`braking.rs`).
 //!
 //! Physics-free and IO-free: a plant (ideal or simulated) and the scene runner sit around
 //! it. After construction a step allocates nothing.
 //!
 //! ```
 //! use nalgebra::{Point3, Vector6};
-//! use pivot_control::{ControllerConfig, VelocityController};
+//! use pivot_control::{Controller, ControllerConfig};
 //! use pivot_kinematics::Chain;
 //! use pivot_sns::{JointLimits, TaskStatus};
 //!
@@ -38,7 +39,7 @@
 //!
 //! // pivot's defaults (1 kHz, every guard on); one period from rest, the surgeon asking
 //! // for 2 mm/s along x.
-//! let mut controller = VelocityController::new(chain, limits, ControllerConfig::default())?;
+//! let mut controller = Controller::new(chain, limits, ControllerConfig::default())?;
 //! let twist = Vector6::new(0.002, 0.0, 0.0, 0.0, 0.0, 0.0);
 //! let step = controller.step(&q, &[0.0; 9], &trocar, &twist)?;
 //! assert_eq!(step.tasks[0].status, TaskStatus::Met); // the port first
@@ -48,25 +49,29 @@
 //! ```
 
 mod acceleration;
-mod acceleration_policy;
 mod braking;
+mod config;
 mod config_rules;
 mod controller;
 mod defaults;
+mod error;
 mod insertion;
 mod period_solve;
+mod phases;
+mod policy;
 mod rcm_outlook;
+mod report;
 mod stack;
 mod tip_stop;
+mod velocity;
 
-pub use acceleration::{
-    AccelerationConfig, AccelerationController, AccelerationStepReport, EstopKind, VelocityFeedback,
-};
+pub use config::{ControllerConfig, DEFAULT_RCM_ERROR_FILTER_S, DEFAULT_TIP_ACCEL_GAIN_PER_S};
 pub use config_rules::{
     check_period, ConfigError, Rule, MAX_ANGULAR_WEIGHT_M, MAX_LOOK_AHEAD, MAX_SCALE_GAIN,
 };
-pub use controller::{
-    ControllerConfig, ControllerError, StepReport, TipInfeasible, VelocityController,
-};
+pub use controller::Controller;
+pub use error::ControllerError;
 pub use insertion::InsertionRange;
+pub use policy::{EstopKind, Level, TipInfeasible, VelocityFeedback};
 pub use rcm_outlook::RcmOutlook;
+pub use report::StepReport;

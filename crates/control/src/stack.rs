@@ -8,14 +8,7 @@ use pivot_sns::{synchronized, JointLimits, Solver, SolverConfig};
 use pivot_tasks::{RcmTask, TipTask};
 
 use crate::tip_stop::StopCap;
-use crate::{ControllerError, InsertionRange};
-
-/// The link names the tasks use: shaft start, shaft end, tool tip.
-pub(crate) struct Frames<'a> {
-    pub shaft_start: &'a str,
-    pub shaft_end: &'a str,
-    pub tip: &'a str,
-}
+use crate::{ControllerConfig, ControllerError, InsertionRange, Level};
 
 #[derive(Debug)]
 pub(crate) struct TaskStack {
@@ -46,6 +39,9 @@ pub(crate) struct TaskStack {
     pub rest_base: DVector<f64>,
     pub rest_weights: DVector<f64>,
     pub boxes: PeriodBox,
+    /// The acceleration level's on-path stop as a task: J = I, target −r q̇.
+    pub j_stop: DMatrix<f64>,
+    pub x_stop: DVector<f64>,
 }
 
 /// The damping level's weights far from the position limits: joint i's motion counts in
@@ -98,26 +94,27 @@ impl TaskStack {
 }
 
 impl TaskStack {
-    /// `rcm_gains` are the velocity-level K_p, K_v (unused at acceleration level).
+    /// The tasks on `config`'s frames (the RCM task with the velocity level's gains, unused
+    /// at acceleration level), and every buffer a period writes.
     pub fn new(
         chain: Chain,
-        frames: Frames,
-        rcm_gains: (f64, f64),
-        translation_only: bool,
-        tip_gain: f64,
-        angular_weight_m: f64,
+        config: &ControllerConfig,
         solver: SolverConfig,
     ) -> Result<Self, ControllerError> {
         let n = chain.dof();
-        let rcm = RcmTask::new(
+        let (kp, kv) = match config.level {
+            Level::Velocity => (config.rcm_kp, config.rcm_kv),
+            Level::Acceleration => (0.0, 0.0),
+        };
+        let rcm = RcmTask::new(&chain, &config.shaft_start, &config.shaft_end, kp, kv)?;
+        let tip = TipTask::new(
             &chain,
-            frames.shaft_start,
-            frames.shaft_end,
-            rcm_gains.0,
-            rcm_gains.1,
+            &config.tip,
+            config.translation_only,
+            config.tip_gain,
         )?;
-        let tip = TipTask::new(&chain, frames.tip, translation_only, tip_gain)?;
         let rows = tip.rows();
+        let angular_weight_m = config.tip_angular_weight_m;
         Ok(Self {
             data: chain.new_data(),
             // Rows for the tip task, or for the on-path stop's n-row task; three levels
@@ -136,6 +133,8 @@ impl TaskStack {
             rest_base: DVector::from_element(n, 1.0),
             rest_weights: DVector::from_element(n, 1.0),
             boxes: PeriodBox::new(n),
+            j_stop: DMatrix::identity(n, n),
+            x_stop: DVector::zeros(n),
             chain,
             rcm,
             tip,
@@ -202,7 +201,7 @@ impl TaskStack {
     /// with W = I + (w − 1) a aᵀ. W is invertible, so a tip task that is met or scaled is
     /// solved as before; a command closest to one that fits at no scale (or sliding) keeps
     /// the insertion w times nearer its command, so the insertion range holds when the
-    /// tip cannot (issue 12, case 703). `1 / w` undoes it.
+    /// tip cannot. `1 / w` undoes it.
     pub fn weigh_insertion(&mut self, axis: &Vector3<f64>, w: f64) {
         weigh_rows(&mut self.j_tip, axis, w);
         weigh_rows(&mut self.x_tip, axis, w);

@@ -6,7 +6,7 @@ use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
 
 use crate::RenderError;
 
-use pivot_twin::font::FONT;
+use pivot_twin::record::font::FONT;
 
 /// Text drawer for one picture size.
 pub struct Hud {

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
-use pivot_twin::observe::{Observer, PeriodState};
+use pivot_twin::run::observe::{Observer, PeriodState};
 use pivot_twin::scene::VideoSettings;
 use pivot_twin::Scene;
 
@@ -24,7 +24,7 @@ pub struct RecorderOptions {
     pub frames_dir: Option<PathBuf>,
 }
 
-/// Renders a run as it goes (a [`pivot_twin::observe::Observer`]).
+/// Renders a run as it goes (a [`pivot_twin::run::observe::Observer`]).
 pub struct Recorder {
     renderer: Renderer,
     view: RobotView,
@@ -78,7 +78,7 @@ impl Recorder {
             )?),
             None => None,
         };
-        let duration_s = scene.steps as f64 * scene.period_s;
+        let duration_s = scene.steps as f64 * scene.period_s();
         // Frame i shows t = i / fps, for every i with t < duration (one at least).
         let total_frames = ((duration_s * settings.fps - 1e-6).ceil() as u64).max(1);
         Ok(Recorder {

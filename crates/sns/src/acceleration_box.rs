@@ -4,8 +4,13 @@
 
 use crate::limits::JointLimits;
 
-/// Which acceleration box to form.
+/// Which acceleration box to form (`"original"`, `"extended"` in a scene file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum AccelerationBoxKind {
     /// Eqs. (5)–(6) (with the velocity term's sign as in Algorithm 1, line 14).
     Original,

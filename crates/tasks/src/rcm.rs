@@ -6,7 +6,7 @@ use pivot_kinematics::{Chain, ChainData, LinkId};
 use crate::{find_link, UnknownFrame};
 
 /// Where the shaft passes the port this period, and how far it is from the trocar.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RcmState {
     /// Fraction along the shaft (0 = start, 1 = end) of the point closest to the trocar.
     pub lambda: f64,

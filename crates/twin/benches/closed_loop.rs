@@ -8,10 +8,10 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pivot_control::{AccelerationController, VelocityController};
-use pivot_twin::input::InputCursor;
-use pivot_twin::physics_plant::PhysicsPlant;
-use pivot_twin::plant::Plant;
+use pivot_control::Controller;
+use pivot_twin::run::input::InputCursor;
+use pivot_twin::run::physics_plant::PhysicsPlant;
+use pivot_twin::run::plant::Plant;
 use pivot_twin::{run, RunOptions, Scene};
 
 const SECONDS: f64 = 2.0;
@@ -48,8 +48,7 @@ fn stages(c: &mut Criterion) {
     let s = scene("physics");
     let setup = s.physics.as_ref().unwrap();
     let mut plant = PhysicsPlant::new(setup, &s.robot, &s.initial_q).unwrap();
-    let mut ctl =
-        VelocityController::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
+    let mut ctl = Controller::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
     let n = s.chain.dof();
     let (mut q, mut dq) = (vec![0.0; n], vec![0.0; n]);
     let (mut q_cmd, mut dq_cmd) = (s.initial_q.clone(), vec![0.0; n]);
@@ -58,7 +57,7 @@ fn stages(c: &mut Criterion) {
     let mut g = c.benchmark_group("one period's stages");
     g.bench_function("controller step (kinematics, tasks, box, SNS)", |b| {
         b.iter(|| {
-            let t = (k % s.steps) as f64 * s.period_s;
+            let t = (k % s.steps) as f64 * s.period_s();
             if k.is_multiple_of(s.steps) {
                 cursor = InputCursor::default();
             }
@@ -66,8 +65,8 @@ fn stages(c: &mut Criterion) {
             let twist = s.input.twist(t, &mut cursor);
             plant.read(&mut q, &mut dq);
             let r = ctl.step(&q, &dq, &s.trocar, &twist).unwrap();
-            q_cmd.copy_from_slice(r.q_command);
-            dq_cmd.copy_from_slice(r.dq);
+            q_cmd.copy_from_slice(&r.q_command);
+            dq_cmd.copy_from_slice(&r.dq_command);
         })
     });
     g.bench_function(
@@ -101,38 +100,21 @@ fn closed_step(
     let n = s.chain.dof();
     let (mut q, mut dq) = (s.initial_q.clone(), vec![0.0; n]);
     let (mut k, mut cursor) = (0usize, InputCursor::default());
-    let mut vel =
-        VelocityController::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
-    let mut acc = s
-        .acceleration
-        .clone()
-        .map(|c| AccelerationController::new(s.chain.clone(), s.limits.clone(), c).unwrap());
+    let mut ctl = Controller::new(s.chain.clone(), s.limits.clone(), s.controller.clone()).unwrap();
     g.bench_function(name, |b| {
         b.iter(|| {
             if k.is_multiple_of(s.steps) {
                 cursor = InputCursor::default();
-                vel.reset(&s.initial_q);
-                if let Some(a) = acc.as_mut() {
-                    a.reset(&s.initial_q);
-                }
+                ctl.reset(&s.initial_q);
                 q.copy_from_slice(&s.initial_q);
                 dq.fill(0.0);
             }
-            let t = (k % s.steps) as f64 * s.period_s;
+            let t = (k % s.steps) as f64 * s.period_s();
             k += 1;
             let twist = s.input.twist(t, &mut cursor);
-            match acc.as_mut() {
-                Some(a) => {
-                    let r = a.step(&q, &dq, &s.trocar, &twist).unwrap();
-                    q.copy_from_slice(r.q_command);
-                    dq.copy_from_slice(r.dq);
-                }
-                None => {
-                    let r = vel.step(&q, &dq, &s.trocar, &twist).unwrap();
-                    q.copy_from_slice(r.q_command);
-                    dq.copy_from_slice(r.dq);
-                }
-            }
+            let r = ctl.step(&q, &dq, &s.trocar, &twist).unwrap();
+            q.copy_from_slice(&r.q_command);
+            dq.copy_from_slice(&r.dq_command);
         })
     });
 }

@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use pivot_twin::plot::{color, save, thin, Line, Panel};
-use pivot_twin::trace::Trace;
+use pivot_twin::record::plot::{color, save, thin, Line, Panel};
+use pivot_twin::record::trace::Trace;
 use pivot_twin::{run, RunOptions, Scene};
 
 fn trace(file: &str, sets: &[&str]) -> Trace {

@@ -1,6 +1,7 @@
-//! The digital twin around the controller: scene files, the surgeon's input motion, the
-//! plant interface, the control loop, and what a run leaves behind (trace, log.csv,
-//! summary.json with assertion verdicts, figures).
+//! The digital twin around the controller, in rooms: the scene format ([`scene`]); the run
+//! ([`run`]: the loop, the plants, the surgeon's input, the RCM watch); what a run leaves
+//! behind ([`record`]: trace, log.csv, summary.json with assertion verdicts, figures);
+//! campaigns and sweeps ([`campaign`]); live tele-operation ([`teleop`]).
 //!
 //! The SNS solver, the tasks and the controllers stay IO-free in their own crates. The
 //! kinematics crate reads the URDF; the render crate writes frames and videos; the CLI
@@ -24,30 +25,13 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod assertions;
 pub mod campaign;
-pub mod font;
-pub mod input;
-pub mod log;
-pub mod metrics;
-pub mod observe;
-pub mod path_summary;
-pub mod physics_plant;
-pub mod plant;
-#[cfg(feature = "plots")]
-pub mod plot;
-pub mod rcm_watch;
+pub mod record;
 pub mod run;
-mod run_tally;
-pub mod safety_summary;
 pub mod scene;
-pub mod summary;
-pub mod sweep;
-pub mod tally;
 pub mod teleop;
 pub mod text;
-pub mod trace;
 
+pub use record::summary::Summary;
 pub use run::{run, RunError, RunOptions, RunResult};
 pub use scene::{Scene, SceneError};
-pub use summary::Summary;

@@ -4,7 +4,7 @@
 //! infeasible RCM task triggers the e-stop, which brakes every joint within its box.
 
 use crate::common::{acceleration_config, chain, port_at_q0, tight_joint_1, urdf_limits, Q0, T};
-use pivot_control::{AccelerationConfig, AccelerationController, EstopKind};
+use pivot_control::{Controller, ControllerConfig, EstopKind};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
 #[derive(Default, Debug)]
@@ -33,7 +33,7 @@ fn run(limits: Vec<JointLimits>, kind: AccelerationBoxKind, seconds: f64, r: f64
 /// [`run`] with any settings.
 fn run_with(
     limits: Vec<JointLimits>,
-    config: AccelerationConfig,
+    config: ControllerConfig,
     seconds: f64,
     r: f64,
     hz: f64,
@@ -41,7 +41,7 @@ fn run_with(
     let chain = chain();
     let (trocar, u, w) = port_at_q0(&chain);
     let check = limits.clone();
-    let mut ctl = AccelerationController::new(chain, limits, config).unwrap();
+    let mut ctl = Controller::new(chain, limits, config).unwrap();
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut out = Run::default();
     let mut stop_start: Option<Vec<f64>> = None;
@@ -51,19 +51,22 @@ fn run_with(
         let rep = ctl.step(&q, &dq, &trocar, &twist).unwrap();
         for i in 0..9 {
             let l = &check[i];
-            out.beyond_amax += usize::from(rep.ddq[i].abs() > l.acceleration_max + 1e-9);
+            out.beyond_amax += usize::from(rep.ddq_command[i].abs() > l.acceleration_max + 1e-9);
             out.beyond_limits += usize::from(
-                rep.dq[i].abs() > l.velocity_max + 1e-9
+                rep.dq_command[i].abs() > l.velocity_max + 1e-9
                     || rep.q_command[i] > l.position_max + 1e-9
                     || rep.q_command[i] < l.position_min - 1e-9,
             );
             if rep.estop {
-                assert!(rep.ddq[i] >= rep.lo[i] - 1e-12 && rep.ddq[i] <= rep.hi[i] + 1e-12);
                 assert!(
-                    rep.dq[i].abs() <= dq[i].abs() + 1e-12,
+                    rep.ddq_command[i] >= rep.lo[i] - 1e-12
+                        && rep.ddq_command[i] <= rep.hi[i] + 1e-12
+                );
+                assert!(
+                    rep.dq_command[i].abs() <= dq[i].abs() + 1e-12,
                     "an e-stop never speeds a joint up: joint {i} at t = {t} s, {} -> {} rad/s",
                     dq[i],
-                    rep.dq[i]
+                    rep.dq_command[i]
                 );
             }
         }
@@ -72,7 +75,7 @@ fn run_with(
             let start = stop_start.get_or_insert_with(|| dq.clone());
             let (a, b) = (
                 nalgebra::DVector::from_column_slice(start),
-                nalgebra::DVector::from_column_slice(rep.dq),
+                nalgebra::DVector::from_column_slice(&rep.dq_command),
             );
             if b.norm() > 1e-3 * a.norm() {
                 out.estop_turn_deg = out.estop_turn_deg.max(a.angle(&b).to_degrees());
@@ -89,8 +92,8 @@ fn run_with(
                 .max_tip_error_after_1s
                 .max((rep.tip_twist - twist).amax());
         }
-        q.copy_from_slice(rep.q_command);
-        dq.copy_from_slice(rep.dq);
+        q.copy_from_slice(&rep.q_command);
+        dq.copy_from_slice(&rep.dq_command);
     }
     out
 }
@@ -160,7 +163,7 @@ fn the_on_path_estop_brakes_along_the_joint_direction_and_holds_the_rcm() {
         l.position_min = Q0[i] - 0.3;
         l.position_max = Q0[i] + 0.3;
     }
-    let with = |estop| AccelerationConfig {
+    let with = |estop| ControllerConfig {
         estop,
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };

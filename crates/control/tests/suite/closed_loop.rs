@@ -4,7 +4,7 @@
 
 use crate::common::{chain, config, tight_joint_1, urdf_limits, Q0, T};
 use nalgebra::{Point3, Vector3, Vector6};
-use pivot_control::VelocityController;
+use pivot_control::Controller;
 use pivot_sns::{JointLimits, TaskStatus};
 
 struct Run {
@@ -33,7 +33,7 @@ fn run(limits: Vec<JointLimits>, seconds: f64, radius: f64, hz: f64) -> Run {
     let u = axis.cross(&Vector3::z()).normalize();
     let w = axis.cross(&u);
     let check = limits.clone();
-    let mut ctl = VelocityController::new(chain, limits, config(0.0)).unwrap();
+    let mut ctl = Controller::new(chain, limits, config(0.0)).unwrap();
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut out = Run {
         max_rcm_error: 0.0,
@@ -59,9 +59,9 @@ fn run(limits: Vec<JointLimits>, seconds: f64, radius: f64, hz: f64) -> Run {
                 l.position_max
             );
             assert!(
-                report.dq[i].abs() <= l.velocity_max + 1e-12,
+                report.dq_command[i].abs() <= l.velocity_max + 1e-12,
                 "t = {t}: joint {i} speed {}",
-                report.dq[i]
+                report.dq_command[i]
             );
         }
         assert_eq!(report.crossed, 0);
@@ -69,8 +69,8 @@ fn run(limits: Vec<JointLimits>, seconds: f64, radius: f64, hz: f64) -> Run {
         out.saturated_periods += usize::from(!report.saturated.is_empty());
         out.scaled_periods += usize::from(matches!(report.tasks[1].status, TaskStatus::Scaled(_)));
         let met = report.tasks.iter().all(|r| r.status == TaskStatus::Met);
-        q.copy_from_slice(report.q_command);
-        dq.copy_from_slice(report.dq);
+        q.copy_from_slice(&report.q_command);
+        dq.copy_from_slice(&report.dq_command);
         if met {
             out.max_tip_error = out.max_tip_error.max((report.tip_twist - twist).amax());
         }

@@ -4,8 +4,7 @@
 
 use crate::common::{acceleration_config, chain, config, urdf_limits, T};
 use pivot_control::{
-    AccelerationConfig, AccelerationController, ControllerConfig, ControllerError, InsertionRange,
-    VelocityController, MAX_LOOK_AHEAD,
+    Controller, ControllerConfig, ControllerError, InsertionRange, MAX_LOOK_AHEAD,
 };
 use pivot_sns::AccelerationBoxKind;
 use pivot_testkit::Rng;
@@ -17,11 +16,11 @@ fn valid_velocity(rng: &mut Rng) -> ControllerConfig {
     c.period_s = t;
     c.rcm_kp = rng.uniform(0.0, 1.0) / t;
     // The filter inside its overdamped rule τ·K_p ≤ 1/4.
-    c.rcm_error_filter_s = (rng.uniform(0.0, 0.25) / c.rcm_kp).min(1.0);
+    c.rcm_error_filter_s = Some((rng.uniform(0.0, 0.25) / c.rcm_kp).min(1.0));
     c.tip_gain = rng.uniform(0.0, 1000.0);
     c.tip_angular_weight_m = 10f64.powf(rng.uniform(-4.0, 1.0));
-    c.solver.damping_max = rng.uniform(0.0, 1.0);
-    c.solver.damping_threshold = rng.uniform(0.0, 1.0);
+    c.damping_max = rng.uniform(0.0, 1.0);
+    c.damping_threshold = rng.uniform(0.0, 1.0);
     c.null_space_damping_per_s = rng.uniform(0.0, 100.0);
     c.insertion = Some(InsertionRange {
         min_m: rng.uniform(0.0, 0.1),
@@ -31,13 +30,13 @@ fn valid_velocity(rng: &mut Rng) -> ControllerConfig {
     c
 }
 
-fn valid_acceleration(rng: &mut Rng) -> AccelerationConfig {
+fn valid_acceleration(rng: &mut Rng) -> ControllerConfig {
     let t = 10f64.powf(rng.uniform(-4.0, -2.0));
     let mut c = acceleration_config(AccelerationBoxKind::Extended, rng.below(MAX_LOOK_AHEAD + 1));
     c.period_s = t;
-    c.rcm.kp = rng.uniform(0.0, 1.0) / (t * t);
-    c.rcm.kd = rng.uniform(0.0, 1.0) / t;
-    c.tip_accel_gain = rng.uniform(0.0, 1.0) / t;
+    c.rcm_accel_kp = rng.uniform(0.0, 1.0) / (t * t);
+    c.rcm_accel_kd = rng.uniform(0.0, 1.0) / t;
+    c.tip_accel_gain = Some(rng.uniform(0.0, 1.0) / t);
     c.tip_gain = rng.uniform(0.0, 1000.0);
     c.tip_angular_weight_m = 10f64.powf(rng.uniform(-4.0, 1.0));
     c.null_space_damping_per_s = rng.uniform(0.0, 1.0) / t;
@@ -90,8 +89,8 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
                 "tip_gain"
             }
             3 => {
-                c.solver.damping_max = -rng.uniform(1e-9, 1.0);
-                "solver.damping_max"
+                c.damping_max = -rng.uniform(1e-9, 1.0);
+                "damping_max"
             }
             4 => {
                 // Not a rate: negative or not finite (any finite rate is a velocity-level
@@ -101,11 +100,11 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
             }
             5 => {
                 // Past the overdamped bound (with a gain), or not a time at all.
-                c.rcm_error_filter_s = if c.rcm_kp > 1e-6 && rng.below(2) == 0 {
+                c.rcm_error_filter_s = Some(if c.rcm_kp > 1e-6 && rng.below(2) == 0 {
                     0.25 / c.rcm_kp * rng.uniform(1.0001, 100.0)
                 } else {
                     [-rng.uniform(1e-9, 1.0), f64::NAN][rng.below(2)]
-                };
+                });
                 "rcm_error_filter_s"
             }
             6 => {
@@ -119,7 +118,7 @@ fn a_velocity_config_is_refused_at_exactly_the_setting_broken() {
         };
         let err = c.validate().unwrap_err();
         assert_eq!(err.setting, setting, "case {case}: {err}");
-        match VelocityController::new(chain.clone(), limits.clone(), c) {
+        match Controller::new(chain.clone(), limits.clone(), c) {
             Err(ControllerError::Config(e)) => assert!(same(&e, &err), "{e:?} vs {err:?}"),
             other => panic!("case {case}: {other:?}"),
         }
@@ -136,15 +135,15 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
         let t = c.period_s;
         let setting = match rng.below(6) {
             0 => {
-                c.rcm.kp = breaking(&mut rng, 1.0 / (t * t));
-                "rcm.kp"
+                c.rcm_accel_kp = breaking(&mut rng, 1.0 / (t * t));
+                "rcm_accel_kp"
             }
             1 => {
-                c.rcm.kd = breaking(&mut rng, 1.0 / t);
-                "rcm.kd"
+                c.rcm_accel_kd = breaking(&mut rng, 1.0 / t);
+                "rcm_accel_kd"
             }
             2 => {
-                c.tip_accel_gain = breaking(&mut rng, 1.0 / t);
+                c.tip_accel_gain = Some(breaking(&mut rng, 1.0 / t));
                 "tip_accel_gain"
             }
             3 => {
@@ -166,7 +165,7 @@ fn an_acceleration_config_is_refused_at_exactly_the_setting_broken() {
         };
         let err = c.validate().unwrap_err();
         assert_eq!(err.setting, setting, "case {case}: {err}");
-        match AccelerationController::new(chain.clone(), limits.clone(), c) {
+        match Controller::new(chain.clone(), limits.clone(), c) {
             Err(ControllerError::Config(e)) => assert!(same(&e, &err), "{e:?} vs {err:?}"),
             other => panic!("case {case}: {other:?}"),
         }
@@ -178,9 +177,9 @@ fn the_rcm_filter_rule_is_at_critical_damping() {
     // τ·K_p = 1/4 (the filtered loop τ s² + s + K_p critically damped) passes; above fails.
     let mut c = config(0.0);
     c.rcm_kp = 10.0;
-    c.rcm_error_filter_s = 0.025;
+    c.rcm_error_filter_s = Some(0.025);
     assert_eq!(c.validate(), Ok(()));
-    c.rcm_error_filter_s = f64::from_bits(0.025f64.to_bits() + 4);
+    c.rcm_error_filter_s = Some(f64::from_bits(0.025f64.to_bits() + 4));
     let err = c.validate().unwrap_err();
     assert_eq!(err.setting, "rcm_error_filter_s");
     assert!(err.message().contains("τ·K"), "{err}");

@@ -4,7 +4,7 @@
 //! commanded velocity (the default) keeps the commanded twist on the command.
 
 use crate::common::{acceleration_config, chain, port_at_q0, urdf_limits, Q0, T};
-use pivot_control::{AccelerationController, VelocityFeedback};
+use pivot_control::{Controller, VelocityFeedback};
 use pivot_sns::AccelerationBoxKind;
 
 /// The servo's time constant (s): the plant's joint velocity follows the command's as a
@@ -17,11 +17,11 @@ const LAG_S: f64 = 0.02;
 fn commanded_off_angle_deg(feedback: VelocityFeedback) -> f64 {
     let chain = chain();
     let (trocar, u, w) = port_at_q0(&chain);
-    let config = pivot_control::AccelerationConfig {
+    let config = pivot_control::ControllerConfig {
         velocity_feedback: feedback,
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };
-    let mut ctl = AccelerationController::new(chain, urdf_limits(&crate::common::chain()), config)
+    let mut ctl = Controller::new(chain, urdf_limits(&crate::common::chain()), config)
         .expect("a valid controller");
     let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
     let mut angles = Vec::new();
@@ -38,7 +38,7 @@ fn commanded_off_angle_deg(feedback: VelocityFeedback) -> f64 {
             angles.push(c.angle(&a).to_degrees());
         }
         for i in 0..9 {
-            dq[i] += (rep.dq[i] - dq[i]) * (T / LAG_S);
+            dq[i] += (rep.dq_command[i] - dq[i]) * (T / LAG_S);
             q[i] += dq[i] * T;
         }
     }

@@ -3,7 +3,7 @@
 
 use crate::common::{acceleration_config, chain, config, tight_joint_1, urdf_limits, Q0};
 use nalgebra::{Point3, Vector6};
-use pivot_control::{AccelerationController, VelocityController};
+use pivot_control::Controller;
 use pivot_sns::{AccelerationBoxKind, JointLimits};
 use pivot_testkit::CountingAllocator;
 
@@ -46,11 +46,11 @@ fn assert_steps_allocate_nothing(
 #[test]
 fn controller_steps_allocate_nothing() {
     let (chain, limits) = tight_limits();
-    let mut ctl = VelocityController::new(chain, limits, config(0.1)).unwrap();
+    let mut ctl = Controller::new(chain, limits, config(0.1)).unwrap();
     assert_steps_allocate_nothing(|q, dq, twist| {
         let report = ctl.step(q, dq, &TROCAR, twist).unwrap();
-        q.copy_from_slice(report.q_command);
-        dq.copy_from_slice(report.dq);
+        q.copy_from_slice(&report.q_command);
+        dq.copy_from_slice(&report.dq_command);
         !report.saturated.is_empty()
     });
 }
@@ -59,11 +59,11 @@ fn controller_steps_allocate_nothing() {
 fn acceleration_steps_allocate_nothing() {
     let (chain, limits) = tight_limits();
     let config = acceleration_config(AccelerationBoxKind::Extended, 5);
-    let mut ctl = AccelerationController::new(chain, limits, config).unwrap();
+    let mut ctl = Controller::new(chain, limits, config).unwrap();
     assert_steps_allocate_nothing(|q, dq, twist| {
         let report = ctl.step(q, dq, &TROCAR, twist).unwrap();
-        q.copy_from_slice(report.q_command);
-        dq.copy_from_slice(report.dq);
+        q.copy_from_slice(&report.q_command);
+        dq.copy_from_slice(&report.dq_command);
         !report.saturated.is_empty()
     });
 }
@@ -85,11 +85,11 @@ fn the_stop_on_the_path_allocates_nothing() {
             null_space_damping_per_s: 20.0,
             ..config(0.1)
         };
-        let mut ctl = VelocityController::new(chain, limits, cfg).unwrap();
+        let mut ctl = Controller::new(chain, limits, cfg).unwrap();
         assert_steps_allocate_nothing(|q, dq, twist| {
             let report = ctl.step(q, dq, &TROCAR, twist).unwrap();
-            q.copy_from_slice(report.q_command);
-            dq.copy_from_slice(report.dq);
+            q.copy_from_slice(&report.q_command);
+            dq.copy_from_slice(&report.dq_command);
             !report.saturated.is_empty()
         });
     }
@@ -101,7 +101,7 @@ fn the_stop_on_the_path_allocates_nothing() {
         l.position_min = Q0[i] - 0.3;
         l.position_max = Q0[i] + 0.3;
     }
-    let cfg = pivot_control::AccelerationConfig {
+    let cfg = pivot_control::ControllerConfig {
         estop: EstopKind::OnPath,
         synchronized_stop: true,
         tip_infeasible: TipInfeasible::Release,
@@ -109,7 +109,7 @@ fn the_stop_on_the_path_allocates_nothing() {
         ..acceleration_config(AccelerationBoxKind::Extended, 0)
     };
     let (trocar, u, w) = crate::common::port_at_q0(&chain);
-    let mut ctl = AccelerationController::new(chain, limits, cfg).unwrap();
+    let mut ctl = Controller::new(chain, limits, cfg).unwrap();
     let (mut estops, mut k) = (0, 0);
     assert_steps_allocate_nothing(|q, dq, _| {
         // acceleration_loop's lateral circle: 5 cm, one lap a second.
@@ -121,8 +121,8 @@ fn the_stop_on_the_path_allocates_nothing() {
         let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
         let report = ctl.step(q, dq, &trocar, &twist).unwrap();
         estops += usize::from(report.estop);
-        q.copy_from_slice(report.q_command);
-        dq.copy_from_slice(report.dq);
+        q.copy_from_slice(&report.q_command);
+        dq.copy_from_slice(&report.dq_command);
         !report.saturated.is_empty()
     });
     assert!(

@@ -5,7 +5,7 @@
 
 use crate::common::{acceleration_config, chain, config, port_at_q0, urdf_limits, Q0};
 use nalgebra::{Vector3, Vector6};
-use pivot_control::{AccelerationController, VelocityController};
+use pivot_control::Controller;
 use pivot_kinematics::Chain;
 use pivot_sns::AccelerationBoxKind;
 
@@ -57,13 +57,13 @@ fn velocity_level_reports_the_gained_command_and_the_commands_tip_twist() {
         let mut cfg = config(0.0);
         cfg.tip_gain = 0.7;
         cfg.translation_only = translation_only;
-        let mut ctl = VelocityController::new(chain.clone(), urdf_limits(&chain), cfg).unwrap();
+        let mut ctl = Controller::new(chain.clone(), urdf_limits(&chain), cfg).unwrap();
         let (mut q, dq) = (Q0.to_vec(), vec![0.0; 9]);
         for k in 0..50 {
             let x = input(k);
             let r = ctl.step(&q, &dq, &trocar, &x).unwrap();
             let expected = gained(x, translation_only);
-            let fd = tip_velocity_by_differences(&chain, &q, r.dq);
+            let fd = tip_velocity_by_differences(&chain, &q, &r.dq_command);
             check(r.tip_command, expected, r.tip_twist, fd);
             // Measured a little off the command, so "at the measured q" is what is checked.
             q = r.q_command.iter().map(|v| v + 1e-4).collect();
@@ -79,18 +79,18 @@ fn acceleration_level_reports_the_same_two_twists() {
         let mut cfg = acceleration_config(AccelerationBoxKind::Extended, 0);
         cfg.tip_gain = 0.7;
         cfg.translation_only = translation_only;
-        let mut ctl = AccelerationController::new(chain.clone(), urdf_limits(&chain), cfg).unwrap();
+        let mut ctl = Controller::new(chain.clone(), urdf_limits(&chain), cfg).unwrap();
         let (mut q, mut dq) = (Q0.to_vec(), vec![0.0; 9]);
         for k in 0..50 {
             let x = input(k);
             let r = ctl.step(&q, &dq, &trocar, &x).unwrap();
             let expected = gained(x, translation_only);
             // The velocity the period's acceleration reaches, not the measured one.
-            let fd = tip_velocity_by_differences(&chain, &q, r.dq);
+            let fd = tip_velocity_by_differences(&chain, &q, &r.dq_command);
             check(r.tip_command, expected, r.tip_twist, fd);
-            assert!(k == 0 || r.dq.iter().zip(&dq).any(|(a, b)| a != b));
+            assert!(k == 0 || r.dq_command.iter().zip(&dq).any(|(a, b)| a != b));
             q = r.q_command.iter().map(|v| v + 1e-4).collect();
-            dq = r.dq.to_vec();
+            dq = r.dq_command.to_vec();
         }
     }
 }

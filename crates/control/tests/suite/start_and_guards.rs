@@ -4,7 +4,7 @@
 
 use crate::common::{acceleration_config, chain, config, urdf_limits, Q0};
 use nalgebra::{Point3, Vector6};
-use pivot_control::{AccelerationController, ControllerError, InsertionRange, VelocityController};
+use pivot_control::{Controller, ControllerError, InsertionRange};
 use pivot_sns::AccelerationBoxKind;
 
 fn trocar() -> Point3<f64> {
@@ -21,7 +21,7 @@ fn a_reading_past_a_bound_starts_the_command_on_the_bound() {
     let dq = [0.0; 9];
     let still = Vector6::zeros();
 
-    let mut v = VelocityController::new(chain(), limits.clone(), config(0.0)).unwrap();
+    let mut v = Controller::new(chain(), limits.clone(), config(0.0)).unwrap();
     let r = v.step(&q, &dq, &trocar(), &still).unwrap();
     assert!(
         r.q_command[0] >= 0.0,
@@ -31,7 +31,7 @@ fn a_reading_past_a_bound_starts_the_command_on_the_bound() {
     assert_eq!(r.crossed, 0);
 
     let cfg = acceleration_config(AccelerationBoxKind::Extended, 0);
-    let mut a = AccelerationController::new(chain(), limits, cfg).unwrap();
+    let mut a = Controller::new(chain(), limits, cfg).unwrap();
     let r = a.step(&q, &dq, &trocar(), &still).unwrap();
     assert!(
         r.q_command[0] >= 0.0,
@@ -44,7 +44,7 @@ fn a_reading_past_a_bound_starts_the_command_on_the_bound() {
 #[test]
 fn non_finite_readings_and_inputs_are_errors_naming_them() {
     let limits = urdf_limits(&chain());
-    let mut v = VelocityController::new(chain(), limits, config(0.0)).unwrap();
+    let mut v = Controller::new(chain(), limits, config(0.0)).unwrap();
     let mut q = Q0;
     q[3] = f64::NAN;
     let err = v
@@ -66,7 +66,7 @@ fn unusable_settings_are_refused_at_construction() {
             period_s: period,
             ..config(0.0)
         };
-        let err = VelocityController::new(chain(), limits.clone(), cfg).unwrap_err();
+        let err = Controller::new(chain(), limits.clone(), cfg).unwrap_err();
         assert!(matches!(err, ControllerError::Config(_)), "{period}: {err}");
     }
     let bad = InsertionRange {
@@ -78,5 +78,5 @@ fn unusable_settings_are_refused_at_construction() {
         insertion: Some(bad),
         ..config(0.0)
     };
-    assert!(VelocityController::new(chain(), limits, cfg).is_err());
+    assert!(Controller::new(chain(), limits, cfg).is_err());
 }

@@ -6,7 +6,7 @@
 
 use crate::common::{acceleration_config, chain, config, port_at_q0, urdf_limits, Q0, T};
 use nalgebra::Vector6;
-use pivot_control::{AccelerationController, EstopKind, TipInfeasible, VelocityController};
+use pivot_control::{Controller, EstopKind, TipInfeasible};
 use pivot_sns::{AccelerationBoxKind, JointLimits, TaskStatus};
 
 const CAP_M: f64 = 1e-3;
@@ -101,14 +101,13 @@ fn velocity_run(cap_m: f64) -> Run {
     cfg.acceleration_window = true;
     cfg.synchronized_stop = true;
     cfg.tip_infeasible = TipInfeasible::Stop;
-    cfg.solver.closest_when_infeasible = true;
     cfg.tip_stop_distance_m = cap_m;
-    let mut ctl = VelocityController::new(chain, limits.clone(), cfg).unwrap();
+    let mut ctl = Controller::new(chain, limits.clone(), cfg).unwrap();
     closed_loop(&limits, |q, dq, twist| {
         let r = ctl.step(q, dq, &trocar, twist).unwrap();
         Period {
             q_command: r.q_command.to_vec(),
-            dq: r.dq.to_vec(),
+            dq: r.dq_command.to_vec(),
             tip_status: r.tasks[1].status,
             tip_command: r.tip_command,
             tip_twist: r.tip_twist,
@@ -125,14 +124,13 @@ fn acceleration_run(cap_m: f64) -> Run {
     cfg.synchronized_stop = true;
     cfg.estop = EstopKind::OnPath;
     cfg.tip_infeasible = TipInfeasible::Stop;
-    cfg.solver.closest_when_infeasible = true;
     cfg.tip_stop_distance_m = cap_m;
-    let mut ctl = AccelerationController::new(chain, limits.clone(), cfg).unwrap();
+    let mut ctl = Controller::new(chain, limits.clone(), cfg).unwrap();
     closed_loop(&limits, |q, dq, twist| {
         let r = ctl.step(q, dq, &trocar, twist).unwrap();
         Period {
             q_command: r.q_command.to_vec(),
-            dq: r.dq.to_vec(),
+            dq: r.dq_command.to_vec(),
             tip_status: r.tasks[1].status,
             tip_command: r.tip_command,
             tip_twist: r.tip_twist,

@@ -8,6 +8,7 @@ pub mod output;
 pub mod report;
 pub mod sample;
 pub mod spec;
+pub mod sweep;
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -15,7 +16,7 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
-use crate::assertions::Metric;
+use crate::record::assertions::Metric;
 use crate::{run, RunOptions, Scene};
 pub use aggregate::Aggregate;
 pub use sample::case_overrides;

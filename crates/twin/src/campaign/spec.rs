@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::assertions::Metric;
+use crate::record::assertions::Metric;
 use crate::scene::source::{KeyPath, SourceMap};
 use crate::{Scene, SceneError};
 

@@ -4,7 +4,7 @@ use super::checks::readable;
 use super::locate::Locator;
 use super::schema::SceneFile;
 use super::SceneError;
-use crate::assertions::{Assertion, Metric};
+use crate::record::assertions::{Assertion, Metric};
 
 pub(super) fn assertions(file: &SceneFile, at: &Locator) -> Result<Vec<Assertion>, SceneError> {
     let mut assertions = Vec::new();

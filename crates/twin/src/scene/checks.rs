@@ -132,8 +132,8 @@ pub(super) fn task_rows(
     n: usize,
     at: &Locator,
 ) -> Result<(), SceneError> {
-    let rows = 2 + if c.translation_only { 3 } else { 6 };
-    if rows > n && !c.allow_task_conflict {
+    let rows = 2 + if c.config.translation_only { 3 } else { 6 };
+    if rows > n && !c.watch.allow_task_conflict {
         return Err(at.error(
             "controller.translation_only",
             format!(

@@ -17,7 +17,7 @@ pub mod source;
 mod twist_csv;
 mod video;
 
-pub use crate::physics_plant::PhysicsSetup;
+pub use crate::run::physics_plant::PhysicsSetup;
 pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_NAME_BYTES, MAX_PERIODS};
 pub use error::SceneError;
 pub use limits::DEFAULT_ACCELERATION;

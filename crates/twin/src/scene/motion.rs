@@ -9,7 +9,7 @@ use super::locate::{finite3, Locator};
 use super::schema::{InputKind, InputSection, SceneFile};
 use super::SceneError;
 
-use crate::input::{Input, PathMotion, Playback, RecordedTwists, Shape, Timing};
+use crate::run::input::{Input, PathMotion, Playback, RecordedTwists, Shape, Timing};
 
 /// The fastest and largest a recording may be replayed: a factor beyond which no hand
 /// motion stays one (and speeds would leave every robot's reach).
@@ -137,7 +137,7 @@ pub(super) fn input(
         "m (larger than any robot's workspace)",
         at,
     )?;
-    let period_s = file.controller.period_s;
+    let period_s = file.controller.config.period_s;
     if lap_s < MIN_PERIODS_PER_LAP * period_s {
         return Err(at.error(
             &format!("input.{lap_key}"),

@@ -7,7 +7,7 @@ use pivot_kinematics::{JointDescription, RobotDescription, Shape};
 use super::locate::{finite3, Locator};
 use super::schema::{ArmModelKey, ContactModelKey, SceneFile};
 use super::SceneError;
-use crate::physics_plant::PhysicsSetup;
+use crate::run::physics_plant::PhysicsSetup;
 
 use pivot_physics::{EncoderConfig, MotorGains, PlantConfig, TrocarConfig};
 
@@ -16,7 +16,6 @@ use super::checks::{
     MAX_TROCAR_SIZE_M, MIN_QUANTUM_RAD,
 };
 
-#[allow(clippy::too_many_arguments)]
 pub(super) fn physics_setup(
     file: &SceneFile,
     model: &RobotDescription,
@@ -25,7 +24,59 @@ pub(super) fn physics_setup(
     shaft_axis: &Vector3<f64>,
     at: &Locator,
 ) -> Result<PhysicsSetup, SceneError> {
-    let r = &file.robot;
+    let p = &file.physics;
+    let gains = motor_gains(file, model, at)?;
+    let gravity = finite3("physics.gravity_m_s2", p.gravity_m_s2, at)?;
+    let encoder = encoder(file, at)?;
+    let (shaft, shaft_radius_m) = shaft(file, model, at)?;
+    let b = &file.trocar.body;
+    let trocar = trocar_body(
+        file,
+        registered + finite3("trocar.body.offset_m", b.offset_m, at)?,
+        shaft_axis,
+        shaft_radius_m,
+        at,
+    )?;
+    let push_n = finite3("trocar.body.push_n", b.push_n, at)?;
+    at.non_negative(&[
+        ("trocar.body.push_start_s", b.push_start_s),
+        ("trocar.body.push_duration_s", b.push_duration_s),
+    ])?;
+    if p.contact == ContactModelKey::Pivot && p.arm != ArmModelKey::JointSpace {
+        return Err(at.error(
+            "physics.contact",
+            "\"pivot\" needs physics.arm = \"joint-space\" (the multibody's contacts are Rapier's)",
+        ));
+    }
+    let setup = PhysicsSetup {
+        plant: PlantConfig {
+            arm: p.arm.into(),
+            contact: p.contact.into(),
+            dt_s: period,
+            gravity,
+            solver_iterations: p.solver_iterations,
+            gains,
+        },
+        encoder,
+        trocar,
+        shaft,
+        push_n,
+        push_start_s: b.push_start_s,
+        push_duration_s: b.push_duration_s,
+        position_tolerance_rad: p.position_tolerance_rad,
+        velocity_tolerance: p.velocity_tolerance,
+    };
+    body_wall_integrable(&setup.trocar, period, at)?;
+    Ok(setup)
+}
+
+/// Each moving joint's motor: the scene's gains (per joint where it says), the URDF's
+/// effort as the largest force. Also checks the solver's iterations and the per-joint keys.
+fn motor_gains(
+    file: &SceneFile,
+    model: &RobotDescription,
+    at: &Locator,
+) -> Result<Vec<MotorGains>, SceneError> {
     let p = &file.physics;
     let names: Vec<&str> = model
         .chain
@@ -53,7 +104,6 @@ pub(super) fn physics_setup(
             ),
         ));
     }
-    let gravity = finite3("physics.gravity_m_s2", p.gravity_m_s2, at)?;
     let mut gains = Vec::new();
     for (_, j) in model.moving_joints() {
         let o = p.joints.get(&j.name).cloned().unwrap_or_default();
@@ -73,6 +123,12 @@ pub(super) fn physics_setup(
         at.positive(&[(&format!("{key}.max_force"), g.max_force)])?;
         gains.push(g);
     }
+    Ok(gains)
+}
+
+/// The encoder's noise and resolution, and the plant's tolerances for its truth.
+fn encoder(file: &SceneFile, at: &Locator) -> Result<EncoderConfig, SceneError> {
+    let p = &file.physics;
     let e = &file.encoder;
     at.non_negative(&[
         ("physics.position_tolerance_rad", p.position_tolerance_rad),
@@ -98,6 +154,21 @@ pub(super) fn physics_setup(
             ),
         ));
     }
+    Ok(EncoderConfig {
+        noise_rad: e.noise_rad,
+        quantum_rad: e.quantum_rad,
+        delay: e.delay,
+        seed: e.seed,
+    })
+}
+
+/// The shaft's links (start, end) and its radius, from its collision cylinder.
+fn shaft(
+    file: &SceneFile,
+    model: &RobotDescription,
+    at: &Locator,
+) -> Result<((usize, usize), f64), SceneError> {
+    let r = &file.robot;
     let shaft = match (
         model.link_index(&r.shaft_start),
         model.link_index(&r.shaft_end),
@@ -105,7 +176,7 @@ pub(super) fn physics_setup(
         (Some(a), Some(b)) => (a, b),
         _ => return Err(at.error("robot.shaft_start", "the shaft links are not on the chain")),
     };
-    let shaft_radius = model.links[shaft.0]
+    let radius = model.links[shaft.0]
         .collisions
         .iter()
         .find_map(|(_, c)| match c {
@@ -121,8 +192,18 @@ pub(super) fn physics_setup(
                 ),
             )
         })?;
+    Ok((shaft, radius))
+}
+
+/// The cannula in its body wall, centred at `centre` on the port axis.
+fn trocar_body(
+    file: &SceneFile,
+    centre: Point3<f64>,
+    axis: &Vector3<f64>,
+    shaft_radius_m: f64,
+    at: &Locator,
+) -> Result<TrocarConfig, SceneError> {
     let b = &file.trocar.body;
-    let offset = finite3("trocar.body.offset_m", b.offset_m, at)?;
     at.positive(&[
         ("trocar.body.clearance_m", b.clearance_m),
         ("trocar.body.length_m", b.length_m),
@@ -158,55 +239,20 @@ pub(super) fn physics_setup(
         "m (larger than any body wall)",
         at,
     )?;
-    let push_n = finite3("trocar.body.push_n", b.push_n, at)?;
-    at.non_negative(&[
-        ("trocar.body.push_start_s", b.push_start_s),
-        ("trocar.body.push_duration_s", b.push_duration_s),
-    ])?;
-    if p.contact == ContactModelKey::Pivot && p.arm != ArmModelKey::JointSpace {
-        return Err(at.error(
-            "physics.contact",
-            "\"pivot\" needs physics.arm = \"joint-space\" (the multibody's contacts are Rapier's)",
-        ));
-    }
-    let setup = PhysicsSetup {
-        plant: PlantConfig {
-            arm: p.arm.into(),
-            contact: p.contact.into(),
-            dt_s: period,
-            gravity,
-            solver_iterations: p.solver_iterations,
-            gains,
-        },
-        encoder: EncoderConfig {
-            noise_rad: e.noise_rad,
-            quantum_rad: e.quantum_rad,
-            delay: e.delay,
-            seed: e.seed,
-        },
-        trocar: TrocarConfig {
-            centre: registered + offset,
-            axis: *shaft_axis,
-            clearance_m: b.clearance_m,
-            shaft_radius_m: shaft_radius,
-            length_m: b.length_m,
-            capsules: b.capsules,
-            capsule_radius_m: b.capsule_radius_m,
-            mass_kg: b.mass_kg,
-            stiffness_n_m: b.stiffness_n_m,
-            damping_n_s_m: b.damping_n_s_m,
-            tilt_stiffness_n_m_rad: b.tilt_stiffness_n_m_rad,
-            tilt_damping_n_m_s_rad: b.tilt_damping_n_m_s_rad,
-        },
-        shaft,
-        push_n,
-        push_start_s: b.push_start_s,
-        push_duration_s: b.push_duration_s,
-        position_tolerance_rad: p.position_tolerance_rad,
-        velocity_tolerance: p.velocity_tolerance,
-    };
-    body_wall_integrable(&setup.trocar, period, at)?;
-    Ok(setup)
+    Ok(TrocarConfig {
+        centre,
+        axis: *axis,
+        clearance_m: b.clearance_m,
+        shaft_radius_m,
+        length_m: b.length_m,
+        capsules: b.capsules,
+        capsule_radius_m: b.capsule_radius_m,
+        mass_kg: b.mass_kg,
+        stiffness_n_m: b.stiffness_n_m,
+        damping_n_s_m: b.damping_n_s_m,
+        tilt_stiffness_n_m_rad: b.tilt_stiffness_n_m_rad,
+        tilt_damping_n_m_s_rad: b.tilt_damping_n_m_s_rad,
+    })
 }
 
 /// A joint whose URDF effort cannot be the motor's maximum force, reported at the URDF's

@@ -1,61 +1,8 @@
-//! Scene keys that name a policy or a model (`controller.tip_infeasible`,
-//! `controller.estop`, `physics.arm`, `physics.contact`), as the scene file spells them, and the library
-//! values they mean.
+//! Scene keys that name a physics model (`physics.arm`, `physics.contact`), as the scene
+//! file spells them, and the library values they mean. (The controller's policies are read
+//! as `pivot_control` names them.)
 
 use serde::Deserialize;
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum TipInfeasibleKey {
-    #[default]
-    Stop,
-    Closest,
-    Release,
-}
-
-impl From<TipInfeasibleKey> for pivot_control::TipInfeasible {
-    fn from(k: TipInfeasibleKey) -> Self {
-        match k {
-            TipInfeasibleKey::Stop => Self::Stop,
-            TipInfeasibleKey::Closest => Self::Closest,
-            TipInfeasibleKey::Release => Self::Release,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum EstopKey {
-    #[default]
-    OnPath,
-    PerJoint,
-}
-
-impl From<EstopKey> for pivot_control::EstopKind {
-    fn from(k: EstopKey) -> Self {
-        match k {
-            EstopKey::OnPath => Self::OnPath,
-            EstopKey::PerJoint => Self::PerJoint,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum VelocityFeedbackKey {
-    #[default]
-    Command,
-    Measured,
-}
-
-impl From<VelocityFeedbackKey> for pivot_control::VelocityFeedback {
-    fn from(k: VelocityFeedbackKey) -> Self {
-        match k {
-            VelocityFeedbackKey::Command => Self::Command,
-            VelocityFeedbackKey::Measured => Self::Measured,
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -89,13 +36,4 @@ impl From<ContactModelKey> for pivot_physics::ContactModel {
             ContactModelKey::Pivot => Self::Pivot,
         }
     }
-}
-
-/// Acceleration level: `"extended"` (Algorithm 1) or `"original"` (eqs. (5)–(6)).
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum AccelerationBox {
-    #[default]
-    Extended,
-    Original,
 }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Point3, Vector3};
-use pivot_control::{AccelerationConfig, ControllerConfig};
+use pivot_control::ControllerConfig;
 use pivot_kinematics::{Chain, RobotDescription};
 use pivot_sns::JointLimits;
 use serde::Deserialize;
@@ -13,7 +13,7 @@ use serde::Deserialize;
 use super::checks::{
     periods, readable, within_length, wrong_length_array, MAX_JOINTS, MAX_NAME_BYTES,
 };
-use super::controller::controller_configs;
+use super::controller::controller_config;
 use super::limits::joint_limits;
 use super::locate::{finite3, Locator};
 use super::motion::input;
@@ -22,9 +22,9 @@ use super::schema::{PlantKind, SceneFile};
 use super::source::{KeyPath, Seg, SourceMap};
 use super::video::{video_settings, VideoSettings};
 use super::SceneError;
-use crate::assertions::Assertion;
-use crate::input::Input;
-use crate::physics_plant::PhysicsSetup;
+use crate::record::assertions::Assertion;
+use crate::run::input::Input;
+use crate::run::physics_plant::PhysicsSetup;
 
 /// A scene ready to run.
 #[derive(Clone, Debug)]
@@ -44,14 +44,11 @@ pub struct Scene {
     pub initial_q: Vec<f64>,
     /// The registered trocar point (base frame, m).
     pub trocar: Point3<f64>,
+    /// The controller's settings, its level and its period T (s) among them: the run's
+    /// one clock, t = k·T, read by the plant, the trace and the summary.
     pub controller: ControllerConfig,
-    /// Set when the scene runs the acceleration level (`controller.level`).
-    pub acceleration: Option<AccelerationConfig>,
     pub input: Input,
     pub assertions: Vec<Assertion>,
-    /// The control period (s): the run's one clock, t = k·T. The controller configs and
-    /// the physics plant are given this value at load.
-    pub period_s: f64,
     /// Control periods to run.
     pub steps: usize,
     /// Where outputs go unless the caller says otherwise.
@@ -64,7 +61,7 @@ pub struct Scene {
     pub port_axis: Vector3<f64>,
     pub video: VideoSettings,
     /// When the RCM counts as lost, and what the run does then.
-    pub rcm_watch: crate::rcm_watch::RcmWatch,
+    pub rcm_watch: crate::run::rcm_watch::RcmWatch,
     /// The live input's settings (`pivot teleop`).
     pub teleop: crate::teleop::TeleopConfig,
     /// What the load adjusted on its own (a default changed to fit a value the scene
@@ -73,6 +70,16 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The control period T (s).
+    pub fn period_s(&self) -> f64 {
+        self.controller.period_s
+    }
+
+    /// The chain's joint names, in chain order.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.chain.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
     /// Loads and checks a scene. `overrides` are `key.path=value` strings; the value is read
     /// as a TOML value, or as a string when it is not one.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
@@ -94,7 +101,8 @@ impl Scene {
             Err(e) => {
                 // Report with the file's own spans when the file alone is at fault.
                 if let Err(e) = toml::from_str::<SceneFile>(&text) {
-                    return Err(SceneError::from_toml(&file_name, &map, &e));
+                    let err = SceneError::from_toml(&file_name, &map, &e);
+                    return Err(in_controller(err, &table, &map));
                 }
                 let mut err = SceneError::new(&file_name, e.message().trim_end());
                 // A fixed-size array of the wrong length carries no span: find it.
@@ -111,6 +119,22 @@ impl Scene {
         };
         let locate = Locator::new(&file_name, &map, &overridden);
         resolve(path, file, &locate)
+    }
+}
+
+/// A refusal of the `[controller]` section as a whole, placed at the key that causes it.
+fn in_controller(err: SceneError, table: &toml::Table, map: &SourceMap) -> SceneError {
+    let section = match table.get("controller") {
+        Some(toml::Value::Table(t)) if err.key.as_deref() == Some("controller") => t,
+        _ => return err,
+    };
+    match super::controller::culprit(section) {
+        Some(key) => {
+            let key = format!("controller.{key}");
+            let line = map.line_of(&KeyPath::parse(&key).unwrap_or_default());
+            err.at_line(line).at_column(None).key(key)
+        }
+        None => err,
     }
 }
 
@@ -180,7 +204,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
     let dir = path.parent().unwrap_or(Path::new("."));
     let c = &file.controller;
     at.positive(&[("duration_s", file.duration_s)])?;
-    let period = c.period_s;
+    let period = c.config.period_s;
     pivot_control::check_period(period).map_err(|e| super::controller::located(&e, at))?;
     let steps = periods(file.duration_s, period, at)?;
     let urdf = dir.join(&file.robot.urdf);
@@ -349,10 +373,9 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
     framed.push(trocar);
     let video = video_settings(&file.video, period, &framed, &trocar, at)?;
     let mut notes = Vec::new();
-    let (controller, acceleration) = controller_configs(c, period, r, insertion, at, &mut notes)?;
+    let controller = controller_config(c, r, insertion, at, &mut notes)?;
     Ok(Scene {
         notes,
-        acceleration,
         name,
         path: path.to_path_buf(),
         initial_q: r.initial_q.clone(),
@@ -363,7 +386,6 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         controller,
         input,
         assertions,
-        period_s: period,
         steps,
         out_dir,
         physics,

@@ -3,9 +3,11 @@
 use pivot_control::InsertionRange;
 
 use super::locate::Locator;
-use super::schema::{Level, SceneFile};
+use pivot_control::Level;
+
+use super::schema::SceneFile;
 use super::SceneError;
-use crate::rcm_watch::{Convergence, RcmWatch, MAX_START_ALARMS};
+use crate::run::rcm_watch::{Convergence, RcmWatch, MAX_START_ALARMS};
 
 /// How far from each end of the shaft the port is kept by default (m).
 pub const DEFAULT_INSERTION_MARGIN_M: f64 = 0.02;
@@ -68,9 +70,9 @@ pub(super) fn rcm_watch(
     initial_error_m: f64,
     at: &Locator,
 ) -> Result<RcmWatch, SceneError> {
-    let c = &file.controller;
-    at.positive(&[("controller.rcm_alarm_m", c.rcm_alarm_m)])?;
-    at.non_negative(&[("controller.rcm_settling_s", c.rcm_settling_s)])?;
+    let (c, w) = (&file.controller.config, &file.controller.watch);
+    at.positive(&[("controller.rcm_alarm_m", w.rcm_alarm_m)])?;
+    at.non_negative(&[("controller.rcm_settling_s", w.rcm_settling_s)])?;
     let start = match c.level {
         Level::Velocity => Convergence::velocity(initial_error_m, c.rcm_kp),
         Level::Acceleration => {
@@ -78,12 +80,12 @@ pub(super) fn rcm_watch(
         }
     };
     let watch = RcmWatch {
-        alarm_m: c.rcm_alarm_m,
-        settling_s: c.rcm_settling_s,
-        on_lost: c.on_rcm_lost,
+        alarm_m: w.rcm_alarm_m,
+        settling_s: w.rcm_settling_s,
+        on_lost: w.on_rcm_lost,
         start,
     };
-    if initial_error_m > MAX_START_ALARMS * c.rcm_alarm_m {
+    if initial_error_m > MAX_START_ALARMS * w.rcm_alarm_m {
         return Err(at.error(
             "robot.initial_q",
             format!(
@@ -92,7 +94,7 @@ pub(super) fn rcm_watch(
                  (the RCM gain would need until t = {:.2} s). Start the shaft at the port, or register \
                  the point where it is (trocar.position_m or trocar.insertion_depth_m)",
                 initial_error_m * 1e3,
-                c.rcm_alarm_m * 1e3,
+                w.rcm_alarm_m * 1e3,
                 watch.converged_by_s()
             ),
         ));

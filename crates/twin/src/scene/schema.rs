@@ -5,9 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-pub use super::policy_keys::{
-    AccelerationBox, ArmModelKey, ContactModelKey, EstopKey, TipInfeasibleKey, VelocityFeedbackKey,
-};
+pub use super::policy_keys::{ArmModelKey, ContactModelKey};
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -234,79 +232,48 @@ pub struct JointOverride {
     pub acceleration: Option<f64>,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum Level {
-    #[default]
-    Velocity,
-    Acceleration,
+/// `[controller]`: the controller's settings under the library's own names (every field
+/// of [`pivot_control::ControllerConfig`] that a scene sets, with its defaults), and the
+/// scene's watch of the RCM beside them. Read in `scene/controller_keys.rs`.
+#[derive(Clone, Debug, Default)]
+pub struct ControllerSection {
+    pub config: pivot_control::ControllerConfig,
+    pub watch: WatchKeys,
 }
 
+/// The `[controller]` keys that are the run's, not the controller's.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct ControllerSection {
-    pub level: Level,
-    /// Control period T (s).
-    pub period_s: f64,
-    /// RCM task gains, paper eq. (2): K_p (1/s), K_v (1).
-    pub rcm_kp: f64,
-    pub rcm_kv: f64,
-    /// Velocity level: time constant (s) of the filter on the RCM error K_p feeds back
-    /// (0: none). Unset: the library's default, shortened to 1/(4 K_p) where the
-    /// RCM gain needs it (`scene/controller.rs`).
-    pub rcm_error_filter_s: Option<f64>,
-    /// K'_p, paper eq. (4).
-    pub tip_gain: f64,
-    /// Track only the linear part of the input twist (3 task rows).
-    pub translation_only: bool,
-    /// The tip's angular rows weigh this length (m) in the command closest to an
-    /// unrealizable tip task.
-    pub tip_angular_weight_m: f64,
-    /// Velocity level: the farthest (m) the tip may need to stop along its path (0: no
-    /// cap); the tip is scaled down to keep within it.
-    pub tip_stop_distance_m: f64,
-    /// Braking terms in the velocity box (docs/SNS.md §1).
-    pub braking: bool,
-    /// Keep commanded accelerations within limits at velocity level.
-    pub acceleration_window: bool,
-    /// Damped least squares: singular-value threshold ε and largest damping λ.
-    pub damping_threshold: f64,
-    pub damping_max: f64,
-    /// LP-certified scales: the largest primary scale, and no task dropped that a scale
-    /// fits.
-    pub exact_scale: bool,
-    /// Acceleration level: `"extended"` (Algorithm 1) or `"original"` (eqs. (5)–(6)).
-    pub acceleration_box: AccelerationBox,
-    /// Acceleration level RCM task: K_p (1/s²) and K_d (1/s).
-    pub rcm_accel_kp: f64,
-    pub rcm_accel_kd: f64,
-    /// Acceleration level tip task: the twist gap closes at this rate (1/s). Unset:
-    /// `DEFAULT_TIP_ACCEL_GAIN`, held to half a correction a period.
-    pub tip_accel_gain: Option<f64>,
-    /// Acceleration level look-ahead window (periods; 0 = off).
-    pub look_ahead: usize,
+pub struct WatchKeys {
     /// The RCM counts as lost above this model error (m), after `rcm_settling_s` (s).
     pub rcm_alarm_m: f64,
     pub rcm_settling_s: f64,
     /// `"stop"` (bring the robot to rest, end the run) or `"warn"` when the RCM is lost.
-    pub on_rcm_lost: crate::rcm_watch::OnRcmLost,
-    /// Velocity level with the acceleration window: keep the motion stoppable with every
-    /// joint braking together (docs/STOPPING.md), scaling the tip down early.
-    pub synchronized_stop: bool,
-    /// When the full tip command cannot be realized: `"stop"` (scale it down along its
-    /// direction), `"closest"` (follow what the limits allow), `"release"` (the paper's
-    /// SNS: drop the tip task when it fits at no scale).
-    pub tip_infeasible: TipInfeasibleKey,
-    /// Acceleration level e-stop: `"on-path"` (joints brake together, RCM held) or
-    /// `"per-joint"` (the paper's: each joint as hard as it can).
-    pub estop: EstopKey,
-    /// Acceleration level: the joint velocity the tip task closes its gap on, `"command"`
-    /// (the controller's own) or `"measured"` (the paper's).
-    pub velocity_feedback: VelocityFeedbackKey,
-    /// The null-space damping level (1/s; 0: off): see the library's config.
-    pub null_space_damping_per_s: f64,
+    pub on_rcm_lost: crate::run::rcm_watch::OnRcmLost,
     /// Run a scene whose tasks need more joints than the chain has (refused otherwise).
     pub allow_task_conflict: bool,
+}
+
+impl Default for WatchKeys {
+    fn default() -> Self {
+        let watch = crate::run::rcm_watch::RcmWatch::default();
+        Self {
+            rcm_alarm_m: watch.alarm_m,
+            rcm_settling_s: watch.settling_s,
+            on_rcm_lost: crate::run::rcm_watch::OnRcmLost::default(),
+            allow_task_conflict: false,
+        }
+    }
+}
+
+impl WatchKeys {
+    /// Their names, as the section is split by.
+    pub const KEYS: [&'static str; 4] = [
+        "rcm_alarm_m",
+        "rcm_settling_s",
+        "on_rcm_lost",
+        "allow_task_conflict",
+    ];
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -383,7 +350,7 @@ impl Default for OutputsSection {
             log: true,
             plots: true,
             timing: false,
-            off_direction_deg: crate::path_summary::DEFAULT_OFF_DIRECTION_DEG,
+            off_direction_deg: crate::record::path_summary::DEFAULT_OFF_DIRECTION_DEG,
         }
     }
 }

@@ -5,7 +5,7 @@
 use nalgebra::Vector6;
 
 use super::SceneError;
-use crate::input::{RecordedTwists, CSV_COLUMNS};
+use crate::run::input::{RecordedTwists, CSV_COLUMNS};
 
 /// Reads recorded twists from the CSV text of `file`; every fault names the file, line and
 /// column.

@@ -1,6 +1,6 @@
 //! What several scene tests check from a trace, independently of the summary's counts.
 
-use pivot_twin::trace::Trace;
+use pivot_twin::record::trace::Trace;
 use pivot_twin::Scene;
 
 /// A commanded value counts as beyond its limit when past it by more than this.
@@ -10,8 +10,9 @@ pub const TOLERANCE: f64 = 1e-9;
 /// with its time and joint; accelerations only where the scene bounds them (both levels,
 /// or the velocity level with its acceleration window).
 pub fn first_crossing(scene: &Scene, trace: &Trace) -> Option<String> {
-    let t = scene.period_s;
-    let bounded_acceleration = scene.acceleration.is_some() || scene.controller.acceleration_window;
+    let t = scene.period_s();
+    let bounded_acceleration = scene.controller.level == pivot_control::Level::Acceleration
+        || scene.controller.acceleration_window;
     for k in 0..trace.len() {
         for (j, l) in scene.limits.iter().enumerate() {
             let q = trace.at(&trace.q_cmd, k, j);

@@ -23,7 +23,7 @@ mod path_keeping;
 use std::io::Write;
 
 use generator::{case, case_with, Base, Case, Options};
-use pivot_twin::rcm_watch::StopKind;
+use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{run, RunOptions, RunResult, Scene};
 
 /// The insertion depth may pass its bound by at most this (m): the depth is the model's
@@ -128,7 +128,7 @@ fn check(bases: &[Base], c: &Case) -> Result<Outcome, String> {
     Ok(Outcome {
         false_stop: stopped_rcm && summary.rcm.model_max_m < 0.5 * w.alarm_m,
         stopped_at_start: stopped_rcm && first_event.is_some_and(|e| e.start_s == 0.0),
-        old_rule_stop: old_rule && w.on_lost == pivot_twin::rcm_watch::OnRcmLost::Stop,
+        old_rule_stop: old_rule && w.on_lost == pivot_twin::run::rcm_watch::OnRcmLost::Stop,
         periods: trace.len(),
         rcm_events: summary.rcm.lost.len(),
         rcm_after_settling_m: summary.rcm.after_settling_max_m,

@@ -15,7 +15,7 @@
 //! - no commanded limit crossed.
 
 use nalgebra::Vector3;
-use pivot_twin::rcm_watch::StopKind;
+use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{run, RunOptions, Scene};
 
 use crate::common;
@@ -226,7 +226,7 @@ fn family(seed: u64, range: std::ops::Range<u64>, duration_s: f64, bounds: Bound
             failures.push(format!("case {i}: {crossing}\n  {}", reproduce()));
             continue;
         }
-        let period = scene.period_s;
+        let period = scene.period_s();
         let tip = recompute(
             &out.trace.twist_cmd,
             &out.trace.twist_ach,
@@ -383,12 +383,12 @@ fn one_case(seed: u64, i: u64, duration_s: f64, extra: &[&str]) -> Tip {
     recompute(
         &out.trace.twist_cmd,
         &out.trace.twist_ach,
-        scene.period_s,
+        scene.period_s(),
         &braking_of(&scene, &out.trace),
     )
 }
 
-fn braking_of<'a>(scene: &Scene, trace: &'a pivot_twin::trace::Trace) -> Braking<'a> {
+fn braking_of<'a>(scene: &Scene, trace: &'a pivot_twin::record::trace::Trace) -> Braking<'a> {
     Braking {
         dq: &trace.dq_cmd,
         acceleration_max: scene.limits.iter().map(|l| l.acceleration_max).collect(),

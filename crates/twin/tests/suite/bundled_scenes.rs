@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pivot_twin::trace::Trace;
+use pivot_twin::record::trace::Trace;
 use pivot_twin::{run, RunOptions, Scene};
 
 fn scenes_dir() -> PathBuf {

@@ -132,8 +132,8 @@ struct Counter {
     finished: bool,
 }
 
-impl pivot_twin::observe::Observer for Counter {
-    fn period(&mut self, _: &pivot_twin::observe::PeriodState) -> Result<(), String> {
+impl pivot_twin::run::observe::Observer for Counter {
+    fn period(&mut self, _: &pivot_twin::run::observe::PeriodState) -> Result<(), String> {
         self.periods += 1;
         Ok(())
     }
@@ -174,7 +174,7 @@ fn watching_a_run_does_not_change_it() {
 /// trace holds at most 101 rows, evenly spaced from the start.
 #[test]
 fn a_bounded_trace_logs_and_summarizes_every_period() {
-    use pivot_twin::trace::Retention;
+    use pivot_twin::record::trace::Retention;
     let base = scene(6.0);
     let s = Scene::load(
         &base.path,
@@ -220,7 +220,7 @@ fn a_bounded_trace_logs_and_summarizes_every_period() {
     );
     assert!(trace.stride() >= s.steps / 101, "stride {}", trace.stride());
     assert!(trace.tally.periods == s.steps);
-    let period = s.period_s;
+    let period = s.period_s();
     for (k, t) in trace.t_s.iter().enumerate() {
         let expected = (k * trace.stride()) as f64 * period;
         assert_eq!(*t, expected, "row {k}");
@@ -253,7 +253,7 @@ fn a_body_wall_push_acts_in_its_window() {
     .unwrap();
     let out = run(&s, RunOptions::default()).unwrap();
     let shift = |t: f64| {
-        let k = (t / s.period_s).round() as usize;
+        let k = (t / s.period_s()).round() as usize;
         out.trace.port[k].trocar_displacement_m
     };
     let (before, during, after) = (shift(0.199), shift(0.299), shift(0.599));
@@ -262,25 +262,25 @@ fn a_body_wall_push_acts_in_its_window() {
 }
 
 /// A scene that sets nothing in `[controller]` runs the library's defaults at either
-/// level (`ControllerConfig::default()`, `AccelerationConfig::default()`): one set of
+/// level (`ControllerConfig::default()`, `ControllerConfig::acceleration()`): one set of
 /// defaults, read by the scene format.
 #[test]
 fn an_empty_controller_section_gives_the_librarys_defaults() {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
-    let scene = pivot_twin::Scene::load(&path, &["controller={}".to_string()]).unwrap();
-    let expected = pivot_control::ControllerConfig {
-        insertion: scene.controller.insertion,
-        ..Default::default()
-    };
-    assert_eq!(scene.controller, expected);
-    assert!(scene.acceleration.is_none());
-    let sets = [r#"controller={ level = "acceleration" }"#.to_string()];
-    let scene = Scene::load(&path, &sets).unwrap();
-    let a = scene.acceleration.clone().unwrap();
-    let expected = pivot_control::AccelerationConfig {
-        insertion: a.insertion,
-        ..Default::default()
-    };
-    assert_eq!(a, expected);
+    for (section, library) in [
+        ("{}", pivot_control::ControllerConfig::default()),
+        (
+            r#"{ level = "acceleration" }"#,
+            pivot_control::ControllerConfig::acceleration(),
+        ),
+    ] {
+        let sets = [format!("controller={section}")];
+        let scene = Scene::load(&path, &sets).unwrap();
+        let expected = pivot_control::ControllerConfig {
+            insertion: scene.controller.insertion,
+            ..library
+        };
+        assert_eq!(scene.controller, expected, "{section}");
+    }
 }

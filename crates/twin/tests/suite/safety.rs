@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pivot_twin::rcm_watch::StopKind;
+use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{run, RunOptions, RunResult, Scene};
 
 fn scene_path(name: &str) -> PathBuf {
@@ -55,7 +55,7 @@ fn start_near_a_bound_read_through_a_coarse_encoder_has_no_acceleration_spike() 
     );
     assert_eq!(crate::common::first_crossing(&scene, &r.trace), None);
     let limit = &scene.limits[0];
-    let first_acc = r.trace.dq_cmd[0].abs() / scene.period_s;
+    let first_acc = r.trace.dq_cmd[0].abs() / scene.period_s();
     assert!(first_acc <= limit.acceleration_max, "{first_acc} rad/s²");
     assert_eq!(r.summary.violations.acceleration, 0);
 }

@@ -1,12 +1,9 @@
 //! The robot, limits and controller settings shared by the controller tests.
 #![allow(dead_code)]
 
-use pivot_control::{
-    AccelerationConfig, ControllerConfig, EstopKind, TipInfeasible, VelocityFeedback,
-};
+use pivot_control::{ControllerConfig, EstopKind, TipInfeasible, VelocityFeedback};
 use pivot_kinematics::Chain;
-use pivot_sns::{AccelerationBoxKind, JointLimits, SolverConfig};
-use pivot_tasks::RcmAccelerationGains;
+use pivot_sns::{AccelerationBoxKind, JointLimits};
 
 pub const T: f64 = 1e-3;
 
@@ -43,53 +40,38 @@ pub fn tight_joint_1(limits: &mut [JointLimits]) {
     limits[0].velocity_max = 0.05;
 }
 
+/// The paper's velocity level on pivot's defaults: K_p = 50/s, no error filter, the
+/// braking terms but no acceleration window, no synchronized stop, no damping level, and
+/// an infeasible tip dropped.
 pub fn config(rcm_kv: f64) -> ControllerConfig {
     ControllerConfig {
-        period_s: T,
         rcm_kp: 50.0,
         rcm_kv,
-        rcm_error_filter_s: 0.0,
-        tip_gain: 1.0,
-        translation_only: false,
-        tip_angular_weight_m: 0.01,
+        rcm_error_filter_s: Some(0.0),
         tip_stop_distance_m: 0.0,
-        braking: true,
         acceleration_window: false,
         synchronized_stop: false,
         tip_infeasible: TipInfeasible::Release,
         null_space_damping_per_s: 0.0,
-        solver: SolverConfig::default(),
-        insertion: None,
-        shaft_start: "shaft_start_link".into(),
-        shaft_end: "shaft_end_link".into(),
-        tip: "tool_tip_link".into(),
+        ..ControllerConfig::default()
     }
 }
 
-pub fn acceleration_config(box_kind: AccelerationBoxKind, look_ahead: usize) -> AccelerationConfig {
-    AccelerationConfig {
-        period_s: T,
-        rcm: RcmAccelerationGains {
-            kp: 400.0,
-            kd: 40.0,
-        },
-        tip_gain: 1.0,
-        tip_accel_gain: 30.0,
-        translation_only: false,
-        tip_angular_weight_m: 0.01,
+/// The paper's acceleration level on pivot's defaults: K_a = 30/s on the measured
+/// velocity, the per-joint e-stop, no synchronized stop, no damping level, an infeasible
+/// tip dropped.
+pub fn acceleration_config(box_kind: AccelerationBoxKind, look_ahead: usize) -> ControllerConfig {
+    ControllerConfig {
+        tip_accel_gain: Some(30.0),
         tip_stop_distance_m: 0.0,
-        box_kind,
+        acceleration_box: box_kind,
         look_ahead,
         estop: EstopKind::PerJoint,
         synchronized_stop: false,
         tip_infeasible: TipInfeasible::Release,
         velocity_feedback: VelocityFeedback::Measured,
         null_space_damping_per_s: 0.0,
-        solver: SolverConfig::default(),
-        insertion: None,
-        shaft_start: "shaft_start_link".into(),
-        shaft_end: "shaft_end_link".into(),
-        tip: "tool_tip_link".into(),
+        ..ControllerConfig::acceleration()
     }
 }
 

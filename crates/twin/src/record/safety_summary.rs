@@ -4,7 +4,7 @@
 use pivot_control::InsertionRange;
 use serde::Serialize;
 
-use crate::trace::RunTally;
+use crate::record::trace::RunTally;
 
 /// One episode of RCM loss.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]

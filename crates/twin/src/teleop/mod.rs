@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-use crate::observe::{Observer, PeriodState};
+use crate::run::observe::{Observer, PeriodState};
 use crate::run::{LiveInput, PacedTiming};
 
 /// The datagram sent by a hand controller (or a script).

@@ -77,7 +77,7 @@ pub fn write_sweep(
 /// error where the plant measures it).
 #[cfg(feature = "plots")]
 fn sweep_figure(dir: &Path, name: &str, results: &[(String, RunResult)]) -> Result<(), RunError> {
-    use crate::plot;
+    use crate::record::plot;
     let measured = results.iter().all(|(_, r)| r.trace.measured());
     let lines = results
         .iter()

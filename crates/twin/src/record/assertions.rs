@@ -1,12 +1,12 @@
 //! Bounds a scene asserts on its summary metrics, and their verdicts.
 
-use crate::metrics::{MetricInfo, Reading, METRICS};
-use crate::summary::Summary;
+use crate::record::metrics::{MetricInfo, Reading, METRICS};
+use crate::record::summary::Summary;
 
-pub use crate::summary::Verdict;
-pub use crate::trace::TASK_NAMES;
+pub use crate::record::summary::Verdict;
+pub use crate::record::trace::TASK_NAMES;
 
-/// A summary metric a scene can bound: a row of [`crate::metrics::METRICS`]. All are
+/// A summary metric a scene can bound: a row of [`crate::record::metrics::METRICS`]. All are
 /// deterministic for a given scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Metric(usize);

@@ -2,7 +2,7 @@
 //! summary.json, whether only the physics plant measures it, and how to read it off a
 //! summary. Adding a metric is adding a row.
 
-use crate::summary::Summary;
+use crate::record::summary::Summary;
 
 /// A metric's value and when it was reached: the time of the extreme, or of the first
 /// offending period for counts.

@@ -5,13 +5,13 @@
 //! period.
 
 use nalgebra::Vector6;
-use pivot_control::{AccelerationStepReport, StepReport};
+use pivot_control::StepReport;
 use pivot_physics::PortMeasurement;
-use pivot_sns::{JointLimits, TaskReport, TaskStatus};
-use pivot_tasks::RcmState;
+use pivot_sns::{JointLimits, TaskStatus};
 
-use crate::plant::Truth;
-pub use crate::run_tally::RunTally;
+pub use crate::record::run_tally::RunTally;
+use crate::run::plant::Truth;
+use crate::run::rcm_watch::Verdict;
 
 /// The tasks of the stack, in priority order, as they are named in metrics and logs.
 pub const TASK_NAMES: [&str; 2] = ["rcm", "tip"];
@@ -123,79 +123,6 @@ impl Count {
         if hit {
             self.periods += 1;
             self.first_s.get_or_insert(t);
-        }
-    }
-}
-
-/// What either controller decided in a period, as the trace records it.
-#[derive(Debug)]
-pub struct Period<'a> {
-    pub q_command: &'a [f64],
-    pub dq: &'a [f64],
-    /// The box in force: joint velocities (velocity level) or accelerations.
-    pub lo: &'a [f64],
-    pub hi: &'a [f64],
-    pub tasks: &'a [TaskReport],
-    pub saturated: &'a [usize],
-    pub rcm: RcmState,
-    /// The twist asked of the tip, and the one the command gives it (see
-    /// [`StepReport::tip_command`], [`StepReport::tip_twist`]).
-    pub tip_command: Vector6<f64>,
-    pub tip_twist: Vector6<f64>,
-    /// The software e-stop braked the robot (acceleration level).
-    pub estop: bool,
-    /// The look-ahead held the robot (acceleration level).
-    pub held: bool,
-    /// The insertion range held back the insertion part of the input.
-    pub insertion_limited: bool,
-    /// The RCM was lost (set by the loop's watch, not by the controller).
-    pub rcm_lost: bool,
-    /// The RCM task was short, not by enough to be a loss (set by the loop's watch).
-    pub rcm_short: bool,
-    /// The RCM task's shortfall and where it could take the error within a stop.
-    pub rcm_outlook: pivot_control::RcmOutlook,
-}
-
-impl<'a> From<StepReport<'a>> for Period<'a> {
-    fn from(r: StepReport<'a>) -> Self {
-        Period {
-            q_command: r.q_command,
-            dq: r.dq,
-            lo: r.lo,
-            hi: r.hi,
-            tasks: r.tasks,
-            saturated: r.saturated,
-            rcm: r.rcm,
-            tip_command: r.tip_command,
-            tip_twist: r.tip_twist,
-            estop: false,
-            held: false,
-            insertion_limited: r.insertion_limited,
-            rcm_lost: false,
-            rcm_short: false,
-            rcm_outlook: r.rcm_outlook,
-        }
-    }
-}
-
-impl<'a> From<AccelerationStepReport<'a>> for Period<'a> {
-    fn from(r: AccelerationStepReport<'a>) -> Self {
-        Period {
-            q_command: r.q_command,
-            dq: r.dq,
-            lo: r.lo,
-            hi: r.hi,
-            tasks: r.tasks,
-            saturated: r.saturated,
-            rcm: r.rcm,
-            tip_command: r.tip_command,
-            tip_twist: r.tip_twist,
-            estop: r.estop,
-            held: r.held,
-            insertion_limited: r.insertion_limited,
-            rcm_lost: false,
-            rcm_short: false,
-            rcm_outlook: r.rcm_outlook,
         }
     }
 }
@@ -405,14 +332,16 @@ impl Trace {
         s[k * self.joints + j]
     }
 
-    /// Records one period at time `t` (s); `solve_us` is the controller's wall-clock time.
-    pub fn push(&mut self, t: f64, report: &Period, solve_us: f64) {
+    /// Records one period at time `t` (s): what the controller decided, what the loop's
+    /// RCM watch made of it, and the controller's wall-clock time `solve_us`.
+    pub fn push(&mut self, t: f64, report: &StepReport, verdict: Verdict, solve_us: f64) {
+        let rcm_lost = verdict == Verdict::Lost;
         let (twist_cmd, twist_ach) = (report.tip_command, report.tip_twist);
         self.t_s.push(t);
-        self.q_cmd.extend_from_slice(report.q_command);
-        self.dq_cmd.extend_from_slice(report.dq);
-        self.dq_lo.extend_from_slice(report.lo);
-        self.dq_hi.extend_from_slice(report.hi);
+        self.q_cmd.extend_from_slice(&report.q_command);
+        self.dq_cmd.extend_from_slice(&report.dq_command);
+        self.dq_lo.extend_from_slice(&report.lo);
+        self.dq_hi.extend_from_slice(&report.hi);
         let task = |i: usize| {
             report
                 .tasks
@@ -437,12 +366,12 @@ impl Trace {
             [
                 report.estop,
                 report.held,
-                report.rcm_lost,
+                rcm_lost,
                 report.insertion_limited,
             ],
             solve_us,
         );
-        if report.rcm_short {
+        if verdict == Verdict::Short {
             let predicted = report.rcm_outlook.predicted_error_m;
             self.tally.add_rcm_short(predicted);
         }
@@ -454,19 +383,19 @@ impl Trace {
         self.twist_ach.push(twist_ach);
         self.estop.push(report.estop);
         self.held.push(report.held);
-        self.rcm_lost.push(report.rcm_lost);
+        self.rcm_lost.push(rcm_lost);
         self.insertion_limited.push(report.insertion_limited);
         let (mut pos, mut vel, mut acc) = (false, false, false);
         for (j, l) in self.limits.iter().enumerate() {
             let q = report.q_command[j];
-            let dq = report.dq[j];
+            let dq = report.dq_command[j];
             pos |= q < l.position_min - VIOLATION_TOLERANCE
                 || q > l.position_max + VIOLATION_TOLERANCE;
             vel |= dq.abs() > l.velocity_max + VIOLATION_TOLERANCE;
             acc |= ((dq - self.dq_prev[j]) / self.period_s).abs()
                 > l.acceleration_max + VIOLATION_TOLERANCE;
         }
-        self.dq_prev.copy_from_slice(report.dq);
+        self.dq_prev.copy_from_slice(&report.dq_command);
         self.violations[0].add(pos, t);
         self.violations[1].add(vel, t);
         self.violations[2].add(acc, t);

@@ -9,7 +9,7 @@ use pivot_physics::{
     Trocar, TrocarConfig,
 };
 
-use crate::plant::{Plant, Truth};
+use crate::run::plant::{Plant, Truth};
 
 /// Everything the physics plant needs (built and checked by the scene, `scene/physics.rs`).
 #[derive(Clone, Debug)]

@@ -2,4 +2,4 @@
 //! system font library is needed.
 
 /// DejaVu Sans (its licence beside it in `crates/twin/fonts`).
-pub static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+pub static FONT: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");

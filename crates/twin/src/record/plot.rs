@@ -8,11 +8,11 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::summary::Summary;
-use crate::trace::Trace;
-use crate::trace::TASK_NAMES;
+use crate::record::summary::Summary;
+use crate::record::trace::Trace;
+use crate::record::trace::TASK_NAMES;
 
-use crate::font::FONT;
+use crate::record::font::FONT;
 /// Points per drawn series: enough for a page, small enough for a light SVG.
 pub const MAX_POINTS: usize = 2400;
 

@@ -2,11 +2,11 @@
 
 use serde::Serialize;
 
-use crate::path_summary::PathKeeping;
-use crate::rcm_watch::{OnRcmLost, RcmWatch, StopKind};
-use crate::safety_summary::{rcm_lost_events, Insertion, RcmLostEvent};
-use crate::tally::Spread;
-use crate::trace::{Trace, TASK_NAMES};
+use crate::record::path_summary::PathKeeping;
+use crate::record::safety_summary::{rcm_lost_events, Insertion, RcmLostEvent};
+use crate::record::tally::Spread;
+use crate::record::trace::{Trace, TASK_NAMES};
+use crate::run::rcm_watch::{OnRcmLost, RcmWatch, StopKind};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {

@@ -6,8 +6,8 @@ use nalgebra::Vector6;
 use pivot_physics::PortMeasurement;
 use pivot_sns::TaskStatus;
 
-use crate::path_summary::PathKeeping;
-use crate::tally::{
+use crate::record::path_summary::PathKeeping;
+use crate::record::tally::{
     Episodes, Histogram, Oscillations, Peak, SquareSum, StatusFlips, OSCILLATION_WINDOW_S,
 };
 

@@ -5,8 +5,8 @@
 
 use std::io::{self, Write};
 
-use crate::trace::Trace;
-use crate::trace::TASK_NAMES;
+use crate::record::trace::Trace;
+use crate::record::trace::TASK_NAMES;
 
 const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
 const MEASURED: [&str; 4] = [

@@ -1,0 +1,77 @@
+//! The files a run writes as it goes: log.csv (every period) and timing.csv (on request),
+//! opened at the start in a directory cleared of an old summary, flushed at the end even
+//! when the run is cut short.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use super::{io_error, RunError, RunOptions};
+use crate::record::log;
+use crate::record::trace::Trace;
+use crate::scene::Scene;
+
+/// A buffered file and where it is, for located errors.
+struct Out {
+    w: BufWriter<File>,
+    path: PathBuf,
+}
+
+impl Out {
+    fn create(path: PathBuf, header: &str) -> Result<Self, RunError> {
+        let file = File::create(&path).map_err(io_error(&path))?;
+        let mut w = BufWriter::new(file);
+        writeln!(w, "{header}").map_err(io_error(&path))?;
+        Ok(Self { w, path })
+    }
+}
+
+/// The run's streaming outputs; either may be absent.
+#[derive(Default)]
+pub(super) struct Files {
+    log: Option<Out>,
+    timing: Option<Out>,
+}
+
+impl Files {
+    /// Opens what `options` asks for in its output directory (none without one).
+    pub fn open(scene: &Scene, options: &RunOptions, measured: bool) -> Result<Self, RunError> {
+        let Some(dir) = &options.out_dir else {
+            return Ok(Self::default());
+        };
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        // A directory with an old summary would look like a finished run of this one.
+        let summary_path = dir.join("summary.json");
+        if summary_path.exists() {
+            std::fs::remove_file(&summary_path).map_err(io_error(&summary_path))?;
+        }
+        let mut files = Self::default();
+        if options.log {
+            let acceleration = scene.controller.level == pivot_control::Level::Acceleration;
+            let header = log::header(&scene.joint_names(), measured, acceleration);
+            files.log = Some(Out::create(dir.join("log.csv"), &header)?);
+        }
+        if options.timing {
+            files.timing = Some(Out::create(dir.join("timing.csv"), log::TIMING_HEADER)?);
+        }
+        Ok(files)
+    }
+
+    /// The trace's last period as a log row, and its controller time.
+    pub fn record(&mut self, trace: &Trace, t: f64, solve_us: f64) -> Result<(), RunError> {
+        if let Some(o) = &mut self.log {
+            log::write_row(&mut o.w, trace, trace.len() - 1).map_err(io_error(&o.path))?;
+        }
+        if let Some(o) = &mut self.timing {
+            writeln!(o.w, "{t},{solve_us}").map_err(io_error(&o.path))?;
+        }
+        Ok(())
+    }
+
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        for o in [&mut self.log, &mut self.timing].into_iter().flatten() {
+            o.w.flush().map_err(io_error(&o.path))?;
+        }
+        Ok(())
+    }
+}
