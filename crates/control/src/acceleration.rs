@@ -5,7 +5,7 @@
 
 use nalgebra::Vector6;
 use pivot_sns::{acceleration_box, AccelerationBoxConfig, Task, TaskStatus};
-use pivot_tasks::RcmState;
+use pivot_tasks::{BiasedRows, RcmState};
 
 use crate::braking::{abandoned, on_path_stop_box};
 use crate::error::check_finite;
@@ -110,15 +110,24 @@ fn tasks(
 ) -> Result<RcmState, ControllerError> {
     ws.chain.forward_kinematics(r.q, &mut ws.data)?;
     let dq_fb = feedback(m, s, r);
-    let (j, x, b) = (&mut ws.j_rcm, &mut ws.x_rcm, &mut ws.b_rcm);
     let gains = m.config.rcm_accel_gains();
+    let (chain, data) = (&ws.chain, &ws.data);
+    let rows = BiasedRows {
+        jacobian: &mut ws.j_rcm,
+        target: &mut ws.x_rcm,
+        bias: &mut ws.b_rcm,
+    };
     let rcm = ws
         .rcm
-        .evaluate_acceleration(&ws.chain, &ws.data, r.trocar, dq_fb, gains, j, x, b)?;
-    let (j, x, b) = (&mut ws.j_tip, &mut ws.x_tip, &mut ws.b_tip);
+        .evaluate_acceleration(chain, data, r.trocar, dq_fb, gains, rows)?;
+    let rows = BiasedRows {
+        jacobian: &mut ws.j_tip,
+        target: &mut ws.x_tip,
+        bias: &mut ws.b_tip,
+    };
     let k_a = m.tip_accel_gain;
     ws.tip
-        .evaluate_acceleration(&ws.chain, &ws.data, r.input, dq_fb, k_a, j, x, b)?;
+        .evaluate_acceleration(chain, data, r.input, dq_fb, k_a, rows)?;
     Ok(rcm)
 }
 

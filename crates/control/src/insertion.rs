@@ -27,7 +27,7 @@ impl InsertionRange {
     /// fraction, at rest after T_s = maxᵢ |q̇ᵢ| / Aᵢ) slows the insertion rate ḋ at
     /// |ḋ| / T_s, a property of the motion's direction alone. An envelope steeper than
     /// that asks acceleration-limited joints for more than they have near the bound, and
-    /// the tip leaves its command (issue 13, random case 284: 30 mm sideways). At rest
+    /// the tip leaves its command (30 mm sideways on a helix withdrawing fast). At rest
     /// (no direction yet) the range's own deceleration stands.
     pub fn within_joint_braking(
         &self,

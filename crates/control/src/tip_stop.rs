@@ -1,4 +1,4 @@
-//! Keeping the tip stoppable within a distance (issue 13). A tip moving at |v| whose joints
+//! Keeping the tip stoppable within a distance. A tip moving at |v| whose joints
 //! can only decelerate at their acceleration limits needs a stopping distance, and when the
 //! command turns or reverses, the tip drifts that far off its new direction whatever the
 //! controller does in that period. Capping the distance slows the tip ahead of any turn,

@@ -1,4 +1,4 @@
-//! FK + tip Jacobian + J̇q̇ of the 9-joint instrument chain (issue goal: ≤ 1 µs per call).
+//! FK + tip Jacobian + J̇q̇ of the 9-joint instrument chain (goal: ≤ 1 µs per call).
 
 use std::hint::black_box;
 

@@ -161,16 +161,13 @@ impl ArmDynamics {
     }
 
     /// One step of `h` seconds from the state (`q`, `dq`), updated in place: the motors
-    /// drive to (`target_q`, `target_dq`) with `gains`, `torque` (N m or N) acts besides
-    /// them and gravity. Implicit in the motors' stiffness and damping; a motor whose
-    /// force would pass its largest is held at it and the step solved again.
-    #[allow(clippy::too_many_arguments)]
+    /// drive to the target (`target_q`, `target_dq`) with `gains`, `torque` (N m or N)
+    /// acts besides them and gravity. Implicit in the motors' stiffness and damping; a
+    /// motor whose force would pass its largest is held at it and the step solved again.
     pub fn step(
         &mut self,
-        q: &mut [f64],
-        dq: &mut [f64],
-        target_q: &[f64],
-        target_dq: &[f64],
+        (q, dq): (&mut [f64], &mut [f64]),
+        (target_q, target_dq): (&[f64], &[f64]),
         gains: &[MotorGains],
         torque: &[f64],
         h: f64,

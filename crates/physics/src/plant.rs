@@ -423,7 +423,13 @@ impl RobotPlant {
                 contact_torque,
                 ..
             } = &mut **arm;
-            let stepped = dynamics.step(q, dq, target_q, target_dq, &self.gains, contact_torque, h);
+            let stepped = dynamics.step(
+                (q, dq),
+                (target_q, target_dq),
+                &self.gains,
+                contact_torque,
+                h,
+            );
             if stepped.is_err() {
                 // Only a non-finite state fails (the step's matrix has the motors on its
                 // diagonal): make it the readings, which the controller refuses.

@@ -1,4 +1,4 @@
-//! SNS solve time on seeded random stacks like the tests' (issue goal: median ≤ 4 µs on
+//! SNS solve time on seeded random stacks like the tests' (goal: median ≤ 4 µs on
 //! the 9-joint two-task set). The mix of free, saturating and scaling problems is printed.
 
 use std::hint::black_box;

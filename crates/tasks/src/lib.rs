@@ -33,9 +33,11 @@
 //! ```
 
 mod rcm;
+mod rows;
 mod tip;
 
 pub use rcm::{RcmAccelerationGains, RcmState, RcmTask};
+pub use rows::BiasedRows;
 pub use tip::TipTask;
 
 /// A named link is not on the chain the task was asked to use.

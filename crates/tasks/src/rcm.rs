@@ -166,7 +166,6 @@ impl RcmTask {
     /// The acceleration-level task (paper eq. (7)): J_rcm q̈ = s ẍ_rcm + bias with
     /// bias = −[i m]ᵀ (λ a_end + (1 − λ) a_start), a = J̇ q̇ of the shaft's ends (λ and the
     /// lateral frame held for the period). Needs forward kinematics at q first.
-    #[allow(clippy::too_many_arguments)]
     pub fn evaluate_acceleration(
         &mut self,
         chain: &Chain,
@@ -174,11 +173,10 @@ impl RcmTask {
         trocar: &Point3<f64>,
         dq: &[f64],
         gains: RcmAccelerationGains,
-        jacobian: &mut DMatrix<f64>,
-        target: &mut DVector<f64>,
-        bias: &mut DVector<f64>,
+        rows: crate::BiasedRows,
     ) -> Result<RcmState, pivot_kinematics::KinematicsError> {
-        let (st, rate) = self.jacobian_and_rate(chain, data, trocar, dq, jacobian);
+        let (target, bias) = (rows.target, rows.bias);
+        let (st, rate) = self.jacobian_and_rate(chain, data, trocar, dq, rows.jacobian);
         let origin = Point3::origin();
         let a_start = chain.point_bias_acceleration(data, self.start, &origin, dq)?;
         let a_end = chain.point_bias_acceleration(data, self.end, &origin, dq)?;

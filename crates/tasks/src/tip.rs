@@ -71,7 +71,6 @@ impl TipTask {
     /// The acceleration-level task: J q̈ = s ẍ + bias with ẍ = K_a (K'_p ẋ_input − J q̇)
     /// (the commanded acceleration closes the gap to the commanded twist) and
     /// bias = −J̇ q̇ of the tip. Needs forward kinematics at q first.
-    #[allow(clippy::too_many_arguments)]
     pub fn evaluate_acceleration(
         &mut self,
         chain: &Chain,
@@ -79,11 +78,10 @@ impl TipTask {
         input: &Vector6<f64>,
         dq: &[f64],
         accel_gain: f64,
-        jacobian: &mut DMatrix<f64>,
-        target: &mut DVector<f64>,
-        bias: &mut DVector<f64>,
+        rows: crate::BiasedRows,
     ) -> Result<(), pivot_kinematics::KinematicsError> {
-        self.evaluate(chain, data, input, jacobian, target);
+        let (target, bias) = (rows.target, rows.bias);
+        self.evaluate(chain, data, input, rows.jacobian, target);
         let a = chain.point_bias_acceleration(data, self.tip, &Point3::origin(), dq)?;
         let now = self.achieved(dq);
         for r in 0..self.rows() {

@@ -217,13 +217,25 @@ fn acceleration_tasks_bias_is_the_derivative_of_the_task_velocity() {
         let (mut jr, mut xr, mut br) = (DMatrix::zeros(2, n), DVector::zeros(2), DVector::zeros(2));
         let st = rcm
             .evaluate_acceleration(
-                &chain, &data, &trocar, &dq, gains, &mut jr, &mut xr, &mut br,
+                &chain,
+                &data,
+                &trocar,
+                &dq,
+                gains,
+                rows(&mut jr, &mut xr, &mut br),
             )
             .unwrap();
         let (mut jt, mut xt, mut bt) = (DMatrix::zeros(6, n), DVector::zeros(6), DVector::zeros(6));
         let input = Vector6::new(0.01, -0.02, 0.03, 0.1, 0.0, -0.1);
-        tip.evaluate_acceleration(&chain, &data, &input, &dq, 7.0, &mut jt, &mut xt, &mut bt)
-            .unwrap();
+        tip.evaluate_acceleration(
+            &chain,
+            &data,
+            &input,
+            &dq,
+            7.0,
+            rows(&mut jt, &mut xt, &mut bt),
+        )
+        .unwrap();
         let ddq_v = DVector::from_column_slice(&ddq);
         let dq_v = DVector::from_column_slice(&dq);
         // Velocities of the port point (λ held), projected on i, m, and of the tip.
@@ -276,5 +288,17 @@ fn acceleration_tasks_bias_is_the_derivative_of_the_task_velocity() {
         }
         let want = (input - &jt * &dq_v) * 7.0;
         assert!((xt - want).amax() < 1e-12);
+    }
+}
+
+fn rows<'a>(
+    jacobian: &'a mut DMatrix<f64>,
+    target: &'a mut DVector<f64>,
+    bias: &'a mut DVector<f64>,
+) -> pivot_tasks::BiasedRows<'a> {
+    pivot_tasks::BiasedRows {
+        jacobian,
+        target,
+        bias,
     }
 }

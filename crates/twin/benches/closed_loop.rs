@@ -1,4 +1,4 @@
-//! The whole loop per control period on the paper-velocity scene (issue goal: ≥ 15× real
+//! The whole loop per control period on the paper-velocity scene (goal: ≥ 15× real
 //! time without rendering, i.e. ≤ 66.7 µs per 1 ms period), and its stages measured in the
 //! same run: the physics plant's period (gravity compensation, Rapier step, Parry
 //! measurement), the controller's step (kinematics, tasks, box, SNS), and the same loop on
@@ -119,7 +119,7 @@ fn closed_step(
     });
 }
 
-/// Issue 13: the controller step with the stop on the path (pivot's defaults) beside the
+/// The controller step with the stop on the path (pivot's defaults) beside the
 /// paper's controller, in the same run, at both levels.
 fn stop_on_path(c: &mut Criterion) {
     let paper = [
@@ -148,7 +148,7 @@ fn stop_on_path(c: &mut Criterion) {
     g.finish();
 }
 
-/// The physics plant's period with each arm model, side by side in one run (issue 15): the
+/// The physics plant's period with each arm model, side by side in one run: the
 /// plant replays the commands of a 2 s paper-velocity run (recorded once on the ideal
 /// plant), from a fresh plant each iteration; the time per iteration over 2000 periods.
 fn arm_models(c: &mut Criterion) {
@@ -192,7 +192,7 @@ fn arm_models(c: &mut Criterion) {
     g.finish();
 }
 
-/// Issue 27: the controller step with the null-space damping level (pivot's default) beside
+/// The controller step with the null-space damping level (pivot's default) beside
 /// the same scene without it, in the same run, at both levels (paper-acceleration with
 /// pivot's defaults otherwise).
 fn null_space_damping(c: &mut Criterion) {

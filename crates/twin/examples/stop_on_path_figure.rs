@@ -1,4 +1,4 @@
-//! The figure of issue 13: the paper's controller beside the stop on the path, on the same
+//! The stop-on-path figure: the paper's controller beside the stop on the path, on the same
 //! scenes. Writes `docs/stop-on-path.{png,svg}`:
 //!
 //! ```sh

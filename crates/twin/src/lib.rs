@@ -1,5 +1,5 @@
 //! The digital twin around the controller, in rooms: the scene format ([`scene`]); the run
-//! ([`run`]: the loop, the plants, the surgeon's input, the RCM watch); what a run leaves
+//! ([`mod@run`]: the loop, the plants, the surgeon's input, the RCM watch); what a run leaves
 //! behind ([`record`]: trace, log.csv, summary.json with assertion verdicts, figures);
 //! campaigns and sweeps ([`campaign`]); live tele-operation ([`teleop`]).
 //!

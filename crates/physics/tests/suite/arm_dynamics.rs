@@ -205,7 +205,7 @@ fn a_motor_step_solves_its_implicit_equation() {
         );
         let (mut q, mut dq) = (q0.clone(), dq0.clone());
         let report = dynamics
-            .step(&mut q, &mut dq, &target, &target_dq, &g, &torque, h)
+            .step((&mut q, &mut dq), (&target, &target_dq), &g, &torque, h)
             .unwrap();
         assert_eq!(report.saturated, 0);
         let v = DVector::from_column_slice(&dq);
@@ -248,7 +248,7 @@ fn a_motor_beyond_its_largest_force_is_held_at_it() {
         dynamics.gravity_forces().clone(),
     );
     let report = dynamics
-        .step(&mut q, &mut dq, &target, &zeros, &g, &zeros, h)
+        .step((&mut q, &mut dq), (&target, &zeros), &g, &zeros, h)
         .unwrap();
     assert!(report.saturated >= 1);
     let motor = &m * DVector::from_column_slice(&dq) / h - grav;

@@ -69,9 +69,8 @@ impl Workspace {
 
     /// Moves the LP's answer `trial` (at scale `s`) onto the LP's equality rows: the simplex
     /// meets them only to its pivot tolerance, and an answer reported met or scaled must
-    /// meet them to the residual tolerance (issue 15, campaign case 69: the tip task's LP
-    /// answer moved the RCM task above by 1.4e-9, and an RCM at full scale was reported
-    /// `conflict`, and so lost). A least-norm correction of the joints strictly inside
+    /// meet them to the residual tolerance (else a tip task's LP answer that moves the RCM
+    /// task above by 1e-9 reports an RCM at full scale as `conflict`). A least-norm correction of the joints strictly inside
     /// their bounds (normal equations E_F E_Fᵀ y = −r, Δ = E_Fᵀ y) on every row, or, when
     /// those are dependent on the free joints, on the rows that keep the tasks above;
     /// kept only when it stays within the bounds and shrinks those rows' residual.

@@ -3,10 +3,10 @@
 
 use super::workspace::Workspace;
 use super::{
-    Outcome, Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, PIVOT_TOLERANCE,
-    ROUNDING_BEFORE_CLAMP, SCALE_TOLERANCE, STILL_DIRECTION,
+    Outcome, Scale, SolverConfig, Task, LEVEL_RANK_TOLERANCE, ROUNDING_BEFORE_CLAMP,
+    SCALE_TOLERANCE, STILL_DIRECTION,
 };
-use crate::dense::{dot, make_householder, reflect_columns};
+use crate::dense::dot;
 use crate::lsq::Damping;
 
 /// A level as prepared: its rows m, free directions r, whether its working basis is a
@@ -16,21 +16,13 @@ use crate::lsq::Damping;
 pub(super) struct Level {
     pub m: usize,
     pub r: usize,
-    permuted: bool,
-    damping: Damping,
+    pub permuted: bool,
+    pub damping: Damping,
     pub full_rank: bool,
     /// The closest command to the task's ray is already in `closest`, at this scale.
     pub closest_s: Option<f64>,
     /// The last task of the stack (no rest level below): its directions need no lock.
     last: bool,
-}
-
-/// Where the saturation sequence ended: an answer inside the box at full scale, else the
-/// best scale met (−1: none), and the task's rank at the start.
-struct Saturation {
-    accepted: bool,
-    best_s: f64,
-    rank0: Option<usize>,
 }
 
 impl Workspace {
@@ -133,153 +125,6 @@ impl Workspace {
             full_rank: false,
             closest_s: None,
             last: false,
-        }
-    }
-
-    /// The SNS saturation sequence: solve in the free directions, and while the answer
-    /// leaves the box, fix the joint that limits its scale (or the one furthest out) at
-    /// its bound. Leaves an accepted answer in `trial`, the best scaled one in `best`.
-    fn saturate(&mut self, level: &Level, lo: &[f64], hi: &[f64]) -> Saturation {
-        let Level {
-            m,
-            r,
-            permuted,
-            damping,
-            ..
-        } = *level;
-        let n = self.n;
-        self.sat_joint.clear();
-        self.sat_value.clear();
-        self.is_sat[..n].fill(false);
-        let mut best_s = -1.0;
-        let mut rank0 = None;
-        let mut accepted = false;
-        loop {
-            let p = self.sat_joint.len();
-            let f = r - p;
-            // Saturated coordinates: the lower-triangular system of the saturated rows.
-            for q in 0..p {
-                let j = self.sat_joint[q];
-                let mut s = self.sat_value[q] - self.dq[j];
-                if !permuted {
-                    for t in 0..q {
-                        s -= self.z[(j, t)] * self.zs[t];
-                    }
-                    s /= self.z[(j, q)];
-                }
-                self.zs[q] = s;
-            }
-            for l in 0..m {
-                self.c[l] = self.t0[l] - (0..p).map(|t| self.a[(l, t)] * self.zs[t]).sum::<f64>();
-            }
-            // Once the task is known to have full rank, a rank drop is all a failed
-            // Cholesky can tell, so the SVD is skipped.
-            let full_rank_only = rank0 == Some(m);
-            self.lsq.factor(&self.a, p, f, damping, full_rank_only);
-            match rank0 {
-                None => rank0 = Some(self.lsq.rank),
-                // Saturation cost the task a direction: no further saturation can help.
-                Some(r0) if self.lsq.rank < r0 => break,
-                _ => {}
-            }
-            self.lsq.solve(&self.a, p, &self.dx[..m], &mut self.wa[..f]);
-            self.lsq.solve(&self.a, p, &self.c[..m], &mut self.wb[..f]);
-            // a = Z_f w_a, b = q̇_prev + Z_s z_s + Z_f w_b, accumulated column by column so
-            // the n sums proceed side by side.
-            if permuted {
-                for i in 0..n {
-                    let c = self.col_of[i];
-                    let (wa, wb) = if c < p {
-                        (0.0, self.zs[c])
-                    } else {
-                        (self.wa[c - p], self.wb[c - p])
-                    };
-                    self.va[i] = wa;
-                    self.vb[i] = self.dq[i] + wb;
-                }
-            } else {
-                self.va[..n].fill(0.0);
-                self.vb[..n].copy_from_slice(&self.dq[..n]);
-            }
-            for t in 0..if permuted { 0 } else { r } {
-                let (wa, wb) = if t < p {
-                    (0.0, self.zs[t])
-                } else {
-                    (self.wa[t - p], self.wb[t - p])
-                };
-                for i in 0..n {
-                    let z = self.z[(i, t)];
-                    self.va[i] += z * wa;
-                    self.vb[i] += z * wb;
-                }
-            }
-            if (0..n).all(|i| {
-                let x = self.va[i] + self.vb[i];
-                x >= lo[i] - self.tol[i] && x <= hi[i] + self.tol[i]
-            }) {
-                for i in 0..n {
-                    self.trial[i] = self.va[i] + self.vb[i];
-                }
-                accepted = true;
-                break;
-            }
-            let (joint, bound) = match self.scale(lo, hi) {
-                Scale::Feasible { s, limiting } => {
-                    if s > best_s {
-                        best_s = s;
-                        for i in 0..n {
-                            self.best[i] = self.vb[i] + s * self.va[i];
-                        }
-                    }
-                    match limiting {
-                        Some(l) => l,
-                        None => break,
-                    }
-                }
-                Scale::Infeasible => match self.most_violated(lo, hi) {
-                    Some(l) => l,
-                    None => break,
-                },
-            };
-            if f == 0 {
-                break;
-            }
-            if permuted {
-                // Swap the joint's column to the front of the free ones.
-                let (c, other) = (self.col_of[joint], self.joint_at[p]);
-                for l in 0..m {
-                    let row = self.a.row_mut(l);
-                    row.swap(c, p);
-                }
-                self.joint_at.swap(c, p);
-                self.col_of[joint] = p;
-                self.col_of[other] = c;
-                self.sat_joint.push(joint);
-                self.sat_value.push(bound);
-                self.is_sat[joint] = true;
-                continue;
-            }
-            // Absorb q̇_joint = bound: reflect the free columns so that only the first of
-            // them moves this joint.
-            self.hh[..f].copy_from_slice(&self.z.row(joint)[p..r]);
-            let (beta, alpha) = make_householder(&mut self.hh[..f]);
-            if alpha.abs() <= PIVOT_TOLERANCE {
-                break; // the free space cannot move this joint at all
-            }
-            reflect_columns(&mut self.z, p, &self.hh[..f], beta);
-            reflect_columns(&mut self.a, p, &self.hh[..f], beta);
-            self.z[(joint, p)] = alpha;
-            for t in p + 1..r {
-                self.z[(joint, t)] = 0.0;
-            }
-            self.sat_joint.push(joint);
-            self.sat_value.push(bound);
-            self.is_sat[joint] = true;
-        }
-        Saturation {
-            accepted,
-            best_s,
-            rank0,
         }
     }
 

@@ -25,6 +25,7 @@ mod closest;
 mod exact_lp;
 mod level;
 mod rest;
+mod saturation;
 mod validate;
 mod workspace;
 
@@ -258,20 +259,7 @@ impl Solver {
         let rows = tasks.iter().map(|t| t.jacobian.nrows()).max().unwrap_or(0);
         let rows = if rest.is_some() { rows.max(n) } else { rows };
         self.ws.reserve(n, tasks.len(), rows);
-
-        self.ws.basis.reshape(n, n);
-        self.ws.basis.fill(0.0);
-        for i in 0..n {
-            self.ws.basis[(i, i)] = 1.0;
-            // Start from the smallest motion the box allows (zero when it contains zero).
-            self.ws.dq[i] = 0.0f64.clamp(lo[i], hi[i]);
-            self.ws.tol[i] = BOX_TOLERANCE * lo[i].abs().max(hi[i].abs()).max(1.0);
-        }
-        self.ws.locked = 0;
-        self.ws.achieved.clear();
-        self.ws.fallback.clear();
-        self.ws.lp_solved.clear();
-        self.ws.closest_scale.clear();
+        self.ws.start(lo, hi);
         for (k, task) in tasks.iter().enumerate() {
             self.ws.closest_scale.push(0.0);
             let last = k + 1 == tasks.len() && rest.is_none();
@@ -283,31 +271,81 @@ impl Solver {
         if let Some(r) = rest {
             self.ws.pull_to_rest(r, lo, hi);
         }
+        self.ws.clamp_answer(lo, hi)?;
+        self.report_tasks(tasks)?;
+        self.ws.mark_saturated(lo, hi);
+        Ok(&self.ws.solution)
+    }
+}
 
+impl Workspace {
+    /// A solve's start: the full joint space free, the answer the smallest motion the box
+    /// allows, the box's tolerances, nothing achieved yet.
+    fn start(&mut self, lo: &[f64], hi: &[f64]) {
+        let n = lo.len();
+        self.basis.reshape(n, n);
+        self.basis.fill(0.0);
+        for i in 0..n {
+            self.basis[(i, i)] = 1.0;
+            // Start from the smallest motion the box allows (zero when it contains zero).
+            self.dq[i] = 0.0f64.clamp(lo[i], hi[i]);
+            self.tol[i] = BOX_TOLERANCE * lo[i].abs().max(hi[i].abs()).max(1.0);
+        }
+        self.locked = 0;
+        self.achieved.clear();
+        self.fallback.clear();
+        self.lp_solved.clear();
+        self.closest_scale.clear();
+    }
+
+    /// The answer clamped into the box and copied into the solution.
+    fn clamp_answer(&mut self, lo: &[f64], hi: &[f64]) -> Result<(), SnsError> {
+        let n = lo.len();
         // Report from the final command, so every status describes what is sent. The
         // answer is inside the box up to rounding: the clamp only removes that rounding
         // (checked in debug builds on the unclamped answer, since a test of the clamped one
         // would prove nothing).
         for i in 0..n {
-            let clamped = self.ws.dq[i].clamp(lo[i], hi[i]);
+            let clamped = self.dq[i].clamp(lo[i], hi[i]);
             debug_assert!(
-                !self.ws.dq[i].is_finite()
-                    || (clamped - self.ws.dq[i]).abs()
+                !self.dq[i].is_finite()
+                    || (clamped - self.dq[i]).abs()
                         <= ROUNDING_BEFORE_CLAMP * (hi[i] - lo[i]).abs().max(1.0),
                 "joint {i}: answer {} outside [{}, {}] by more than rounding",
-                self.ws.dq[i],
+                self.dq[i],
                 lo[i],
                 hi[i],
             );
-            self.ws.dq[i] = clamped;
-            self.ws.solution.dq[i] = self.ws.dq[i];
-            if !self.ws.dq[i].is_finite() {
+            self.dq[i] = clamped;
+            self.solution.dq[i] = self.dq[i];
+            if !self.dq[i].is_finite() {
                 return Err(SnsError::NonFiniteSolution {
                     joint: i,
-                    value: self.ws.dq[i],
+                    value: self.dq[i],
                 });
             }
         }
+        Ok(())
+    }
+
+    /// The joints at a bound of the box (within tolerance).
+    fn mark_saturated(&mut self, lo: &[f64], hi: &[f64]) {
+        let n = lo.len();
+        self.solution.saturated.clear();
+        for i in 0..n {
+            if (self.dq[i] - hi[i]).abs() <= self.tol[i]
+                || (self.dq[i] - lo[i]).abs() <= self.tol[i]
+            {
+                self.solution.saturated.push(i);
+            }
+        }
+    }
+}
+
+impl Solver {
+    /// Each task's report from the final command: its scale, its residual |J q̇ − s ẋ − b|∞
+    /// and its status.
+    fn report_tasks(&mut self, tasks: &[Task]) -> Result<(), SnsError> {
         self.ws.solution.tasks.clear();
         for (k, task) in tasks.iter().enumerate() {
             let scale = self.ws.achieved[k].unwrap_or(self.ws.closest_scale[k]);
@@ -347,14 +385,6 @@ impl Solver {
                 exact_fallback: self.ws.fallback[k],
             });
         }
-        self.ws.solution.saturated.clear();
-        for i in 0..n {
-            if (self.ws.dq[i] - hi[i]).abs() <= self.ws.tol[i]
-                || (self.ws.dq[i] - lo[i]).abs() <= self.ws.tol[i]
-            {
-                self.ws.solution.saturated.push(i);
-            }
-        }
-        Ok(&self.ws.solution)
+        Ok(())
     }
 }

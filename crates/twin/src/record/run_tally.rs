@@ -56,6 +56,28 @@ pub struct RunTally {
     cos_off_direction: f64,
 }
 
+/// One period as the tally counts it.
+pub(crate) struct TallyRow<'a> {
+    /// The period's start time (s).
+    pub t: f64,
+    /// Task scales and statuses: RCM, tip.
+    pub scale: [f64; 2],
+    pub status: [TaskStatus; 2],
+    /// Bit j set: joint j saturated.
+    pub saturated: u64,
+    /// The model RCM error and the insertion depth (m).
+    pub rcm_m: f64,
+    pub depth_m: f64,
+    /// Commanded and achieved tip twists (base frame).
+    pub twists: (&'a Vector6<f64>, &'a Vector6<f64>),
+    /// The angle between them (rad).
+    pub deviation: f64,
+    /// E-stop, held, RCM lost, insertion limited.
+    pub flags: [bool; 4],
+    /// The controller's step time (µs).
+    pub solve_us: f64,
+}
+
 impl RunTally {
     /// Nothing counted yet, for a `joints`-joint robot at period `period_s` (s), the RCM
     /// error counting after `settling_s` (s), and off direction beyond
@@ -116,24 +138,20 @@ impl RunTally {
         }
     }
 
-    /// Counts one period: its start time (s), task scales and statuses, saturation mask,
-    /// model RCM error and insertion depth (m), commanded and achieved tip twists,
-    /// deviation (rad), flags (e-stop, held, RCM lost, insertion limited) and step time
-    /// (µs).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn add(
-        &mut self,
-        t: f64,
-        scale: [f64; 2],
-        status: [TaskStatus; 2],
-        saturated: u64,
-        rcm_m: f64,
-        depth_m: f64,
-        twists: (&Vector6<f64>, &Vector6<f64>),
-        deviation: f64,
-        flags: [bool; 4],
-        solve_us: f64,
-    ) {
+    /// Counts one period.
+    pub(crate) fn add(&mut self, row: TallyRow) {
+        let TallyRow {
+            t,
+            scale,
+            status,
+            saturated,
+            rcm_m,
+            depth_m,
+            twists,
+            deviation,
+            flags,
+            solve_us,
+        } = row;
         let [estop, held, rcm_lost, insertion_limited] = flags;
         self.periods += 1;
         self.rcm.add(rcm_m, t);

@@ -10,6 +10,7 @@ use pivot_physics::PortMeasurement;
 use pivot_sns::{JointLimits, TaskStatus};
 
 pub use crate::record::run_tally::RunTally;
+use crate::record::run_tally::TallyRow;
 use crate::run::plant::Truth;
 use crate::run::rcm_watch::Verdict;
 
@@ -354,23 +355,23 @@ impl Trace {
         self.status.push([st0, st1]);
         let saturated = report.saturated.iter().fold(0u64, |m, &j| m | (1 << j));
         let deviation = deviation_angle(&twist_cmd, &twist_ach);
-        self.tally.add(
+        self.tally.add(TallyRow {
             t,
-            [s0, s1],
-            [st0, st1],
+            scale: [s0, s1],
+            status: [st0, st1],
             saturated,
-            report.rcm.error.norm(),
-            report.rcm.depth,
-            (&twist_cmd, &twist_ach),
+            rcm_m: report.rcm.error.norm(),
+            depth_m: report.rcm.depth,
+            twists: (&twist_cmd, &twist_ach),
             deviation,
-            [
+            flags: [
                 report.estop,
                 report.held,
                 rcm_lost,
                 report.insertion_limited,
             ],
             solve_us,
-        );
+        });
         if verdict == Verdict::Short {
             let predicted = report.rcm_outlook.predicted_error_m;
             self.tally.add_rcm_short(predicted);

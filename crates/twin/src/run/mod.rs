@@ -12,7 +12,9 @@ pub mod plant;
 pub mod rcm_watch;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
+#[cfg(feature = "plots")]
+use std::sync::atomic::Ordering;
 
 use pivot_control::{Controller, ControllerError, Level};
 

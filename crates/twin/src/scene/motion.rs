@@ -65,41 +65,8 @@ pub(super) fn input(
     at: &Locator,
 ) -> Result<Input, SceneError> {
     let s = &file.input;
-    let only_for = |key: &str, present: bool, kinds: &str| {
-        if present {
-            Err(at.error(
-                &format!("input.{key}"),
-                format!("only used by {kinds} inputs"),
-            ))
-        } else {
-            Ok(())
-        }
-    };
     if s.kind == InputKind::Csv {
-        for (key, present) in [
-            ("radius_m", s.radius_m.is_some()),
-            ("lap_s", s.lap_s.is_some()),
-            ("period_s", s.period_s.is_some()),
-            ("pitch_m", s.pitch_m.is_some()),
-            ("normal", s.normal.is_some()),
-            ("start_s", s.start_s.is_some()),
-            ("duration_s", s.duration_s.is_some()),
-            ("ramp_s", s.ramp_s.is_some()),
-            ("angular_rad_s", s.angular_rad_s.is_some()),
-        ] {
-            only_for(key, present, "path (circle, figure-eight, helix)")?;
-        }
-        let name = s
-            .file
-            .as_ref()
-            .ok_or_else(|| at.error("input.file", "a csv input needs file = \"...\""))?;
-        let csv = dir.join(name);
-        let text =
-            crate::text::read_text(&csv).map_err(|e| at.error("input.file", e.to_string()))?;
-        let mut recorded = super::twist_csv::read_twists(&csv.display().to_string(), &text)
-            .map_err(|e| at.error("input.file", e.to_string()))?;
-        recorded.playback = playback(s, &recorded, shaft_axis, at)?;
-        return Ok(Input::Recorded(recorded));
+        return recorded(file, dir, shaft_axis, at).map(Input::Recorded);
     }
     for (key, present) in [
         ("file", s.file.is_some()),
@@ -108,17 +75,83 @@ pub(super) fn input(
         ("scale", s.scale.is_some()),
         ("turn_deg", s.turn_deg.is_some()),
     ] {
-        only_for(key, present, "csv")?;
+        only_for(at, key, present, "csv")?;
     }
     if s.kind != InputKind::Helix {
-        only_for("pitch_m", s.pitch_m.is_some(), "helix")?;
+        only_for(at, "pitch_m", s.pitch_m.is_some(), "helix")?;
     }
-    let need = |key: &str, v: Option<f64>| {
-        let key = format!("input.{key}");
-        let v = v.ok_or_else(|| at.error(&key, "missing"))?;
-        at.positive(&[(&key, v)]).map(|()| v)
-    };
-    let radius_m = need("radius_m", s.radius_m)?;
+    let (radius_m, lap_s) = path_size(file, at)?;
+    let timing = timing(file, at)?;
+    let [normal, u, w] = plane(s, shaft_axis, at)?;
+    let (shape, angular_rad_s) = shape(s, at)?;
+    Ok(Input::Path(PathMotion {
+        shape,
+        radius_m,
+        lap_s,
+        u,
+        w,
+        normal,
+        timing,
+        angular_rad_s,
+    }))
+}
+
+/// An error for an input key written for a kind of input that does not use it.
+fn only_for(at: &Locator, key: &str, present: bool, kinds: &str) -> Result<(), SceneError> {
+    if present {
+        Err(at.error(
+            &format!("input.{key}"),
+            format!("only used by {kinds} inputs"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// A required positive number of `[input]`.
+fn need(at: &Locator, key: &str, v: Option<f64>) -> Result<f64, SceneError> {
+    let key = format!("input.{key}");
+    let v = v.ok_or_else(|| at.error(&key, "missing"))?;
+    at.positive(&[(&key, v)]).map(|()| v)
+}
+
+/// A recorded input: the CSV file's twists and how they are played back.
+fn recorded(
+    file: &SceneFile,
+    dir: &Path,
+    shaft_axis: &Vector3<f64>,
+    at: &Locator,
+) -> Result<RecordedTwists, SceneError> {
+    let s = &file.input;
+    for (key, present) in [
+        ("radius_m", s.radius_m.is_some()),
+        ("lap_s", s.lap_s.is_some()),
+        ("period_s", s.period_s.is_some()),
+        ("pitch_m", s.pitch_m.is_some()),
+        ("normal", s.normal.is_some()),
+        ("start_s", s.start_s.is_some()),
+        ("duration_s", s.duration_s.is_some()),
+        ("ramp_s", s.ramp_s.is_some()),
+        ("angular_rad_s", s.angular_rad_s.is_some()),
+    ] {
+        only_for(at, key, present, "path (circle, figure-eight, helix)")?;
+    }
+    let name = s
+        .file
+        .as_ref()
+        .ok_or_else(|| at.error("input.file", "a csv input needs file = \"...\""))?;
+    let csv = dir.join(name);
+    let text = crate::text::read_text(&csv).map_err(|e| at.error("input.file", e.to_string()))?;
+    let mut recorded = super::twist_csv::read_twists(&csv.display().to_string(), &text)
+        .map_err(|e| at.error("input.file", e.to_string()))?;
+    recorded.playback = playback(s, &recorded, shaft_axis, at)?;
+    Ok(recorded)
+}
+
+/// The path's size (m) and the time of one lap (s), which must span enough periods.
+fn path_size(file: &SceneFile, at: &Locator) -> Result<(f64, f64), SceneError> {
+    let s = &file.input;
+    let radius_m = need(at, "radius_m", s.radius_m)?;
     // `period_s` is the old name of `lap_s`: either may be written, not both.
     let (lap_key, lap) = match (s.lap_s, s.period_s) {
         (Some(_), Some(_)) => {
@@ -130,7 +163,7 @@ pub(super) fn input(
         (None, Some(v)) => ("period_s", Some(v)),
         (lap, None) => ("lap_s", lap),
     };
-    let lap_s = need(lap_key, lap)?;
+    let lap_s = need(at, lap_key, lap)?;
     at_most(
         &[("input.radius_m", radius_m)],
         MAX_PATH_SIZE_M,
@@ -148,10 +181,16 @@ pub(super) fn input(
             ),
         ));
     }
+    Ok((radius_m, lap_s))
+}
+
+/// When the motion starts, how long it lasts, and its ramps (s).
+fn timing(file: &SceneFile, at: &Locator) -> Result<Timing, SceneError> {
+    let s = &file.input;
     let start_s = s.start_s.unwrap_or(0.0);
     at.non_negative(&[("input.start_s", start_s)])?;
     let duration_s = match s.duration_s {
-        Some(d) => need("duration_s", Some(d))?,
+        Some(d) => need(at, "duration_s", Some(d))?,
         None => (file.duration_s - start_s).max(0.0),
     };
     let ramp_s = s.ramp_s.unwrap_or(0.0);
@@ -165,6 +204,19 @@ pub(super) fn input(
             ),
         ));
     }
+    Ok(Timing {
+        start_s,
+        duration_s,
+        ramp_s,
+    })
+}
+
+/// The path's plane: its unit normal and two unit vectors in it (base frame).
+fn plane(
+    s: &InputSection,
+    shaft_axis: &Vector3<f64>,
+    at: &Locator,
+) -> Result<[Vector3<f64>; 3], SceneError> {
     let normal = match s.normal {
         Some(v) => {
             let v = finite3("input.normal", v, at)?;
@@ -180,13 +232,18 @@ pub(super) fn input(
     reference[normal.iamin()] = 1.0;
     let u = (reference - normal * normal.dot(&reference)).normalize();
     let w = normal.cross(&u);
+    Ok([normal, u, w])
+}
+
+/// The path's shape and the tip's constant angular velocity (rad/s).
+fn shape(s: &InputSection, at: &Locator) -> Result<(Shape, Vector3<f64>), SceneError> {
     let shape = match s.kind {
         InputKind::Circle => Shape::Circle,
         InputKind::FigureEight => Shape::FigureEight,
         InputKind::Helix => Shape::Helix {
             pitch_m: s.pitch_m.unwrap_or(0.0),
         },
-        InputKind::Csv => unreachable!("handled above"),
+        InputKind::Csv => unreachable!("a recorded input has no shape"),
     };
     if let Shape::Helix { pitch_m } = shape {
         if !pitch_m.is_finite() {
@@ -212,18 +269,5 @@ pub(super) fn input(
         }
         None => Vector3::zeros(),
     };
-    Ok(Input::Path(PathMotion {
-        shape,
-        radius_m,
-        lap_s,
-        u,
-        w,
-        normal,
-        timing: Timing {
-            start_s,
-            duration_s,
-            ramp_s,
-        },
-        angular_rad_s,
-    }))
+    Ok((shape, angular_rad_s))
 }

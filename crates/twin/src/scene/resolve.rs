@@ -18,7 +18,7 @@ use super::limits::joint_limits;
 use super::locate::{finite3, Locator};
 use super::motion::input;
 use super::physics::physics_setup;
-use super::schema::{PlantKind, SceneFile};
+use super::schema::{PlantKind, RobotSection, SceneFile};
 use super::source::{KeyPath, Seg, SourceMap};
 use super::video::{video_settings, VideoSettings};
 use super::SceneError;
@@ -214,62 +214,10 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
     let robot = RobotDescription::from_urdf_file(&urdf, &r.base, &r.tip)
         .map_err(|e| at.error("robot.urdf", e.to_string()))?;
     let chain = robot.chain.clone();
-    for (key, link) in [
-        ("robot.shaft_start", &r.shaft_start),
-        ("robot.shaft_end", &r.shaft_end),
-    ] {
-        if chain.link(link).is_none() {
-            return Err(at.error(
-                key,
-                format!(
-                    "no link \"{link}\" on the chain {} → {}; links: {}",
-                    r.base,
-                    r.tip,
-                    chain.link_names().join(", ")
-                ),
-            ));
-        }
-    }
-
+    shaft_links_on(&chain, r, at)?;
     let limits = joint_limits(&chain, &file, at)?;
-    let n = chain.dof();
-    if n > MAX_JOINTS {
-        return Err(at.error(
-            "robot.tip",
-            format!(
-                "the chain {} → {} has {n} joints; pivot supports at most {MAX_JOINTS}",
-                r.base, r.tip
-            ),
-        ));
-    }
-    super::checks::task_rows(c, n, at)?;
-    if r.initial_q.len() != n {
-        return Err(at.error(
-            "robot.initial_q",
-            format!("{} values, the chain has {n} joints", r.initial_q.len()),
-        ));
-    }
-    for (i, (&q, l)) in r.initial_q.iter().zip(&limits).enumerate() {
-        let name = &chain.joints()[i].name;
-        if !q.is_finite() {
-            return Err(at.error(
-                &format!("robot.initial_q[{i}]"),
-                format!("{q} is not finite"),
-            ));
-        }
-        if q < l.position_min || q > l.position_max {
-            return Err(at.error(
-                &format!("robot.initial_q[{i}]"),
-                format!(
-                    "{name} starts at {}, outside its position limits [{}, {}]",
-                    readable(q),
-                    readable(l.position_min),
-                    readable(l.position_max)
-                ),
-            ));
-        }
-    }
-
+    super::checks::task_rows(c, chain.dof(), at)?;
+    start_within_limits(&chain, r, &limits, at)?;
     let mut data = chain.new_data();
     chain
         .forward_kinematics(&r.initial_q, &mut data)
@@ -281,89 +229,22 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         return Err(at.error("robot.shaft_end", "the shaft start and end coincide"));
     }
     let axis = shaft.normalize();
-    let trocar = match (file.trocar.position_m, file.trocar.insertion_depth_m) {
-        (Some(p), None) => finite3("trocar.position_m", p, at).map(Point3::from)?,
-        (None, Some(d)) => {
-            // The shaft's length is computed through the chain's poses: a depth written as
-            // the length (0.3 on a 0.3 m rod) may exceed it by rounding.
-            let length = shaft.norm();
-            if !(d.is_finite() && within_length(d, length)) {
-                return Err(at.error(
-                    "trocar.insertion_depth_m",
-                    format!(
-                        "{d} must lie within the shaft (0 to {} m)",
-                        readable(length)
-                    ),
-                ));
-            }
-            Point3::from(pe - axis * d.clamp(0.0, length))
-        }
-        _ => {
-            return Err(at.error(
-                "trocar",
-                "give exactly one of position_m or insertion_depth_m",
-            ))
-        }
-    };
-
+    let trocar = trocar_point(&file, (ps, pe), at)?;
     let lambda = ((trocar.coords - ps).dot(&shaft) / shaft.norm_squared()).clamp(0.0, 1.0);
     let start_depth = (1.0 - lambda) * shaft.norm();
     let start_error = (trocar.coords - (ps + shaft * lambda)).norm();
     let insertion = super::safety::insertion_range(&file, shaft.norm(), start_depth, at)?;
     let rcm_watch = super::safety::rcm_watch(&file, start_error, at)?;
     let teleop = super::safety::teleop(&file, at)?;
-
     let input = input(&file, dir, &axis, at)?;
-
     let physics = match file.plant {
         PlantKind::Ideal => None,
         PlantKind::Physics => Some(physics_setup(&file, &robot, period, &trocar, &axis, at)?),
     };
-
     let assertions = super::asserts::assertions(&file, at)?;
-    if let Some(sweep) = &file.sweep {
-        if KeyPath::parse(&sweep.key).is_none() || sweep.values.is_empty() {
-            return Err(at.error("sweep", "needs a key path and at least one value"));
-        }
-        if let Some(i) = sweep.values.iter().position(|v| !v.is_finite()) {
-            return Err(at.error(
-                &format!("sweep.values[{i}]"),
-                format!("{} is not a finite number", sweep.values[i]),
-            ));
-        }
-    }
-
-    let name = file.name.clone().unwrap_or_else(|| {
-        path.file_stem()
-            .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
-    });
-    if name.is_empty()
-        || name.contains(['/', '\\'])
-        || name.chars().any(char::is_control)
-        || name.len() > MAX_NAME_BYTES
-        || name == "."
-        || name == ".."
-    {
-        return Err(at.error(
-            "name",
-            format!(
-                "{:?} cannot name a directory (no slashes or control characters, at most {MAX_NAME_BYTES} bytes)",
-                crate::text::truncated(&name, 60)
-            ),
-        ));
-    }
-    let deg = file.outputs.off_direction_deg;
-    if !(deg > 0.0 && deg < 180.0) {
-        return Err(at.error(
-            "outputs.off_direction_deg",
-            format!("{deg} must be an angle between 0 and 180 degrees"),
-        ));
-    }
-    let out_dir = file
-        .outputs
-        .dir
-        .as_ref()
-        .map_or_else(|| Path::new("out").join(&name), PathBuf::from);
+    check_sweep(&file, at)?;
+    let name = scene_name(&file, path, at)?;
+    let out_dir = out_dir(&file, &name, at)?;
     let mut framed: Vec<Point3<f64>> = chain
         .link_names()
         .iter()
@@ -396,4 +277,160 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         teleop,
         file,
     })
+}
+
+/// The shaft's two links are on the chain.
+fn shaft_links_on(chain: &Chain, r: &RobotSection, at: &Locator) -> Result<(), SceneError> {
+    for (key, link) in [
+        ("robot.shaft_start", &r.shaft_start),
+        ("robot.shaft_end", &r.shaft_end),
+    ] {
+        if chain.link(link).is_none() {
+            return Err(at.error(
+                key,
+                format!(
+                    "no link \"{link}\" on the chain {} → {}; links: {}",
+                    r.base,
+                    r.tip,
+                    chain.link_names().join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The chain is one pivot supports, and the start is one value per joint, each finite and
+/// within its position limits.
+fn start_within_limits(
+    chain: &Chain,
+    r: &RobotSection,
+    limits: &[JointLimits],
+    at: &Locator,
+) -> Result<(), SceneError> {
+    let n = chain.dof();
+    if n > MAX_JOINTS {
+        return Err(at.error(
+            "robot.tip",
+            format!(
+                "the chain {} → {} has {n} joints; pivot supports at most {MAX_JOINTS}",
+                r.base, r.tip
+            ),
+        ));
+    }
+    if r.initial_q.len() != n {
+        return Err(at.error(
+            "robot.initial_q",
+            format!("{} values, the chain has {n} joints", r.initial_q.len()),
+        ));
+    }
+    for (i, (&q, l)) in r.initial_q.iter().zip(limits).enumerate() {
+        let name = &chain.joints()[i].name;
+        let key = format!("robot.initial_q[{i}]");
+        if !q.is_finite() {
+            return Err(at.error(&key, format!("{q} is not finite")));
+        }
+        if q < l.position_min || q > l.position_max {
+            return Err(at.error(
+                &key,
+                format!(
+                    "{name} starts at {}, outside its position limits [{}, {}]",
+                    readable(q),
+                    readable(l.position_min),
+                    readable(l.position_max)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The registered trocar point (base frame, m): given, or on the shaft from its start
+/// `ps` to its end `pe` at the start pose, the given depth from its end.
+fn trocar_point(
+    file: &SceneFile,
+    (ps, pe): (Vector3<f64>, Vector3<f64>),
+    at: &Locator,
+) -> Result<Point3<f64>, SceneError> {
+    let shaft = pe - ps;
+    match (file.trocar.position_m, file.trocar.insertion_depth_m) {
+        (Some(p), None) => finite3("trocar.position_m", p, at).map(Point3::from),
+        (None, Some(d)) => {
+            // The shaft's length is computed through the chain's poses: a depth written as
+            // the length (0.3 on a 0.3 m rod) may exceed it by rounding.
+            let length = shaft.norm();
+            if !(d.is_finite() && within_length(d, length)) {
+                return Err(at.error(
+                    "trocar.insertion_depth_m",
+                    format!(
+                        "{d} must lie within the shaft (0 to {} m)",
+                        readable(length)
+                    ),
+                ));
+            }
+            Ok(Point3::from(pe - shaft.normalize() * d.clamp(0.0, length)))
+        }
+        _ => Err(at.error(
+            "trocar",
+            "give exactly one of position_m or insertion_depth_m",
+        )),
+    }
+}
+
+/// A sweep names a key path and at least one finite value.
+fn check_sweep(file: &SceneFile, at: &Locator) -> Result<(), SceneError> {
+    let Some(sweep) = &file.sweep else {
+        return Ok(());
+    };
+    if KeyPath::parse(&sweep.key).is_none() || sweep.values.is_empty() {
+        return Err(at.error("sweep", "needs a key path and at least one value"));
+    }
+    if let Some(i) = sweep.values.iter().position(|v| !v.is_finite()) {
+        return Err(at.error(
+            &format!("sweep.values[{i}]"),
+            format!("{} is not a finite number", sweep.values[i]),
+        ));
+    }
+    Ok(())
+}
+
+/// Where outputs go unless the caller says otherwise (default `out/<name>`), after the
+/// outputs' own setting is checked.
+fn out_dir(file: &SceneFile, name: &str, at: &Locator) -> Result<PathBuf, SceneError> {
+    let deg = file.outputs.off_direction_deg;
+    if !(deg > 0.0 && deg < 180.0) {
+        return Err(at.error(
+            "outputs.off_direction_deg",
+            format!("{deg} must be an angle between 0 and 180 degrees"),
+        ));
+    }
+    Ok(file
+        .outputs
+        .dir
+        .as_ref()
+        .map_or_else(|| Path::new("out").join(name), PathBuf::from))
+}
+
+/// The scene's name (default: the file stem), which names a directory.
+fn scene_name(file: &SceneFile, path: &Path, at: &Locator) -> Result<String, SceneError> {
+    let name = file.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+    });
+    if name.is_empty()
+        || name.contains(['/', '\\'])
+        || name.chars().any(char::is_control)
+        || name.len() > MAX_NAME_BYTES
+        || name == "."
+        || name == ".."
+    {
+        return Err(at.error(
+            "name",
+            format!(
+                "{:?} cannot name a directory (no slashes or control characters, at most {MAX_NAME_BYTES} bytes)",
+                crate::text::truncated(&name, 60)
+            ),
+        ));
+    }
+    Ok(name)
 }

@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Vector3};
 
 use super::locate::{finite3, Locator};
-use super::schema::{CameraView, VideoSection};
+use super::schema::{CameraSection, CameraView, VideoSection};
 use super::SceneError;
 
 /// How a run is rendered.
@@ -84,7 +84,28 @@ pub(super) fn video_settings(
             format!("{} bit/s is too low for a picture", v.bitrate_bps),
         ));
     }
-    let c = &v.camera;
+    let aspect = f64::from(width) / f64::from(height);
+    let camera = camera(&v.camera, aspect, robot, port, at)?;
+    Ok(VideoSettings {
+        fps,
+        width,
+        height,
+        msaa: v.msaa,
+        bitrate_bps: v.bitrate_bps,
+        hud: v.hud,
+        camera,
+    })
+}
+
+/// The camera: as the scene places it, or framing what its view names at `aspect`
+/// (width / height).
+fn camera(
+    c: &CameraSection,
+    aspect: f64,
+    robot: &[Point3<f64>],
+    port: &Point3<f64>,
+    at: &Locator,
+) -> Result<CameraSettings, SceneError> {
     let fov = c.fov_deg;
     if !(fov.is_finite() && fov > 1.0 && fov < 170.0) {
         return Err(at.error(
@@ -111,7 +132,7 @@ pub(super) fn video_settings(
     };
     let eye = match c.eye_m {
         Some(e) => Point3::from(finite3("video.camera.eye_m", e, at)?),
-        None => framing.eye(&target, &up, fov_y_rad, width as f64 / height as f64),
+        None => framing.eye(&target, &up, fov_y_rad, aspect),
     };
     let view = target - eye;
     if view.norm() < 1e-6 {
@@ -123,19 +144,11 @@ pub(super) fn video_settings(
             "is parallel to the viewing direction (eye → target)",
         ));
     }
-    Ok(VideoSettings {
-        fps,
-        width,
-        height,
-        msaa: v.msaa,
-        bitrate_bps: v.bitrate_bps,
-        hud: v.hud,
-        camera: CameraSettings {
-            eye,
-            target,
-            up,
-            fov_y_rad,
-        },
+    Ok(CameraSettings {
+        eye,
+        target,
+        up,
+        fov_y_rad,
     })
 }
 
