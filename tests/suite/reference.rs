@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{pivot, root, scratch, stderr};
+use crate::common::{bundled_run, pivot, root, scratch, stderr};
 use serde_json::Value;
 
 /// Summary fields that differ between any two runs (wall-clock), or echo the command line.
@@ -69,31 +69,23 @@ fn fingerprint(run: &Path) -> Value {
 #[test]
 fn every_bundled_scene_gives_its_reference_log_and_summary() {
     let bless = std::env::var_os("PIVOT_BLESS").is_some();
-    let out = scratch("reference");
     let reference = root().join("tests/reference");
     let mut differ = Vec::new();
     for scene in bundled_scenes() {
         let name = scene.file_stem().unwrap().to_str().unwrap().to_string();
-        let dir = out.join(&name);
-        let r = pivot(&[
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-            "-q",
-            "--set",
-            "outputs.plots=false",
-        ]);
+        // Each scene runs once for every test that reads it as it is.
+        let (dir, r) = bundled_run(&scene);
+        let out = dir.parent().unwrap();
         // Exit 1 is a scene's own failing assertion (a fault scene shows one on purpose).
         assert!(
             matches!(r.status.code(), Some(0 | 1)),
             "{name}: {}",
             stderr(&r)
         );
-        let found = runs(&dir);
+        let found = runs(dir);
         assert!(!found.is_empty(), "{name}: no summary.json");
         for run in found {
-            let rel = run.strip_prefix(&out).unwrap();
+            let rel = run.strip_prefix(out).unwrap();
             let file = reference.join(rel).join("fingerprint.json");
             let got = fingerprint(&run);
             if bless {
@@ -123,7 +115,6 @@ fn every_bundled_scene_gives_its_reference_log_and_summary() {
             }
         }
     }
-    let _ = std::fs::remove_dir_all(&out);
     assert!(
         differ.is_empty(),
         "{} run(s) differ from tests/reference (PIVOT_BLESS=1 rewrites them on purpose):\n{}",

@@ -1,9 +1,11 @@
-//! The stop on the path end to end (issue 13): the tip's direction on the bundled scenes,
+//! The stop on the path end to end: the tip's direction on the bundled scenes,
 //! recomputed from log.csv independently of the summary; the on-path e-stop keeping the
 //! shaft at the port where the paper's per-joint e-stop lets it go; the task stack that
 //! needs more joints than the chain has refused at load.
 
-use crate::common::{csv, pivot, read_summary, run_quietly, scene, scratch, stderr};
+use std::path::Path;
+
+use crate::common::{bundled_run, csv, pivot, read_summary, run_quietly, scene, scratch, stderr};
 
 /// From log.csv: (moving periods, off direction, worst episode's sideways drift in m,
 /// frozen periods), by the definitions of docs/STOPPING.md.
@@ -95,16 +97,14 @@ fn smoothness(dir: &std::path::Path, period_s: f64) -> (f64, f64, usize) {
 /// 0.10, with tip accelerations up to 3.1 m/s², as joint 1 braked at its position limit.
 #[test]
 fn paper_velocity_scales_in_smooth_stretches() {
-    let dir = scratch("smooth-paper-velocity");
-    let out = run_quietly("paper-velocity.toml", &dir, &[]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let period = read_summary(&dir)["period_s"].as_f64().unwrap();
-    let (shortest, accel, flips) = smoothness(&dir, period);
+    let (dir, out) = bundled_run(Path::new(&scene("paper-velocity.toml")));
+    assert!(out.status.success(), "{}", stderr(out));
+    let period = read_summary(dir)["period_s"].as_f64().unwrap();
+    let (shortest, accel, flips) = smoothness(dir, period);
     assert!(shortest.is_finite(), "the tip was never scaled");
     assert!(shortest >= 0.1, "a scale dip of {shortest} s");
     assert!(accel <= 1.0, "tip acceleration {accel} m/s²");
     assert!(flips <= 4, "a run of {flips} status flips");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// At velocity level with the acceleration window (the default), on both velocity-level
@@ -113,12 +113,11 @@ fn paper_velocity_scales_in_smooth_stretches() {
 #[test]
 fn the_tip_keeps_its_direction_on_the_bundled_scenes() {
     for name in ["paper-velocity.toml", "gen3-6dof-translation.toml"] {
-        let dir = scratch(&format!("path-{name}"));
-        let out = run_quietly(name, &dir, &[]);
-        assert!(out.status.success(), "{name}: {}", stderr(&out));
-        let s = read_summary(&dir);
+        let (dir, out) = bundled_run(Path::new(&scene(name)));
+        assert!(out.status.success(), "{name}: {}", stderr(out));
+        let s = read_summary(dir);
         let period = s["period_s"].as_f64().unwrap();
-        let (moving, off, worst, frozen) = path_figures(&dir, period);
+        let (moving, off, worst, frozen) = path_figures(dir, period);
         let tip = &s["tip"];
         let get = |k: &str| tip[k].as_f64().unwrap();
         assert_eq!(get("moving_periods") as usize, moving, "{name}");
@@ -136,7 +135,6 @@ fn the_tip_keeps_its_direction_on_the_bundled_scenes() {
         assert!(worst <= 2e-4, "{name}: {worst} m sideways");
         assert_eq!(s["violations"]["position"], 0);
         assert_eq!(s["violations"]["acceleration"], 0);
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }
 

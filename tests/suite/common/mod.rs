@@ -62,6 +62,39 @@ pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     (header, rows)
 }
 
+/// A bundled scene (its path) run once per test process as `pivot run SCENE --out DIR -q`
+/// without figures, for every test that reads the run as the scene gives it: the output
+/// directory (`<root>/<stem>`, one root for all) and the run's output. Several tests
+/// asking at once wait for the one run.
+#[allow(dead_code)]
+pub fn bundled_run(scene_path: &Path) -> &'static (PathBuf, Output) {
+    use std::collections::BTreeMap;
+    use std::sync::{Mutex, OnceLock};
+    type Runs = Mutex<BTreeMap<PathBuf, &'static OnceLock<(PathBuf, Output)>>>;
+    static RUNS: OnceLock<Runs> = OnceLock::new();
+    static ROOT: OnceLock<PathBuf> = OnceLock::new();
+    let root = ROOT.get_or_init(|| scratch("bundled"));
+    let once = *RUNS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry(scene_path.to_path_buf())
+        .or_insert_with(|| Box::leak(Box::default()));
+    once.get_or_init(|| {
+        let dir = root.join(scene_path.file_stem().unwrap());
+        let out = pivot(&[
+            "run",
+            scene_path.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+            "--set",
+            "outputs.plots=false",
+        ]);
+        (dir, out)
+    })
+}
+
 /// `pivot run SCENE --out DIR -q` without figures, with `--set` for each of `sets`.
 #[allow(dead_code)]
 pub fn run_quietly(scene_name: &str, out_dir: &Path, sets: &[&str]) -> Output {

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use pivot_twin::record::trace::Trace;
-use pivot_twin::{run, RunOptions, Scene};
+use pivot_twin::{run, RunOptions, RunResult, Scene};
 
 fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
@@ -34,6 +34,30 @@ fn variants(path: &Path) -> Vec<Scene> {
             .map(|v| Scene::load(path, &[format!("{}={v}", s.key)]).unwrap())
             .collect(),
     }
+}
+
+/// Each variant of a bundled scene and its run, run once per test process for every test
+/// that reads it.
+fn runs_of(path: &Path) -> &'static [(Scene, RunResult)] {
+    use std::collections::BTreeMap;
+    use std::sync::{Mutex, OnceLock};
+    type Runs = &'static OnceLock<Vec<(Scene, RunResult)>>;
+    static RUNS: OnceLock<Mutex<BTreeMap<PathBuf, Runs>>> = OnceLock::new();
+    let once = *RUNS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry(path.to_path_buf())
+        .or_insert_with(|| Box::leak(Box::default()));
+    once.get_or_init(|| {
+        variants(path)
+            .into_iter()
+            .map(|scene| {
+                let result = run(&scene, RunOptions::default()).unwrap();
+                (scene, result)
+            })
+            .collect()
+    })
 }
 
 /// No commanded position, velocity or acceleration beyond its limit, recomputed from the
@@ -75,8 +99,7 @@ fn assert_within_limits(scene: &Scene, trace: &Trace) {
 #[test]
 fn every_bundled_scene_passes_and_stays_within_its_limits() {
     for path in bundled() {
-        for scene in variants(&path) {
-            let result = run(&scene, RunOptions::default()).unwrap();
+        for (scene, result) in runs_of(&path) {
             let s = &result.summary;
             assert!(s.completed, "{}: {:?}", scene.name, s.stopped);
             assert_eq!(s.steps, scene.steps);
@@ -94,7 +117,7 @@ fn every_bundled_scene_passes_and_stays_within_its_limits() {
                 "{}",
                 scene.name
             );
-            assert_within_limits(&scene, &result.trace);
+            assert_within_limits(scene, &result.trace);
         }
     }
 }
@@ -104,12 +127,12 @@ fn every_bundled_scene_passes_and_stays_within_its_limits() {
 #[test]
 fn fig13_sweep_lowers_the_rcm_error_as_the_gain_rises() {
     let path = scenes_dir().join("fig13-rcm-gain.toml");
-    let runs = variants(&path);
+    let runs = runs_of(&path);
     assert!(runs.len() >= 3);
     let mut last: Option<(f64, (f64, f64))> = None;
-    for scene in runs {
+    for (scene, result) in runs {
         let kp = scene.controller.rcm_kp;
-        let rcm = run(&scene, RunOptions::default()).unwrap().summary.rcm;
+        let rcm = &result.summary.rcm;
         // Both the controller's model error and the error measured on the twin.
         let rms = (rcm.model_rms_m, rcm.measured_rms_m.unwrap());
         if let Some((kp0, rms0)) = last {
