@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{bundled_run, pivot, root, scratch, stderr};
+use crate::common::{bundled_run, root, stderr};
 use serde_json::Value;
 
 /// Summary fields that differ between any two runs (wall-clock), or echo the command line.
@@ -80,7 +80,7 @@ fn every_bundled_scene_gives_its_reference_log_and_summary() {
         assert!(
             matches!(r.status.code(), Some(0 | 1)),
             "{name}: {}",
-            stderr(&r)
+            stderr(r)
         );
         let found = runs(dir);
         assert!(!found.is_empty(), "{name}: no summary.json");

@@ -6,6 +6,7 @@ mod arm_models;
 mod bundled_scenes;
 #[path = "../common/mod.rs"]
 mod common;
+mod controller_keys;
 mod run_loop;
 mod safety;
 mod video_settings;
