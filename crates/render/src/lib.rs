@@ -10,6 +10,7 @@ pub mod content;
 pub mod gpu;
 pub mod hud;
 pub mod mesh;
+pub mod mesh_file;
 pub mod record;
 pub mod renderer;
 pub mod robot_view;

@@ -1,4 +1,5 @@
 //! pivot-render's tests, one module per subject in a single test binary.
 
+mod mesh_files;
 mod pixels;
 mod video;

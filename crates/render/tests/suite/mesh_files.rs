@@ -1,0 +1,179 @@
+//! Mesh files as a URDF names them: found through `package://`, `file://` and relative
+//! paths; STL read in both encodings into smooth-normal meshes checked against closed
+//! forms; and every kind of bad file refused with a message, the huge one before it is
+//! read.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use pivot_render::mesh_file::{read_stl, MeshSearch, MAX_TRIANGLES};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pivot-mesh-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The regular octahedron of "radius" 1, outward-wound: 8 triangles over 6 vertices.
+fn octahedron() -> Vec<[[f32; 3]; 3]> {
+    let mut tris = Vec::new();
+    for sx in [1.0f32, -1.0] {
+        for sy in [1.0f32, -1.0] {
+            for sz in [1.0f32, -1.0] {
+                let (x, y, z) = ([sx, 0.0, 0.0], [0.0, sy, 0.0], [0.0, 0.0, sz]);
+                // Counter-clockwise seen from outside: an odd number of flips reverses it.
+                if sx * sy * sz > 0.0 {
+                    tris.push([x, y, z]);
+                } else {
+                    tris.push([x, z, y]);
+                }
+            }
+        }
+    }
+    tris
+}
+
+fn binary_stl(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in tris {
+        b.extend_from_slice(&[0u8; 12]); // the file's normal: not trusted, left zero
+        for v in t {
+            for c in v {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&[0, 0]);
+    }
+    b
+}
+
+fn ascii_stl(tris: &[[[f32; 3]; 3]]) -> String {
+    let mut s = String::from("solid octahedron\n");
+    for t in tris {
+        s.push_str("  facet normal 0 0 0\n    outer loop\n");
+        for v in t {
+            s.push_str(&format!("      vertex {} {} {}\n", v[0], v[1], v[2]));
+        }
+        s.push_str("    endloop\n  endfacet\n");
+    }
+    s.push_str("endsolid octahedron\n");
+    s
+}
+
+/// Every vertex's smooth normal points away from the centre along the vertex (a regular
+/// polyhedron's closed form), and each triangle is wound outward.
+fn assert_octahedron(mesh: &pivot_render::mesh::Mesh, scale: [f32; 3]) {
+    assert_eq!(mesh.vertices.len(), 6, "shared vertices merged");
+    assert_eq!(mesh.indices.len(), 24);
+    for v in &mesh.vertices {
+        let p = Vector3::from(v.position);
+        let unscaled = p.component_div(&Vector3::from(scale));
+        assert!((unscaled.norm() - 1.0).abs() < 1e-6, "{p}");
+        let n = Vector3::from(v.normal);
+        assert!((n.norm() - 1.0).abs() < 1e-6);
+        assert!((n - p.normalize()).norm() < 1e-6, "normal {n} at {p}");
+    }
+    for t in mesh.indices.chunks(3) {
+        let p = |i: u32| Vector3::from(mesh.vertices[i as usize].position);
+        let face = (p(t[1]) - p(t[0])).cross(&(p(t[2]) - p(t[0])));
+        let centre = (p(t[0]) + p(t[1]) + p(t[2])) / 3.0;
+        assert!(face.dot(&centre) > 0.0, "triangle {t:?} wound inward");
+    }
+}
+
+#[test]
+fn binary_and_ascii_stl_give_the_same_smooth_mesh() {
+    let dir = scratch("encodings");
+    let tris = octahedron();
+    let (bin, text) = (dir.join("o.stl"), dir.join("o_ascii.stl"));
+    std::fs::write(&bin, binary_stl(&tris)).unwrap();
+    std::fs::write(&text, ascii_stl(&tris)).unwrap();
+    let one = Vector3::repeat(1.0);
+    assert_octahedron(&read_stl(&bin, &one).unwrap(), [1.0; 3]);
+    assert_octahedron(&read_stl(&text, &one).unwrap(), [1.0; 3]);
+    // A URDF scale stretches the vertices; a mirroring one keeps the triangles outward.
+    let stretched = read_stl(&bin, &Vector3::new(2.0, 1.0, 1.0)).unwrap();
+    let xs: Vec<f32> = stretched
+        .vertices
+        .iter()
+        .map(|v| v.position[0].abs())
+        .collect();
+    assert_eq!(xs.iter().filter(|&&x| x == 2.0).count(), 2, "{xs:?}");
+    assert_eq!(xs.iter().filter(|&&x| x == 0.0).count(), 4, "{xs:?}");
+    let mirrored = read_stl(&bin, &Vector3::new(-1.0, 1.0, 1.0)).unwrap();
+    assert_octahedron(&mirrored, [-1.0, 1.0, 1.0]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_mesh_files_are_refused_with_a_reason() {
+    let dir = scratch("bad");
+    let one = Vector3::repeat(1.0);
+    let refused = |name: &str, bytes: &[u8]| {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        read_stl(&path, &one).unwrap_err()
+    };
+    assert!(refused("empty.stl", b"").contains("empty"));
+    assert!(refused("text.stl", b"this is not a mesh at all, just some words").contains("STL"));
+    // A header claiming ten million triangles is refused from its first 84 bytes.
+    let mut huge = vec![0u8; 80];
+    huge.extend_from_slice(&10_000_000u32.to_le_bytes());
+    let e = refused("huge.stl", &huge);
+    assert!(e.contains(&MAX_TRIANGLES.to_string()), "{e}");
+    let mut short = binary_stl(&octahedron());
+    short.truncate(short.len() - 20);
+    assert!(refused("short.stl", &short).contains("cut short"));
+    let no_faces = binary_stl(&[]);
+    assert!(refused("none.stl", &no_faces).contains("no triangles"));
+    let e = read_stl(&dir.join("missing.stl"), &one).unwrap_err();
+    assert!(e.contains("cannot read"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mesh_filenames_resolve_as_urdf_tools_resolve_them() {
+    let dir = scratch("resolve");
+    let package = dir.join("share/kortex_description");
+    std::fs::create_dir_all(package.join("meshes")).unwrap();
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    let mesh = package.join("meshes/base_link.stl");
+    std::fs::write(&mesh, binary_stl(&octahedron())).unwrap();
+    std::fs::write(dir.join("robots/local.stl"), binary_stl(&octahedron())).unwrap();
+    let search = MeshSearch {
+        urdf_dir: dir.join("robots"),
+        package_paths: vec![dir.join("share")],
+    };
+    let named = "package://kortex_description/meshes/base_link.stl";
+    assert_eq!(search.resolve(named).unwrap(), mesh);
+    // The package's own folder on the search path works too.
+    let own = MeshSearch {
+        package_paths: vec![package.clone()],
+        ..search.clone()
+    };
+    assert_eq!(own.resolve(named).unwrap(), mesh);
+    assert_eq!(
+        search.resolve("local.stl").unwrap(),
+        dir.join("robots/local.stl")
+    );
+    let absolute = format!("file://{}", mesh.display());
+    assert_eq!(search.resolve(&absolute).unwrap(), mesh);
+    let e = search.resolve("package://other_pkg/x.stl").unwrap_err();
+    assert!(
+        e.contains("other_pkg") && e.contains("package_paths"),
+        "{e}"
+    );
+    let e = search.resolve("nowhere.stl").unwrap_err();
+    assert!(
+        e.contains(
+            &Path::new("robots")
+                .join("nowhere.stl")
+                .display()
+                .to_string()
+        ),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
