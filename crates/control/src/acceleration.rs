@@ -125,7 +125,7 @@ fn tasks(
         target: &mut ws.x_tip,
         bias: &mut ws.b_tip,
     };
-    let k_a = m.tip_accel_gain;
+    let k_a = m.config.tip_accel_gain_in_force();
     ws.tip
         .evaluate_acceleration(chain, data, r.input, dq_fb, k_a, rows)?;
     Ok(rcm)
@@ -158,7 +158,7 @@ fn shape_ahead(
         || last
             .get(1)
             .is_some_and(|t| t.status == TaskStatus::Infeasible);
-    let k_a = m.tip_accel_gain;
+    let k_a = m.config.tip_accel_gain_in_force();
     let lag_s = if k_a > 0.0 {
         (1.0 / k_a).min(MAX_LAG_S)
     } else {
@@ -199,7 +199,7 @@ fn feed_forward(m: &Model, ws: &mut TaskStack, s: &mut State, r: &Readings, inpu
         // Scale 0 then brakes the tip to rest at the rate K_a (the paper's form, kept by
         // "release", coasts at scale 0 instead).
         let now = ws.tip.achieved(feedback(m, s, r));
-        let k_a = m.tip_accel_gain;
+        let k_a = m.config.tip_accel_gain_in_force();
         for k in 0..ws.x_tip.len() {
             ws.x_tip[k] += k_a * now[k];
             ws.b_tip[k] -= k_a * now[k];

@@ -46,7 +46,7 @@ impl Controller {
         check_limits(&chain, &limits)?;
         config.validate()?;
         let n = chain.dof();
-        let (solver, slide) = config.tip_infeasible.apply(config.solver());
+        let solver = config.tip_infeasible.apply(config.solver());
         let mut ws = TaskStack::new(chain, &config, solver)?;
         if config.null_space_damping_per_s > 0.0 {
             ws.damp_null_space(match config.level {
@@ -65,9 +65,6 @@ impl Controller {
                 .iter()
                 .map(|l| TriggerPoints::new(l, config.period_s))
                 .collect(),
-            slide,
-            tip_accel_gain: config.tip_accel_gain_in_force(),
-            rcm_error_filter_s: config.rcm_error_filter_in_force_s(),
             limits,
             config,
         };

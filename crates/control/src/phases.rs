@@ -20,12 +20,6 @@ pub(crate) struct Model {
     pub limits: Vec<JointLimits>,
     /// The acceleration box's deceleration trigger points, per joint.
     pub triggers: Vec<TriggerPoints>,
-    /// The tip task slides when it cannot be met ([`TipInfeasible::Closest`]).
-    pub slide: bool,
-    /// The settings in force where the config leaves them unset: K_a (1/s) and the RCM
-    /// error filter (s).
-    pub tip_accel_gain: f64,
-    pub rcm_error_filter_s: f64,
 }
 
 /// What a period reads: joint readings, the registered trocar, the input twist.
@@ -153,7 +147,8 @@ pub(crate) fn solve_narrowed(
         Level::Acceleration => Form::Acceleration,
     };
     let sync = m.config.synchronized();
-    let solved = ws.solve_period(form, m.slide, sync.then_some(narrow), hold, tasks)?;
+    let slide = m.config.tip_infeasible == TipInfeasible::Closest;
+    let solved = ws.solve_period(form, slide, sync.then_some(narrow), hold, tasks)?;
     tasks[1] = restated(tasks[1], solved.tip_factor(cap.command_factor));
     Ok(solved)
 }

@@ -40,16 +40,14 @@ pub enum TipInfeasible {
 }
 
 impl TipInfeasible {
-    /// The solver settings and the tip task's sliding flag for this policy.
-    pub(crate) fn apply(self, solver: SolverConfig) -> (SolverConfig, bool) {
+    /// The solver settings for this policy (whether the tip task slides is
+    /// `self == Closest`, read where the stack is solved).
+    pub(crate) fn apply(self, solver: SolverConfig) -> SolverConfig {
         let closest = self != TipInfeasible::Release && solver.closest_when_infeasible;
-        (
-            SolverConfig {
-                closest_when_infeasible: closest,
-                ..solver
-            },
-            self == TipInfeasible::Closest,
-        )
+        SolverConfig {
+            closest_when_infeasible: closest,
+            ..solver
+        }
     }
 }
 

@@ -69,9 +69,10 @@ fn rcm_task(
     ws.chain.forward_kinematics(r.q, &mut ws.data)?;
     let (j, x) = (&mut ws.j_rcm, &mut ws.x_rcm);
     let rcm = ws.rcm.evaluate(&ws.chain, &ws.data, r.trocar, r.dq, j, x);
-    if m.rcm_error_filter_s > 0.0 {
+    let filter_s = m.config.rcm_error_filter_in_force_s();
+    if filter_s > 0.0 {
         let t = m.config.period_s;
-        let alpha = t / (m.rcm_error_filter_s + t);
+        let alpha = t / (filter_s + t);
         let e = s.rcm_error_filtered.get_or_insert(rcm.error);
         *e += (rcm.error - *e) * alpha;
         // The K_p term on the filtered error; the K_v term is unchanged.

@@ -128,6 +128,11 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         off_direction_deg: scene.file.outputs.off_direction_deg,
         retention: options.retention,
     });
+    if let Some(obs) = options.observer.as_mut() {
+        // The start as it is, without reading the plant (a read advances its encoder).
+        let state = periods::watched(plant.as_ref(), 0.0, &scene.initial_q, None);
+        obs.period(&state).map_err(RunError::Observer)?;
+    }
     let mut periods = periods::Periods::new(scene, &mut controller, plant.as_mut());
     let ran = periods.run(&mut options, &mut trace, &mut files);
     let (stopped, timing, wall_s) = (periods.stopped(), periods.timing(), periods.wall_s());

@@ -55,19 +55,14 @@ impl<'a> Periods<'a> {
     }
 
     /// Every period of the scene, until one ends the run. An error is a file that could
-    /// not be written; the reason a run ended early is [`Self::stopped`].
+    /// not be written; the reason a run ended early is [`Self::stopped`]. The wall clock
+    /// of a paced run starts when the loop is made.
     pub fn run(
         &mut self,
         options: &mut RunOptions,
         trace: &mut Trace,
         files: &mut Files,
     ) -> Result<(), RunError> {
-        if let Some(obs) = options.observer.as_mut() {
-            // The start as it is, without reading the plant (a read advances its encoder).
-            let state = watched(&*self.plant, 0.0, &self.scene.initial_q, None);
-            obs.period(&state).map_err(RunError::Observer)?;
-        }
-        self.pacer = Pacer::new(self.scene.period_s());
         let result = self.each_period(options, trace, files);
         self.wall_s = self.pacer.elapsed_s();
         if let (Some((since, error)), None) = (self.stopping, &self.stopped) {
@@ -271,7 +266,7 @@ fn non_finite_truth(truth: &Truth) -> Option<&'static str> {
 
 /// What an observer sees: the plant's truth where it has one, else `q` (the ideal plant
 /// is where it was commanded).
-fn watched<'a>(
+pub(super) fn watched<'a>(
     plant: &'a dyn Plant,
     t_s: f64,
     q: &'a [f64],
