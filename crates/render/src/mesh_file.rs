@@ -30,22 +30,20 @@ impl MeshSearch {
     pub fn resolve(&self, filename: &str) -> Result<PathBuf, String> {
         if let Some(rest) = filename.strip_prefix("package://") {
             let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
-            let mut tried = Vec::new();
             let roots = self.package_paths.iter().map(PathBuf::as_path);
-            let ancestors = self.urdf_dir.ancestors();
-            for root in roots.chain(ancestors) {
-                for base in [root.join(package), root.to_path_buf()] {
-                    let candidate = base.join(inner);
+            let mut first = None;
+            for root in roots.chain(self.urdf_dir.ancestors()) {
+                for candidate in [root.join(package).join(inner), root.join(inner)] {
                     if candidate.is_file() {
                         return Ok(candidate);
                     }
-                    tried.push(candidate.display().to_string());
+                    first.get_or_insert(candidate);
                 }
             }
             return Err(format!(
                 "package \"{package}\" not found (looked for {}); add its folder to the \
                  scene's robot.package_paths",
-                tried.first().map_or("nothing", String::as_str)
+                first.map_or("nothing".into(), |p: PathBuf| p.display().to_string())
             ));
         }
         let path = match filename.strip_prefix("file://") {
@@ -103,9 +101,14 @@ fn check_size(reader: &mut (impl Read + Seek), bytes: u64) -> Result<(), String>
     if bytes == 0 {
         return Err("the file is empty".into());
     }
-    let mut head = [0u8; 84];
-    let n = read_up_to(reader, &mut head)?;
+    let mut head = Vec::with_capacity(84);
+    reader
+        .by_ref()
+        .take(84)
+        .read_to_end(&mut head)
+        .map_err(|e| e.to_string())?;
     reader.rewind().map_err(|e| e.to_string())?;
+    let n = head.len();
     let ascii = head[..n.min(5)].eq_ignore_ascii_case(b"solid");
     if n == 84 && !ascii {
         let count = u32::from_le_bytes([head[80], head[81], head[82], head[83]]) as u64;
@@ -123,17 +126,6 @@ fn check_size(reader: &mut (impl Read + Seek), bytes: u64) -> Result<(), String>
         ));
     }
     Ok(())
-}
-
-fn read_up_to(reader: &mut impl Read, buf: &mut [u8]) -> Result<usize, String> {
-    let mut n = 0;
-    while n < buf.len() {
-        match reader.read(&mut buf[n..]).map_err(|e| e.to_string())? {
-            0 => break,
-            k => n += k,
-        }
-    }
-    Ok(n)
 }
 
 /// Indexed triangles with per-vertex normals: each vertex the area-weighted mean of its

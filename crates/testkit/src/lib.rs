@@ -14,6 +14,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+mod once;
+pub use once::OncePerKey;
+
 /// SplitMix64: small, fast, and good enough for test-case generation.
 #[derive(Clone, Debug)]
 pub struct Rng {

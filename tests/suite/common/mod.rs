@@ -68,19 +68,11 @@ pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 /// asking at once wait for the one run.
 #[allow(dead_code)]
 pub fn bundled_run(scene_path: &Path) -> &'static (PathBuf, Output) {
-    use std::collections::BTreeMap;
-    use std::sync::{Mutex, OnceLock};
-    type Runs = Mutex<BTreeMap<PathBuf, &'static OnceLock<(PathBuf, Output)>>>;
-    static RUNS: OnceLock<Runs> = OnceLock::new();
-    static ROOT: OnceLock<PathBuf> = OnceLock::new();
+    static RUNS: pivot_testkit::OncePerKey<PathBuf, (PathBuf, Output)> =
+        pivot_testkit::OncePerKey::new();
+    static ROOT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     let root = ROOT.get_or_init(|| scratch("bundled"));
-    let once = *RUNS
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap()
-        .entry(scene_path.to_path_buf())
-        .or_insert_with(|| Box::leak(Box::default()));
-    once.get_or_init(|| {
+    RUNS.get_or_init(scene_path.to_path_buf(), || {
         let dir = root.join(scene_path.file_stem().unwrap());
         let out = pivot(&[
             "run",

@@ -39,17 +39,9 @@ fn variants(path: &Path) -> Vec<Scene> {
 /// Each variant of a bundled scene and its run, run once per test process for every test
 /// that reads it.
 fn runs_of(path: &Path) -> &'static [(Scene, RunResult)] {
-    use std::collections::BTreeMap;
-    use std::sync::{Mutex, OnceLock};
-    type Runs = &'static OnceLock<Vec<(Scene, RunResult)>>;
-    static RUNS: OnceLock<Mutex<BTreeMap<PathBuf, Runs>>> = OnceLock::new();
-    let once = *RUNS
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap()
-        .entry(path.to_path_buf())
-        .or_insert_with(|| Box::leak(Box::default()));
-    once.get_or_init(|| {
+    static RUNS: pivot_testkit::OncePerKey<PathBuf, Vec<(Scene, RunResult)>> =
+        pivot_testkit::OncePerKey::new();
+    RUNS.get_or_init(path.to_path_buf(), || {
         variants(path)
             .into_iter()
             .map(|scene| {
