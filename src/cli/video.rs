@@ -102,6 +102,9 @@ impl Recording {
         };
         let recorder = pivot_render::Recorder::new(scene, options)
             .map_err(|e| CliError::Run(format!("cannot render: {e}")))?;
+        for warning in recorder.warnings() {
+            eprintln!("warning: {warning}");
+        }
         Ok(Recording {
             recorder,
             video,

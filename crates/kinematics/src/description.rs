@@ -28,9 +28,10 @@ pub enum Shape {
     Sphere {
         radius: f64,
     },
-    /// A mesh file, as the URDF names it (not loaded).
+    /// A mesh file, as the URDF names it (not loaded), and the URDF's per-axis scale.
     Mesh {
         filename: String,
+        scale: Vector3<f64>,
     },
 }
 
@@ -122,8 +123,9 @@ fn shape(g: &urdf_rs::Geometry) -> Shape {
             length: *length,
         },
         urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-        urdf_rs::Geometry::Mesh { filename, .. } => Shape::Mesh {
+        urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
             filename: filename.clone(),
+            scale: scale.map_or(Vector3::repeat(1.0), |s| Vector3::new(s[0], s[1], s[2])),
         },
     }
 }

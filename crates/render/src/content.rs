@@ -1,25 +1,42 @@
-//! What one frame shows: instances of the unit meshes with a pose, a scale and a colour,
-//! opaque ones and see-through ones (drawn after, far to near).
+//! What one frame shows: instances of the unit meshes and of loaded mesh files with a pose,
+//! a scale and a colour, opaque ones and see-through ones (drawn after, far to near).
+
+use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
 use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, UnitQuaternion, Vector3};
 
-/// Which unit mesh an instance scales.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MeshKind {
-    Cylinder,
-    Sphere,
-    Cube,
-    /// A coarse cylinder for thin things a few pixels wide (the tip path).
-    Rod,
-}
+use crate::mesh::Mesh;
 
-pub const MESH_KINDS: [MeshKind; 4] = [
-    MeshKind::Cylinder,
-    MeshKind::Sphere,
-    MeshKind::Cube,
-    MeshKind::Rod,
-];
+/// Which mesh an instance scales: one of the unit primitives, or one of the meshes the
+/// frame carries (a URDF's mesh files, loaded once per view).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MeshKind(usize);
+
+impl MeshKind {
+    pub const CYLINDER: MeshKind = MeshKind(0);
+    pub const SPHERE: MeshKind = MeshKind(1);
+    pub const CUBE: MeshKind = MeshKind(2);
+    /// A coarse cylinder for thin things a few pixels wide (the tip path).
+    pub const ROD: MeshKind = MeshKind(3);
+    /// How many unit primitives come before the loaded meshes.
+    pub const PRIMITIVES: usize = 4;
+
+    /// The `index`-th of the frame's loaded meshes ([`FrameContent::set_meshes`]).
+    pub fn loaded(index: usize) -> MeshKind {
+        MeshKind(Self::PRIMITIVES + index)
+    }
+
+    /// Position among all meshes, primitives first.
+    pub fn index(self) -> usize {
+        self.0
+    }
+
+    /// The mesh at `index` among all meshes, primitives first.
+    pub fn from_index(index: usize) -> MeshKind {
+        MeshKind(index)
+    }
+}
 
 /// A solid in the scene: its mesh, its frame and size (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,17 +58,23 @@ pub enum Solid {
         radius: f64,
         length: f64,
     },
+    /// A loaded mesh in its own frame, scaled per axis.
+    Mesh {
+        mesh: MeshKind,
+        scale: Vector3<f64>,
+    },
 }
 
 impl Solid {
     fn kind_and_scale(&self) -> (MeshKind, Vector3<f64>) {
         match *self {
             Solid::Cylinder { radius, length } => {
-                (MeshKind::Cylinder, Vector3::new(radius, radius, length))
+                (MeshKind::CYLINDER, Vector3::new(radius, radius, length))
             }
-            Solid::Sphere { radius } => (MeshKind::Sphere, Vector3::repeat(radius)),
-            Solid::Box { size } => (MeshKind::Cube, size),
-            Solid::Rod { radius, length } => (MeshKind::Rod, Vector3::new(radius, radius, length)),
+            Solid::Sphere { radius } => (MeshKind::SPHERE, Vector3::repeat(radius)),
+            Solid::Box { size } => (MeshKind::CUBE, size),
+            Solid::Rod { radius, length } => (MeshKind::ROD, Vector3::new(radius, radius, length)),
+            Solid::Mesh { mesh, scale } => (mesh, scale),
         }
     }
 }
@@ -112,15 +135,36 @@ impl Instance {
 /// The draw list of a frame, reused from frame to frame.
 #[derive(Clone, Debug, Default)]
 pub struct FrameContent {
-    opaque: [Vec<Instance>; MESH_KINDS.len()],
+    /// Opaque instances by mesh, primitives first.
+    opaque: Vec<Vec<Instance>>,
     /// See-through solids keep their mesh kind; the renderer draws them one by one.
     translucent: Vec<(MeshKind, Instance)>,
+    /// The meshes [`MeshKind::loaded`] counts in, shared with the view that loaded them;
+    /// a renderer uploads them when it first sees them.
+    meshes: Arc<[Mesh]>,
 }
 
 impl FrameContent {
+    /// Empties the draw list; the loaded meshes stay.
     pub fn clear(&mut self) {
         self.opaque.iter_mut().for_each(Vec::clear);
         self.translucent.clear();
+    }
+
+    /// The meshes this frame's [`Solid::Mesh`] solids name.
+    pub fn set_meshes(&mut self, meshes: &Arc<[Mesh]>) {
+        if !Arc::ptr_eq(&self.meshes, meshes) {
+            self.meshes = meshes.clone();
+        }
+    }
+
+    pub fn meshes(&self) -> &Arc<[Mesh]> {
+        &self.meshes
+    }
+
+    /// How many meshes the frame can draw, primitives first.
+    pub fn mesh_count(&self) -> usize {
+        MeshKind::PRIMITIVES + self.meshes.len()
     }
 
     /// Adds a solid at `pose`; opacity below 1 makes it see-through.
@@ -130,7 +174,10 @@ impl FrameContent {
         if colour[3] < 1.0 {
             self.translucent.push((kind, instance));
         } else {
-            self.opaque[kind as usize].push(instance);
+            if self.opaque.len() <= kind.index() {
+                self.opaque.resize_with(kind.index() + 1, Vec::new);
+            }
+            self.opaque[kind.index()].push(instance);
         }
     }
 
@@ -155,7 +202,7 @@ impl FrameContent {
     }
 
     pub fn opaque(&self, kind: MeshKind) -> &[Instance] {
-        &self.opaque[kind as usize]
+        self.opaque.get(kind.index()).map_or(&[], Vec::as_slice)
     }
 
     /// See-through instances sorted far to near from `eye`, as blending needs.
@@ -179,7 +226,7 @@ mod tests {
         let (a, b) = (Point3::new(0.1, -0.2, 0.3), Point3::new(-0.4, 0.5, 0.2));
         let mut content = FrameContent::default();
         content.rod(&a, &b, 0.01, false, [1.0; 4]);
-        let inst = content.opaque(MeshKind::Cylinder)[0];
+        let inst = content.opaque(MeshKind::CYLINDER)[0];
         let m = Matrix4::from_fn(|r, c| inst.model[c][r] as f64);
         let top = m * nalgebra::Vector4::new(0.0, 0.0, 0.5, 1.0);
         let bottom = m * nalgebra::Vector4::new(0.0, 0.0, -0.5, 1.0);

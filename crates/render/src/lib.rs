@@ -1,11 +1,12 @@
 //! Offline rendering of pivot runs: a headless wgpu renderer (Vulkan or GL, GPU or Mesa's
-//! software drivers), the robot drawn from its URDF's visual primitives at the plant's
-//! poses with the trocar, body wall, RCM point and tip path, a status line in each frame,
+//! software drivers), the robot drawn from its URDF's visuals (primitives and STL meshes)
+//! at the plant's poses with the trocar, body wall, RCM point and tip path, a status line in each frame,
 //! PNG frames, and H.264 video in an MP4 file encoded in-process (openh264, mp4).
 //!
 //! Nothing here feeds back into the run: a recorder only watches it.
 
 pub mod camera;
+pub mod colour;
 pub mod content;
 pub mod gpu;
 pub mod hud;
@@ -13,6 +14,7 @@ pub mod mesh;
 pub mod mesh_file;
 pub mod record;
 pub mod renderer;
+pub mod robot_parts;
 pub mod robot_view;
 pub mod video;
 

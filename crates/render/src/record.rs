@@ -103,6 +103,11 @@ impl Recorder {
         })
     }
 
+    /// Mesh files that could not be read and were drawn as collision shapes instead.
+    pub fn warnings(&self) -> &[String] {
+        self.view.warnings()
+    }
+
     /// The adapter frames are rendered on.
     pub fn adapter(&self) -> &str {
         self.renderer.adapter()

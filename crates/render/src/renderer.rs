@@ -6,7 +6,9 @@ use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use crate::camera::Camera;
-use crate::content::{FrameContent, Instance, MeshKind, MESH_KINDS};
+use std::sync::Arc;
+
+use crate::content::{FrameContent, Instance, MeshKind};
 use crate::gpu::Gpu;
 use crate::mesh::{Mesh, Vertex};
 use crate::RenderError;
@@ -52,7 +54,12 @@ pub struct Renderer {
     translucent: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    meshes: [GpuMesh; MESH_KINDS.len()],
+    /// The unit primitives, then the loaded meshes of `loaded`.
+    meshes: Vec<GpuMesh>,
+    /// The loaded meshes on the GPU (the frame content's, compared by pointer).
+    loaded: Arc<[Mesh]>,
+    /// Opaque instances' range in `staging`, by mesh.
+    ranges: Vec<(usize, usize)>,
     instances: wgpu::Buffer,
     instance_capacity: usize,
     staging: Vec<Instance>,
@@ -175,27 +182,16 @@ impl Renderer {
         };
         let opaque = pipeline(false);
         let translucent = pipeline(true);
-        let upload = |mesh: Mesh| GpuMesh {
-            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("vertices"),
-                contents: bytemuck::cast_slice(&mesh.vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            }),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("indices"),
-                contents: bytemuck::cast_slice(&mesh.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            count: mesh.indices.len() as u32,
-        };
-        let meshes = MESH_KINDS.map(|kind| {
-            upload(match kind {
-                MeshKind::Cylinder => Mesh::cylinder(40),
-                MeshKind::Sphere => Mesh::sphere(16, 32),
-                MeshKind::Cube => Mesh::cube(),
-                MeshKind::Rod => Mesh::cylinder(8),
-            })
-        });
+        // In MeshKind's order: cylinder, sphere, cube, rod.
+        let meshes = [
+            Mesh::cylinder(40),
+            Mesh::sphere(16, 32),
+            Mesh::cube(),
+            Mesh::cylinder(8),
+        ]
+        .iter()
+        .map(|m| upload(device, m))
+        .collect();
         let extent = wgpu::Extent3d {
             width: size.width,
             height: size.height,
@@ -246,6 +242,8 @@ impl Renderer {
             globals,
             bind_group,
             meshes,
+            loaded: Arc::from(Vec::new()),
+            ranges: Vec::new(),
             instances,
             instance_capacity,
             staging: Vec::with_capacity(instance_capacity),
@@ -268,6 +266,17 @@ impl Renderer {
         })
     }
 
+    /// Puts the frame's loaded meshes on the GPU when they are not the ones already there.
+    fn upload_loaded(&mut self, meshes: &Arc<[Mesh]>) {
+        if Arc::ptr_eq(&self.loaded, meshes) {
+            return;
+        }
+        self.meshes.truncate(MeshKind::PRIMITIVES);
+        let device = &self.gpu.device;
+        self.meshes.extend(meshes.iter().map(|m| upload(device, m)));
+        self.loaded = meshes.clone();
+    }
+
     pub fn size(&self) -> RenderSize {
         self.size
     }
@@ -288,6 +297,7 @@ impl Renderer {
     }
 
     fn draw(&mut self, camera: &Camera, content: &mut FrameContent) {
+        self.upload_loaded(content.meshes());
         let vp = camera.view_projection().cast::<f32>();
         let light = camera.light_direction();
         let globals = Globals {
@@ -306,11 +316,12 @@ impl Renderer {
 
         // One buffer: opaque instances by mesh, then see-through ones far to near.
         self.staging.clear();
-        let mut ranges = [(0usize, 0usize); MESH_KINDS.len()];
-        for kind in MESH_KINDS {
+        self.ranges.clear();
+        for index in 0..content.mesh_count() {
             let start = self.staging.len();
-            self.staging.extend_from_slice(content.opaque(kind));
-            ranges[kind as usize] = (start, self.staging.len());
+            self.staging
+                .extend_from_slice(content.opaque(MeshKind::from_index(index)));
+            self.ranges.push((start, self.staging.len()));
         }
         let translucent_start = self.staging.len();
         let translucent = content.translucent_back_to_front(&camera.eye);
@@ -368,8 +379,7 @@ impl Renderer {
             pass.set_bind_group(0, &self.bind_group, &[]);
             let stride = std::mem::size_of::<Instance>() as u64;
             let draw = |pass: &mut wgpu::RenderPass, kind: MeshKind, start: usize, end: usize| {
-                if end > start {
-                    let mesh = &self.meshes[kind as usize];
+                if let Some(mesh) = self.meshes.get(kind.index()).filter(|_| end > start) {
                     pass.set_vertex_buffer(0, mesh.vertices.slice(..));
                     pass.set_vertex_buffer(
                         1,
@@ -381,9 +391,8 @@ impl Renderer {
                 }
             };
             pass.set_pipeline(&self.opaque);
-            for kind in MESH_KINDS {
-                let (start, end) = ranges[kind as usize];
-                draw(&mut pass, kind, start, end);
+            for (index, &(start, end)) in self.ranges.iter().enumerate() {
+                draw(&mut pass, MeshKind::from_index(index), start, end);
             }
             pass.set_pipeline(&self.translucent);
             for (i, kind) in self.translucent_kinds.iter().enumerate() {
@@ -440,5 +449,21 @@ impl Renderer {
         }
         self.readback.unmap();
         Ok(())
+    }
+}
+
+fn upload(device: &wgpu::Device, mesh: &Mesh) -> GpuMesh {
+    GpuMesh {
+        vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertices"),
+            contents: bytemuck::cast_slice(&mesh.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        }),
+        indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("indices"),
+            contents: bytemuck::cast_slice(&mesh.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        }),
+        count: mesh.indices.len() as u32,
     }
 }

@@ -1,15 +1,18 @@
-//! The run as solids: the robot's URDF visuals at the links' poses (forward kinematics of
+//! The run as solids: the robot's URDF visuals (primitives and mesh files) at the links' poses (forward kinematics of
 //! the plant's joint positions, which is exact for Rapier's reduced-coordinate multibody),
 //! the cannula at its simulated pose, the body wall, the registered RCM point, the tip's
 //! path so far, and a floor.
 
-use std::path::Path;
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
-use pivot_kinematics::{Chain, ChainData, LinkDescription, LinkId, Shape};
+use pivot_kinematics::{Chain, ChainData, LinkId};
 use pivot_twin::Scene;
 
+pub use crate::colour::{linear_to_srgb, srgb_to_linear};
 use crate::content::{z_onto, FrameContent, Rgba, Solid};
+use crate::mesh::Mesh;
+use crate::robot_parts::{robot_parts, Part, RobotParts};
 use crate::RenderError;
 
 /// The background as it appears in pictures (sRGB-encoded).
@@ -22,18 +25,6 @@ pub const RCM_MARKER: Rgba = [0.85, 0.05, 0.05, 1.0];
 pub const TIP_PATH: Rgba = [0.95, 0.55, 0.02, 1.0];
 pub const FLOOR: Rgba = [0.32, 0.34, 0.38, 1.0];
 pub const PEDESTAL: Rgba = [0.12, 0.13, 0.15, 1.0];
-/// A visual without a material colour.
-pub const DEFAULT_VISUAL: Rgba = [0.6, 0.6, 0.6, 1.0];
-
-/// One URDF visual on a link of the chain.
-#[derive(Clone, Debug)]
-struct Part {
-    link: LinkId,
-    /// Visual frame in the link frame.
-    local: Isometry3<f64>,
-    solid: Solid,
-    colour: Rgba,
-}
 
 /// Cannula and wall dimensions (m).
 #[derive(Clone, Copy, Debug)]
@@ -50,82 +41,25 @@ pub struct RobotView {
     chain: Chain,
     data: ChainData,
     parts: Vec<Part>,
+    /// The mesh files the parts draw, shared with every frame's content.
+    meshes: Arc<[Mesh]>,
+    warnings: Vec<String>,
     tip: LinkId,
     port: Port,
     /// Height of the floor (m): below the robot's base and the port.
     floor_z: f64,
 }
 
-/// sRGB-encoded component → linear light.
-pub fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// Linear light → sRGB-encoded, as the shader writes it.
-pub fn linear_to_srgb(c: f64) -> f64 {
-    let c = c.clamp(0.0, 1.0);
-    if c <= 0.0031308 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-fn urdf_error(path: &Path, message: impl Into<String>) -> RenderError {
-    RenderError::File {
-        path: path.display().to_string(),
-        message: message.into(),
-    }
-}
-
 impl RobotView {
-    /// The visuals of every link of the scene's chain, from its robot description, in
-    /// the URDF's order.
+    /// The visuals (or collision shapes, as the scene says) of every link of the scene's
+    /// chain, in the URDF's order, with their mesh files read.
     pub fn new(scene: &Scene) -> Result<RobotView, RenderError> {
-        let path = scene.urdf.as_path();
         let chain = scene.chain.clone();
-        let mut links: Vec<&LinkDescription> = scene.robot.links.iter().collect();
-        links.sort_by_key(|l| l.urdf_order);
-        let mut parts = Vec::new();
-        for link in links {
-            let Some(id) = chain.link(&link.name) else {
-                continue; // off the base → tip chain
-            };
-            for visual in &link.visuals {
-                let solid = match &visual.shape {
-                    Shape::Box { size } => Solid::Box { size: *size },
-                    Shape::Cylinder { radius, length } => Solid::Cylinder {
-                        radius: *radius,
-                        length: *length,
-                    },
-                    Shape::Capsule { radius, length } => Solid::Cylinder {
-                        radius: *radius,
-                        length: *length + 2.0 * radius,
-                    },
-                    Shape::Sphere { radius } => Solid::Sphere { radius: *radius },
-                    Shape::Mesh { filename } => {
-                        return Err(urdf_error(
-                            path,
-                            format!(
-                                "link {}: mesh visuals ({filename}) are not drawn yet; \
-                                 use boxes, cylinders or spheres",
-                                link.name
-                            ),
-                        ))
-                    }
-                };
-                parts.push(Part {
-                    link: id,
-                    local: visual.origin,
-                    solid,
-                    colour: visual.rgba.as_ref().map_or(DEFAULT_VISUAL, colour),
-                });
-            }
-        }
+        let RobotParts {
+            parts,
+            meshes,
+            warnings,
+        } = robot_parts(scene)?;
         let rotation = z_onto(&scene.port_axis);
         let port = match &scene.physics {
             Some(p) => {
@@ -149,12 +83,34 @@ impl RobotView {
         let floor_z = (port.rest.translation.z - 0.25).min(0.0);
         Ok(RobotView {
             floor_z,
+            meshes,
+            warnings,
             data: chain.new_data(),
             tip: chain.tip(),
             chain,
             parts,
             port,
         })
+    }
+
+    /// Solids drawn for the robot (a capsule counts three: a cylinder and two spheres).
+    pub fn part_count(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Mesh files read (each once, however many links name it).
+    pub fn mesh_count(&self) -> usize {
+        self.meshes.len()
+    }
+
+    /// Triangles of the mesh files read.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.indices.len() / 3).sum()
+    }
+
+    /// Mesh files that could not be read and were replaced by collision shapes.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Puts the robot at `q` (forward kinematics, once per frame).
@@ -177,6 +133,7 @@ impl RobotView {
         tip_path: &[Point3<f64>],
     ) {
         content.clear();
+        content.set_meshes(&self.meshes);
         let floor = self.floor_z;
         content.solid(
             &Isometry3::translation(0.0, 0.0, floor - 0.005),
@@ -225,15 +182,6 @@ impl RobotView {
             content.rod(&w[0], &w[1], 0.0012, true, TIP_PATH);
         }
     }
-}
-
-fn colour(rgba: &[f64; 4]) -> Rgba {
-    [
-        srgb_to_linear(rgba[0]) as f32,
-        srgb_to_linear(rgba[1]) as f32,
-        srgb_to_linear(rgba[2]) as f32,
-        rgba[3] as f32,
-    ]
 }
 
 fn isometry(m: &nalgebra::IsometryMatrix3<f64>) -> Isometry3<f64> {

@@ -18,7 +18,7 @@ const URDF: &str = r#"<?xml version="1.0"?>
       <inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/>
     </inertial>
     <collision><geometry><cylinder radius="0.05" length="0.4"/></geometry></collision>
-    <collision><geometry><mesh filename="arm.stl"/></geometry></collision>
+    <collision><geometry><mesh filename="arm.stl" scale="0.001 0.001 0.002"/></geometry></collision>
     <visual>
       <origin xyz="0 0 0.2" rpy="0 0 0"/>
       <geometry><capsule radius="0.02" length="0.3"/></geometry>
@@ -93,7 +93,8 @@ fn links_and_joints_carry_what_the_urdf_writes() {
     assert_eq!(
         arm.collisions[1].1,
         Shape::Mesh {
-            filename: "arm.stl".into()
+            filename: "arm.stl".into(),
+            scale: nalgebra::Vector3::new(0.001, 0.001, 0.002),
         }
     );
     // Colours: the visual's own, a named material's, none.

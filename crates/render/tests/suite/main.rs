@@ -2,4 +2,5 @@
 
 mod mesh_files;
 mod pixels;
+mod urdf_meshes;
 mod video;

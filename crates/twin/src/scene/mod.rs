@@ -24,4 +24,4 @@ pub use limits::DEFAULT_ACCELERATION;
 pub use pivot_control::MAX_LOOK_AHEAD;
 pub use resolve::Scene;
 pub use safety::{DEFAULT_INSERTION_DECELERATION_M_S2, DEFAULT_INSERTION_MARGIN_M};
-pub use video::{CameraSettings, VideoSettings};
+pub use video::{CameraSettings, DrawnGeometry, MissingMesh, VideoSettings};

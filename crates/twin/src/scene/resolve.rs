@@ -57,6 +57,8 @@ pub struct Scene {
     pub physics: Option<PhysicsSetup>,
     /// The URDF file the chain was read from.
     pub urdf: PathBuf,
+    /// Where the URDF's `package://` files are looked for first (`robot.package_paths`).
+    pub package_paths: Vec<PathBuf>,
     /// The port axis: the shaft's direction at the start (unit, base frame).
     pub port_axis: Vector3<f64>,
     pub video: VideoSettings,
@@ -271,6 +273,7 @@ fn resolve(path: &Path, file: SceneFile, at: &Locator) -> Result<Scene, SceneErr
         out_dir,
         physics,
         urdf,
+        package_paths: r.package_paths.iter().map(|p| dir.join(p)).collect(),
         port_axis: axis,
         video,
         rcm_watch,

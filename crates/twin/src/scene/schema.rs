@@ -145,6 +145,10 @@ pub struct RobotSection {
     pub tip: String,
     /// Start configuration (rad or m), chain order.
     pub initial_q: Vec<f64>,
+    /// Folders searched for the URDF's `package://` mesh files, relative to the scene
+    /// file (after these: the URDF's folder and its parents).
+    #[serde(default)]
+    pub package_paths: Vec<String>,
 }
 
 /// The registered trocar point, as the controller knows it, and (physics plant) the
@@ -369,6 +373,11 @@ pub struct VideoSection {
     pub bitrate_bps: u32,
     /// A status line in each frame: time, task scales, RCM error, saturation, e-stop.
     pub hud: bool,
+    /// The robot's geometry drawn: its URDF visuals, or the collision shapes the physics
+    /// plant collides.
+    pub robot: DrawnGeometry,
+    /// What a visual whose mesh file cannot be read does to the video.
+    pub missing_mesh: MissingMesh,
     pub camera: CameraSection,
 }
 
@@ -380,9 +389,31 @@ impl Default for VideoSection {
             msaa: 4,
             bitrate_bps: 6_000_000,
             hud: true,
+            robot: DrawnGeometry::default(),
+            missing_mesh: MissingMesh::default(),
             camera: CameraSection::default(),
         }
     }
+}
+
+/// Which of a link's URDF geometry a picture shows.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DrawnGeometry {
+    #[default]
+    Visual,
+    Collision,
+}
+
+/// A visual mesh file that is missing or unreadable.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MissingMesh {
+    /// The video is refused, naming the URDF line.
+    #[default]
+    Error,
+    /// A warning, and the link's collision shapes drawn in its place.
+    Collision,
 }
 
 /// What a camera without `eye_m` and `target_m` frames.

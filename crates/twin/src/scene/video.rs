@@ -5,6 +5,7 @@ use nalgebra::{Point3, Vector3};
 
 use super::locate::{finite3, Locator};
 use super::schema::{CameraSection, CameraView, VideoSection};
+pub use super::schema::{DrawnGeometry, MissingMesh};
 use super::SceneError;
 
 /// How a run is rendered.
@@ -20,6 +21,8 @@ pub struct VideoSettings {
     pub bitrate_bps: u32,
     /// Burn a status line into each frame.
     pub hud: bool,
+    pub robot: DrawnGeometry,
+    pub missing_mesh: MissingMesh,
     pub camera: CameraSettings,
 }
 
@@ -93,6 +96,8 @@ pub(super) fn video_settings(
         msaa: v.msaa,
         bitrate_bps: v.bitrate_bps,
         hud: v.hud,
+        robot: v.robot,
+        missing_mesh: v.missing_mesh,
         camera,
     })
 }
