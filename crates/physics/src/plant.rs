@@ -103,15 +103,18 @@ fn motor_axis(motion: JointMotion) -> JointAxis {
     }
 }
 
-/// The collider of a URDF collision shape; meshes and capsules are not simulated (none in
-/// our models).
+/// The collider of a URDF collision shape; meshes are not simulated (the bundled robots
+/// carry fitted capsules). A cylinder is simulated as the capsule of its radius and
+/// length (its ends rounded), which is cheaper to collide.
 fn collider(shape: &Shape) -> Option<ColliderBuilder> {
     Some(match shape {
-        // Parry's cylinders run along y, URDF's along z.
-        Shape::Cylinder { radius, length } => ColliderBuilder::capsule_y(length / 2.0, *radius),
+        // Parry's capsules run along y, URDF's shapes along z.
+        Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+            ColliderBuilder::capsule_y(length / 2.0, *radius)
+        }
         Shape::Sphere { radius } => ColliderBuilder::ball(*radius),
         Shape::Box { size } => ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
-        Shape::Capsule { .. } | Shape::Mesh { .. } => return None,
+        Shape::Mesh { .. } => return None,
     })
 }
 
@@ -253,7 +256,7 @@ impl RobotPlant {
                         continue;
                     };
                     let mut frame = link_body[l].1 * origin;
-                    if matches!(shape, Shape::Cylinder { .. }) {
+                    if matches!(shape, Shape::Cylinder { .. } | Shape::Capsule { .. }) {
                         frame *= nalgebra::UnitQuaternion::from_axis_angle(
                             &Vector3::x_axis(),
                             std::f64::consts::FRAC_PI_2,
