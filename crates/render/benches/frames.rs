@@ -1,7 +1,8 @@
 //! Frames per second of `pivot run --video` at 1280×720: rendering (with and without 4×
 //! MSAA), H.264 encoding alone, and both together as the recorder runs them (render on this
 //! thread, encode on the writer's), each per frame. The robot moves every frame and the tip
-//! path holds 300 segments, as at the end of a 10 s run at 30 fps.
+//! path holds 300 segments, as at the end of a 10 s run at 30 fps. The robot is drawn with
+//! Kinova's meshes and, side by side, as primitives (its collision capsules).
 
 use std::path::{Path, PathBuf};
 
@@ -21,9 +22,14 @@ const FORMAT: VideoFormat = VideoFormat {
     bitrate_bps: 6_000_000,
 };
 
-fn scene() -> Scene {
+/// `robot`: "visual" (Kinova's meshes) or "collision" (capsules).
+fn scene(robot: &str) -> Scene {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
-    Scene::load(&path, &["plant=\"ideal\"".to_string()]).unwrap()
+    let set = [
+        "plant=\"ideal\"".to_string(),
+        format!("video.robot=\"{robot}\""),
+    ];
+    Scene::load(&path, &set).unwrap()
 }
 
 /// A pose per frame: the start pose with every joint swinging.
@@ -46,8 +52,8 @@ struct Bench {
 }
 
 impl Bench {
-    fn new() -> Bench {
-        let scene = scene();
+    fn new(robot: &str) -> Bench {
+        let scene = scene(robot);
         let mut view = RobotView::new(&scene).unwrap();
         let path = (0..301)
             .map(|k| {
@@ -88,18 +94,26 @@ fn frames(c: &mut Criterion) {
     std::fs::create_dir_all(&out).unwrap();
     let mut group = c.benchmark_group("frame_1280x720");
     group.sample_size(30);
-    let mut bench = Bench::new();
+    let mut bench = Bench::new("visual");
+    let mut primitives = Bench::new("collision");
     eprintln!("adapter: {}", Gpu::headless().unwrap().adapter);
     let mut rgba = Vec::new();
     for msaa in [1, 4] {
         let mut r = renderer(msaa);
-        group.bench_function(format!("render msaa{msaa}"), |b| {
+        group.bench_function(format!("render msaa{msaa}, meshes"), |b| {
             b.iter(|| {
                 let camera = bench.camera.clone();
                 r.render(&camera, bench.next(), &mut rgba).unwrap()
             })
         });
     }
+    let mut r = renderer(4);
+    group.bench_function("render msaa4, primitives", |b| {
+        b.iter(|| {
+            let camera = primitives.camera.clone();
+            r.render(&camera, primitives.next(), &mut rgba).unwrap()
+        })
+    });
 
     // Encoding alone, on 30 different pictures in turn.
     let mut r = renderer(4);
@@ -122,16 +136,18 @@ fn frames(c: &mut Criterion) {
     encoder.finish().unwrap();
 
     // What the recorder does: render here, encode on the writer's thread.
-    let mut writer = Mp4Writer::create(&out.join("pipeline.mp4"), FORMAT).unwrap();
-    group.bench_function("render msaa4 + encode (recorder)", |b| {
-        b.iter(|| {
-            let mut frame = writer.buffer();
-            let camera = bench.camera.clone();
-            r.render(&camera, bench.next(), &mut frame).unwrap();
-            writer.push(frame).unwrap()
-        })
-    });
-    writer.finish().unwrap();
+    for (name, robot) in [("meshes", &mut bench), ("primitives", &mut primitives)] {
+        let mut writer = Mp4Writer::create(&out.join(format!("{name}.mp4")), FORMAT).unwrap();
+        group.bench_function(format!("render msaa4 + encode (recorder), {name}"), |b| {
+            b.iter(|| {
+                let mut frame = writer.buffer();
+                let camera = robot.camera.clone();
+                r.render(&camera, robot.next(), &mut frame).unwrap();
+                writer.push(frame).unwrap()
+            })
+        });
+        writer.finish().unwrap();
+    }
     group.finish();
     let _ = std::fs::remove_dir_all(Path::new(&out));
 }

@@ -17,7 +17,7 @@ impl MeshKind {
     pub const CYLINDER: MeshKind = MeshKind(0);
     pub const SPHERE: MeshKind = MeshKind(1);
     pub const CUBE: MeshKind = MeshKind(2);
-    /// A coarse cylinder for thin things a few pixels wide (the tip path).
+    /// A coarse open tube for thin things a few pixels wide (the tip path).
     pub const ROD: MeshKind = MeshKind(3);
     /// How many unit primitives come before the loaded meshes.
     pub const PRIMITIVES: usize = 4;

@@ -28,6 +28,14 @@ impl Mesh {
     /// Side and both caps, `segments` around; caps have their own vertices so that the
     /// edge stays sharp.
     pub fn cylinder(segments: u32) -> Mesh {
+        let mut m = Mesh::tube(segments);
+        m.add_caps(segments);
+        m
+    }
+
+    /// A cylinder's side alone, open at both ends: for rods a few pixels wide laid end to
+    /// end, whose caps no picture shows (half the triangles of [`Mesh::cylinder`]).
+    pub fn tube(segments: u32) -> Mesh {
         let mut m = Mesh::default();
         let ring = |i: u32| {
             let a = std::f32::consts::TAU * i as f32 / segments as f32;
@@ -43,6 +51,15 @@ impl Mesh {
             let (a0, a1, b0, b1) = (2 * i, 2 * i + 1, 2 * j, 2 * j + 1);
             m.indices.extend_from_slice(&[a0, b0, b1, a0, b1, a1]);
         }
+        m
+    }
+
+    fn add_caps(&mut self, segments: u32) {
+        let m = self;
+        let ring = |i: u32| {
+            let a = std::f32::consts::TAU * i as f32 / segments as f32;
+            (a.cos(), a.sin())
+        };
         for (z, nz) in [(-0.5f32, -1.0f32), (0.5, 1.0)] {
             let centre = m.vertex([0.0, 0.0, z], [0.0, 0.0, nz]);
             let first = m.vertices.len() as u32;
@@ -59,7 +76,6 @@ impl Mesh {
                 }
             }
         }
-        m
     }
 
     /// A UV sphere with `rings` bands from pole to pole and `segments` around.

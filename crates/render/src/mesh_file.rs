@@ -153,3 +153,49 @@ pub fn smooth(positions: Vec<[f32; 3]>, triangles: &[[u32; 3]]) -> Mesh {
         indices: triangles.iter().flatten().copied().collect(),
     }
 }
+
+/// `mesh` with as few triangles as keep its surface about `tolerance_m` from the original
+/// (meshoptimizer's edge collapse with its quadric error estimate, absolute; the file's
+/// vertices stay where they are, and on Kinova's meshes none ends farther than 1.5× the
+/// tolerance from the simplified surface), normals recomputed. A software renderer's cost
+/// goes with the triangle count; a tolerance below a pixel's footprint changes no picture.
+/// 0 leaves the mesh as it is.
+pub fn simplified(mesh: &Mesh, tolerance_m: f64) -> Mesh {
+    if tolerance_m <= 0.0 || mesh.indices.is_empty() {
+        return mesh.clone();
+    }
+    let positions: Vec<[f32; 3]> = mesh.vertices.iter().map(|v| v.position).collect();
+    let adapter = match meshopt::VertexDataAdapter::new(
+        bytemuck::cast_slice(&positions),
+        std::mem::size_of::<[f32; 3]>(),
+        0,
+    ) {
+        Ok(a) => a,
+        Err(_) => return mesh.clone(),
+    };
+    let indices = meshopt::simplify(
+        &mesh.indices,
+        &adapter,
+        0,
+        tolerance_m as f32,
+        meshopt::SimplifyOptions::ErrorAbsolute | meshopt::SimplifyOptions::LockBorder,
+        None,
+    );
+    // Keep only the vertices the simplified triangles use.
+    let mut remap = vec![u32::MAX; positions.len()];
+    let mut kept = Vec::new();
+    let triangles: Vec<[u32; 3]> = indices
+        .chunks_exact(3)
+        .map(|t| {
+            [t[0], t[1], t[2]].map(|i| {
+                let slot = &mut remap[i as usize];
+                if *slot == u32::MAX {
+                    *slot = kept.len() as u32;
+                    kept.push(positions[i as usize]);
+                }
+                *slot
+            })
+        })
+        .collect();
+    smooth(kept, &triangles)
+}

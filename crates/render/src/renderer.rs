@@ -187,7 +187,7 @@ impl Renderer {
             Mesh::cylinder(40),
             Mesh::sphere(16, 32),
             Mesh::cube(),
-            Mesh::cylinder(8),
+            Mesh::tube(8),
         ]
         .iter()
         .map(|m| upload(device, m))
@@ -391,8 +391,12 @@ impl Renderer {
                 }
             };
             pass.set_pipeline(&self.opaque);
-            for (index, &(start, end)) in self.ranges.iter().enumerate() {
-                draw(&mut pass, MeshKind::from_index(index), start, end);
+            // The robot's meshes first: what they hide of the floor is then never shaded.
+            let order = (MeshKind::PRIMITIVES..self.ranges.len()).chain(0..MeshKind::PRIMITIVES);
+            for index in order {
+                if let Some(&(start, end)) = self.ranges.get(index) {
+                    draw(&mut pass, MeshKind::from_index(index), start, end);
+                }
             }
             pass.set_pipeline(&self.translucent);
             for (i, kind) in self.translucent_kinds.iter().enumerate() {

@@ -16,7 +16,7 @@ use pivot_twin::Scene;
 use crate::colour::srgb_to_linear;
 use crate::content::{MeshKind, Rgba, Solid};
 use crate::mesh::Mesh;
-use crate::mesh_file::{read_stl, MeshSearch, MAX_TRIANGLES};
+use crate::mesh_file::{read_stl, simplified, MeshSearch, MAX_TRIANGLES};
 use crate::RenderError;
 
 /// A visual without a material colour.
@@ -52,6 +52,8 @@ struct MeshLoader<'a> {
     index: HashMap<PathBuf, MeshKind>,
     meshes: Vec<Mesh>,
     triangles: u64,
+    /// Drawn meshes are simplified to this distance from the file's surface (m).
+    tolerance_m: f64,
 }
 
 impl MeshLoader<'_> {
@@ -62,10 +64,12 @@ impl MeshLoader<'_> {
             return Ok(kind);
         }
         let mesh = read_stl(&path, scale).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mesh = simplified(&mesh, self.tolerance_m);
         self.triangles += mesh.indices.len() as u64 / 3;
         if self.triangles > MAX_TRIANGLES {
             return Err(format!(
-                "the robot's meshes pass {MAX_TRIANGLES} triangles in all (decimate them)"
+                "the robot's meshes pass {MAX_TRIANGLES} triangles in all (raise \
+                 video.mesh_tolerance_m or decimate them)"
             ));
         }
         let kind = MeshKind::loaded(self.meshes.len());
@@ -100,6 +104,7 @@ pub(crate) fn robot_parts(scene: &Scene) -> Result<RobotParts, RenderError> {
         index: HashMap::new(),
         meshes: Vec::new(),
         triangles: 0,
+        tolerance_m: scene.video.mesh_tolerance_m,
     };
     let mut links: Vec<&LinkDescription> = scene.robot.links.iter().collect();
     links.sort_by_key(|l| l.urdf_order);

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use pivot_render::mesh_file::{read_stl, MeshSearch, MAX_TRIANGLES};
+use pivot_render::mesh_file::{read_stl, simplified, MeshSearch, MAX_TRIANGLES};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pivot-mesh-{}-{name}", std::process::id()));
@@ -176,4 +176,79 @@ fn mesh_filenames_resolve_as_urdf_tools_resolve_them() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Distance from `p` to the triangle (a, b, c): the closest point by the triangle's
+/// regions (its face, an edge, a corner).
+fn point_triangle_distance(
+    p: Vector3<f64>,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    c: Vector3<f64>,
+) -> f64 {
+    let n = (b - a).cross(&(c - a));
+    if n.norm() < 1e-18 {
+        return [(a, b), (b, c), (c, a)]
+            .iter()
+            .map(|&(u, v)| point_segment_distance(p, u, v))
+            .fold(f64::INFINITY, f64::min);
+    }
+    let n = n.normalize();
+    let q = p - n * (p - a).dot(&n);
+    let inside = [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(u, v)| (v - u).cross(&(q - u)).dot(&n) >= 0.0);
+    if inside {
+        return (p - q).norm();
+    }
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .map(|&(u, v)| point_segment_distance(p, u, v))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn point_segment_distance(p: Vector3<f64>, a: Vector3<f64>, b: Vector3<f64>) -> f64 {
+    let d = b - a;
+    let t = ((p - a).dot(&d) / d.norm_squared().max(1e-30)).clamp(0.0, 1.0);
+    (p - (a + d * t)).norm()
+}
+
+/// Simplified for drawing, Kinova's shoulder keeps its surface: 300 of its vertices lie
+/// within twice the tolerance of the simplified triangles, which are far fewer.
+#[test]
+fn simplified_meshes_stay_within_their_tolerance_of_the_file() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/robots/kinova-gen3/7dof/meshes/shoulder_link.STL");
+    let full = read_stl(&file, &Vector3::repeat(1.0)).unwrap();
+    let tolerance = 1e-3;
+    let coarse = simplified(&full, tolerance);
+    let (n_full, n_coarse) = (full.indices.len() / 3, coarse.indices.len() / 3);
+    assert!(n_coarse * 4 < n_full, "{n_coarse} of {n_full} triangles");
+    let v = |m: &pivot_render::mesh::Mesh, i: u32| {
+        Vector3::from(m.vertices[i as usize].position).cast::<f64>()
+    };
+    let mut worst = 0.0f64;
+    let step = full.vertices.len() / 300;
+    for k in (0..full.vertices.len()).step_by(step.max(1)) {
+        let p = v(&full, k as u32);
+        let d = coarse
+            .indices
+            .chunks_exact(3)
+            .map(|t| {
+                point_triangle_distance(p, v(&coarse, t[0]), v(&coarse, t[1]), v(&coarse, t[2]))
+            })
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(d);
+    }
+    eprintln!("shoulder: {n_coarse} of {n_full} triangles, worst sampled vertex {worst:.2e} m off");
+    assert!(
+        worst <= 2.0 * tolerance,
+        "a vertex {worst} m from the simplified surface"
+    );
+    // Every normal stays a unit vector; tolerance 0 is the file as it is.
+    assert!(coarse
+        .vertices
+        .iter()
+        .all(|x| (Vector3::from(x.normal).norm() - 1.0).abs() < 1e-5));
+    assert_eq!(simplified(&full, 0.0).indices, full.indices);
 }

@@ -61,7 +61,18 @@ fn the_bundled_gen3_draws_kinovas_meshes_read_once_each() {
     assert!(view.warnings().is_empty());
     // Base and seven links, each its own file; the instrument is primitives.
     assert_eq!(view.mesh_count(), 8);
-    assert!(view.triangle_count() > 80_000, "{}", view.triangle_count());
+    let exact = RobotView::new(&scene(&urdf, &["video.mesh_tolerance_m=0"])).unwrap();
+    assert_eq!(
+        exact.triangle_count(),
+        90_354,
+        "Kinova's triangles, as in the files"
+    );
+    eprintln!(
+        "drawn: {} triangles of {} (half a pixel at the target)",
+        view.triangle_count(),
+        exact.triangle_count()
+    );
+    assert!(view.triangle_count() < exact.triangle_count() / 2);
 }
 
 #[test]
@@ -131,4 +142,27 @@ fn the_collision_geometry_is_drawn_on_request() {
     assert_eq!(view.mesh_count(), 0);
     // Eight arm capsules of three solids each, and the instrument's four cylinders.
     assert_eq!(view.part_count(), 8 * 3 + 4);
+}
+
+/// Unset, the drawing tolerance is half a pixel's side at the camera's target (pinhole:
+/// 2 d tan(fov/2) / height per pixel); set, it is kept; out of range, refused at its key.
+#[test]
+fn the_mesh_tolerance_defaults_to_half_a_pixel_at_the_target() {
+    let urdf = repository().join("assets/robots/gen3_7dof_instrument.urdf");
+    let s = scene(&urdf, &[]);
+    let c = &s.video.camera;
+    let pixel = 2.0 * (c.target - c.eye).norm() * (c.fov_y_rad / 2.0).tan() / s.video.height as f64;
+    assert!((s.video.mesh_tolerance_m - pixel / 2.0).abs() < 1e-15);
+    assert_eq!(
+        scene(&urdf, &["video.mesh_tolerance_m=0.003"])
+            .video
+            .mesh_tolerance_m,
+        0.003
+    );
+    let path = repository().join("scenes/paper-velocity.toml");
+    for bad in ["-0.001", "0.5", "nan"] {
+        let set = [format!("video.mesh_tolerance_m={bad}")];
+        let err = Scene::load(&path, &set).err().unwrap().to_string();
+        assert!(err.contains("video.mesh_tolerance_m"), "{bad}: {err}");
+    }
 }

@@ -378,6 +378,10 @@ pub struct VideoSection {
     pub robot: DrawnGeometry,
     /// What a visual whose mesh file cannot be read does to the video.
     pub missing_mesh: MissingMesh,
+    /// How far a drawn mesh may depart from its file's surface (m): meshes are simplified
+    /// to that tolerance for drawing (0 draws them as they are). The physics never sees it.
+    /// Default: half a pixel's footprint at the camera's target, within 0.1–2 mm.
+    pub mesh_tolerance_m: Option<f64>,
     pub camera: CameraSection,
 }
 
@@ -391,6 +395,7 @@ impl Default for VideoSection {
             hud: true,
             robot: DrawnGeometry::default(),
             missing_mesh: MissingMesh::default(),
+            mesh_tolerance_m: None,
             camera: CameraSection::default(),
         }
     }

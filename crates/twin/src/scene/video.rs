@@ -23,6 +23,8 @@ pub struct VideoSettings {
     pub hud: bool,
     pub robot: DrawnGeometry,
     pub missing_mesh: MissingMesh,
+    /// Drawn meshes are simplified to this distance from their files' surfaces (m).
+    pub mesh_tolerance_m: f64,
     pub camera: CameraSettings,
 }
 
@@ -89,6 +91,16 @@ pub(super) fn video_settings(
     }
     let aspect = f64::from(width) / f64::from(height);
     let camera = camera(&v.camera, aspect, robot, port, at)?;
+    let mesh_tolerance_m = match v.mesh_tolerance_m {
+        Some(t) if t.is_finite() && (0.0..=0.05).contains(&t) => t,
+        Some(t) => {
+            return Err(at.error(
+                "video.mesh_tolerance_m",
+                format!("{t} m: use 0 (as drawn in the file) up to 0.05 m"),
+            ))
+        }
+        None => half_pixel_at_target(&camera, height),
+    };
     Ok(VideoSettings {
         fps,
         width,
@@ -98,8 +110,17 @@ pub(super) fn video_settings(
         hud: v.hud,
         robot: v.robot,
         missing_mesh: v.missing_mesh,
+        mesh_tolerance_m,
         camera,
     })
+}
+
+/// Half the side of a pixel at the camera's target (m), within 0.1–2 mm: the simplified
+/// meshes differ from their files by less than a pixel where the picture looks.
+fn half_pixel_at_target(camera: &CameraSettings, height: u32) -> f64 {
+    let distance = (camera.target - camera.eye).norm();
+    let pixel = 2.0 * distance * (camera.fov_y_rad / 2.0).tan() / f64::from(height);
+    (pixel / 2.0).clamp(1e-4, 2e-3)
 }
 
 /// The camera: as the scene places it, or framing what its view names at `aspect`
