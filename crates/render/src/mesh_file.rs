@@ -109,9 +109,21 @@ fn check_size(reader: &mut (impl Read + Seek), bytes: u64) -> Result<(), String>
         .map_err(|e| e.to_string())?;
     reader.rewind().map_err(|e| e.to_string())?;
     let n = head.len();
-    let ascii = head[..n.min(5)].eq_ignore_ascii_case(b"solid");
-    if n == 84 && !ascii {
-        let count = u32::from_le_bytes([head[80], head[81], head[82], head[83]]) as u64;
+    // Binary files may begin "solid" too (CAD exporters write the part's name): text
+    // has no NUL bytes, and a binary file's size matches its count.
+    let count = (n == 84).then(|| u32::from_le_bytes([head[80], head[81], head[82], head[83]]));
+    let binary_sized = count.is_some_and(|c| bytes == 84 + 50 * c as u64);
+    let ascii = head[..n.min(5)].eq_ignore_ascii_case(b"solid")
+        && !head.contains(&0)
+        && !binary_sized;
+    if n < 84 && !ascii {
+        return Err(format!(
+            "{bytes} bytes: not an STL file (shorter than a binary STL's 84-byte header, and \
+             not ASCII): no triangles"
+        ));
+    }
+    if let (false, Some(count)) = (ascii, count) {
+        let count = count as u64;
         if count > MAX_TRIANGLES {
             return Err(format!(
                 "{count} triangles: more than {MAX_TRIANGLES} cannot be drawn (decimate it)"

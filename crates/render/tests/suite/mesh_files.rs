@@ -128,6 +128,15 @@ fn bad_mesh_files_are_refused_with_a_reason() {
     assert!(refused("short.stl", &short).contains("cut short"));
     let no_faces = binary_stl(&[]);
     assert!(refused("none.stl", &no_faces).contains("no triangles"));
+    // A binary header may begin "solid" (CAD exporters write the part's name there): the
+    // huge one is still refused from its count, and a true one still reads.
+    huge[..10].copy_from_slice(b"solid part");
+    let e = refused("solid-huge.stl", &huge);
+    assert!(e.contains(&MAX_TRIANGLES.to_string()), "{e}");
+    let mut named = binary_stl(&octahedron());
+    named[..10].copy_from_slice(b"solid part");
+    std::fs::write(dir.join("named.stl"), &named).unwrap();
+    assert_octahedron(&read_stl(&dir.join("named.stl"), &one).unwrap(), [1.0; 3]);
     let e = read_stl(&dir.join("missing.stl"), &one).unwrap_err();
     assert!(e.contains("cannot read"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);

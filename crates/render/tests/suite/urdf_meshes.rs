@@ -78,6 +78,10 @@ fn the_bundled_gen3_draws_kinovas_meshes_read_once_each() {
 #[test]
 fn an_unreadable_mesh_is_refused_at_the_urdf_line_that_names_it() {
     let dir = scratch("refused");
+    // Kinova ships an end_effector_link.STL of 80 bytes and nothing else (no link of
+    // theirs draws it).
+    let empty = repository().join("assets/robots/kinova-gen3/7dof/meshes/end_effector_link.STL");
+    let empty = empty.canonicalize().unwrap().display().to_string();
     std::fs::write(dir.join("empty.STL"), b"").unwrap();
     std::fs::write(dir.join("notes.STL"), b"these are not triangles").unwrap();
     // A binary STL header that promises 10^7 triangles (500 MB) and holds none.
@@ -86,7 +90,8 @@ fn an_unreadable_mesh_is_refused_at_the_urdf_line_that_names_it() {
     std::fs::write(dir.join("huge.STL"), huge).unwrap();
     for (file, why) in [
         ("missing.STL", "no file"),
-        ("empty.STL", "empty"),
+        ("empty.STL", "the file is empty"),
+        (empty.as_str(), "no triangles"),
         ("notes.STL", "not an STL"),
         ("huge.STL", "10000000 triangles"),
     ] {
