@@ -113,9 +113,8 @@ fn check_size(reader: &mut (impl Read + Seek), bytes: u64) -> Result<(), String>
     // has no NUL bytes, and a binary file's size matches its count.
     let count = (n == 84).then(|| u32::from_le_bytes([head[80], head[81], head[82], head[83]]));
     let binary_sized = count.is_some_and(|c| bytes == 84 + 50 * c as u64);
-    let ascii = head[..n.min(5)].eq_ignore_ascii_case(b"solid")
-        && !head.contains(&0)
-        && !binary_sized;
+    let ascii =
+        head[..n.min(5)].eq_ignore_ascii_case(b"solid") && !head.contains(&0) && !binary_sized;
     if n < 84 && !ascii {
         return Err(format!(
             "{bytes} bytes: not an STL file (shorter than a binary STL's 84-byte header, and \
