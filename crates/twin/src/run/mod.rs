@@ -43,6 +43,9 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(usize, usize)>,
     /// Watches every period (a video recorder); its error stops the run.
     pub observer: Option<&'a mut dyn Observer>,
+    /// Gets every period's record beside log.csv (an MCAP recording); its error stops
+    /// the run.
+    pub sink: Option<&'a mut dyn observe::PeriodSink>,
     /// A live input (tele-operation) in place of the scene's `[input]`.
     pub live: Option<&'a mut dyn LiveInput>,
     /// Run each period at its wall-clock time (start + k T) instead of as fast as possible.
@@ -118,7 +121,7 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
         position_rad: p.position_tolerance_rad,
         velocity: p.velocity_tolerance,
     });
-    let mut files = outputs::Files::open(scene, &options, tolerances.is_some())?;
+    let mut files = outputs::Files::open(scene, &mut options, tolerances.is_some())?;
     let mut trace = Trace::new(TraceConfig {
         limits: scene.limits.clone(),
         steps: scene.steps,

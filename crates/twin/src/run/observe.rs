@@ -1,5 +1,6 @@
-//! A hook for whoever watches a run period by period (the video recorder): it sees what
-//! really happened, after the plant has stepped, and may stop the run with a message.
+//! Hooks for whoever watches a run period by period: an observer (the video recorder)
+//! sees what really happened, after the plant has stepped, and may stop the run with a
+//! message; a period sink (a recording) gets every period's full record.
 
 use nalgebra::Isometry3;
 
@@ -37,4 +38,17 @@ pub struct Status {
 pub trait Observer {
     fn period(&mut self, state: &PeriodState) -> Result<(), String>;
     fn finish(&mut self) -> Result<(), String>;
+}
+
+/// Receives every period's full record as log.csv does, before a bounded trace thins its
+/// rows (an MCAP recording): the trace's last row is the period, `cannula` the plant's
+/// cannula pose when it simulates one. Its error stops the run.
+pub trait PeriodSink {
+    fn period(
+        &mut self,
+        trace: &crate::record::trace::Trace,
+        cannula: Option<&Isometry3<f64>>,
+    ) -> Result<(), String>;
+    /// Makes what was written so far readable (also when the run is cut short).
+    fn flush(&mut self) -> Result<(), String>;
 }

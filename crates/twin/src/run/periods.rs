@@ -219,10 +219,10 @@ fn record(
         return Ok(Some((StopKind::NonFinite, why)));
     }
     trace.push(t, report, verdict, solve_us);
-    if let Some(truth) = truth {
-        trace.push_truth(&truth);
+    if let Some(truth) = &truth {
+        trace.push_truth(truth);
     }
-    files.record(trace, t, solve_us)?;
+    files.record(trace, (t, solve_us), truth.as_ref().map(|t| &t.cannula))?;
     trace.settle();
     Ok(None)
 }
