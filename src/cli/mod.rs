@@ -3,6 +3,7 @@
 mod campaign;
 mod kinematics;
 mod numbers;
+mod recording;
 mod scene;
 mod solve;
 mod teleop;

@@ -10,6 +10,7 @@ use pivot_twin::record::assertions::TASK_NAMES;
 use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{RunOptions, RunResult, Scene, Summary};
 
+use super::recording;
 use super::video::{self, VideoArgs};
 use super::{input_error, CliError};
 
@@ -28,6 +29,9 @@ pub struct RunArgs {
     quiet: bool,
     #[command(flatten)]
     video: VideoArgs,
+    /// Also record the run as MCAP (ROS 2 messages: Foxglove, Lichtblick, ros2 bag).
+    #[arg(long, value_name = "FILE.mcap")]
+    mcap: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -84,6 +88,7 @@ fn run_one(
     progress: bool,
     label: &str,
     observer: Option<&mut (dyn pivot_twin::run::observe::Observer + 'static)>,
+    sink: Option<&mut (dyn pivot_twin::run::observe::PeriodSink + 'static)>,
 ) -> Result<RunResult, CliError> {
     let bar = progress.then(|| {
         let bar = ProgressBar::new(scene.steps as u64);
@@ -114,6 +119,7 @@ fn run_one(
         progress: Some(&mut tick),
         // Each use gets its own reborrow: the run's options live shorter than the recorder.
         observer: observer.map(|o| -> &mut dyn pivot_twin::run::observe::Observer { o }),
+        sink: sink.map(|s| -> &mut dyn pivot_twin::run::observe::PeriodSink { s }),
         ..RunOptions::default()
     };
     let result = pivot_twin::run(scene, options).map_err(|e| CliError::Run(e.to_string()));
@@ -276,7 +282,21 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             false => None,
         };
         let observer = recorder.as_mut().map(|r| r.observer());
-        let result = run_one(scene, Some(dir.clone()), !args.quiet, &shown, observer)?;
+        let mcap_path = recording::path(scene, args.mcap.as_deref(), &dir, label.as_deref());
+        let mut mcap = recording::start(scene, mcap_path.as_deref())?;
+        let sink = mcap
+            .as_mut()
+            .map(|r| r as &mut (dyn pivot_twin::run::observe::PeriodSink + 'static));
+        let result = run_one(
+            scene,
+            Some(dir.clone()),
+            !args.quiet,
+            &shown,
+            observer,
+            sink,
+        );
+        recording::close(mcap, result.as_ref().ok().map(|r| &r.summary))?;
+        let result = result?;
         print_table(&result.summary, Some(&dir));
         if let Some(r) = recorder {
             r.report(scene);
@@ -328,7 +348,7 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
     }
     let mut failed = Vec::new();
     for (label, scene) in &all {
-        let result = run_one(scene, None, false, &scene.name, None)?;
+        let result = run_one(scene, None, false, &scene.name, None, None)?;
         let s = &result.summary;
         let shown = match label {
             Some(l) => format!("{} [{l}]", s.scene),

@@ -61,7 +61,7 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 
 /// The file for one run: `out.mp4`, or `out-LABEL.mp4` for a sweep's run.
 #[cfg(feature = "render")]
-fn per_run(path: &Path, label: Option<&str>, extension: bool) -> PathBuf {
+pub(super) fn per_run(path: &Path, label: Option<&str>, extension: bool) -> PathBuf {
     let Some(label) = label else {
         return path.to_path_buf();
     };

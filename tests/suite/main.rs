@@ -7,6 +7,7 @@ mod campaign;
 mod cli;
 mod common;
 mod mutations;
+mod recording;
 mod reference;
 mod regressions;
 mod scenes;

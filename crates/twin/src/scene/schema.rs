@@ -342,6 +342,8 @@ pub struct OutputsSection {
     pub plots: bool,
     /// timing.csv: each period's controller step wall time (differs between runs).
     pub timing: bool,
+    /// run.mcap: the run as an MCAP recording of ROS 2 messages (as `--mcap` writes).
+    pub mcap: bool,
     /// The angle (deg) beyond which a moving tip period counts as off direction in
     /// summary.json's `tip.off_direction_periods`.
     pub off_direction_deg: f64,
@@ -354,6 +356,7 @@ impl Default for OutputsSection {
             log: true,
             plots: true,
             timing: false,
+            mcap: false,
             off_direction_deg: crate::record::path_summary::DEFAULT_OFF_DIRECTION_DEG,
         }
     }

@@ -1,0 +1,104 @@
+"""Reads a pivot MCAP recording with the `mcap` and `mcap-ros2-support` packages (an
+independent reader of the format and of ROS 2's CDR) and checks it against the run's
+log.csv.
+
+Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut]
+Checks: every message reads; every ROS 2 message decodes; /joint_commands equals log.csv's
+q_cmd/dq_cmd and /joint_states its q_meas/dq_meas (or the command on the ideal plant) to
+the last digit; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; at every
+period /tf with /tf_static connects base_link to tool_tip_link. With --cut the file may
+end without its summary (cut by a signal) and the log may hold more rows than the file.
+Prints a JSON line of counts.
+"""
+import csv
+import json
+import sys
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+
+def read_log(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    return header, rows[1:]
+
+
+def columns(header, prefix):
+    return [i for i, h in enumerate(header) if h.startswith(prefix + ".")]
+
+
+def connected(static, moving, root="base_link", leaf="tool_tip_link"):
+    parent = dict(static)
+    parent.update(moving)
+    node, seen = leaf, set()
+    while node != root:
+        if node in seen or node not in parent:
+            return False
+        seen.add(node)
+        node = parent[node]
+    return True
+
+
+def main():
+    mcap_path, log_path = sys.argv[1], sys.argv[2]
+    cut = "--cut" in sys.argv[3:]
+    header, rows = read_log(log_path)
+    q_cmd, dq_cmd = columns(header, "q_cmd"), columns(header, "dq_cmd")
+    q_meas, dq_meas = columns(header, "q_meas"), columns(header, "dq_meas")
+    if not q_meas:
+        q_meas, dq_meas = q_cmd, dq_cmd
+    rcm = header.index("rcm_error_m")
+    measured = header.index("rcm_measured_m") if "rcm_measured_m" in header else None
+    counts = {}
+    static, per_period = {}, {}
+    states = commands = periods = 0
+    factory = DecoderFactory()
+    decoders = {}
+    with open(mcap_path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.message_encoding == "json":
+                value = json.loads(message.data)
+                if channel.topic == "/pivot/period":
+                    row = rows[periods]
+                    # Both texts are shortest round-trip forms: equal doubles, to the last digit.
+                    assert float(value["rcm_error_m"]) == float(row[rcm]), (periods, value["rcm_error_m"], row[rcm])
+                    if measured is not None:
+                        assert float(value["rcm_measured_m"]) == float(row[measured]), periods
+                    periods += 1
+                continue
+            if schema.id not in decoders:
+                decoders[schema.id] = factory.decoder_for(channel.message_encoding, schema)
+            msg = decoders[schema.id](message.data)
+            if channel.topic == "/tf_static":
+                static.update({t.child_frame_id: t.header.frame_id for t in msg.transforms})
+            elif channel.topic == "/tf":
+                links = {t.child_frame_id: t.header.frame_id for t in msg.transforms}
+                assert connected(static, links), f"/tf not connected at {message.log_time} ns"
+            elif channel.topic in ("/joint_states", "/joint_commands"):
+                k = states if channel.topic == "/joint_states" else commands
+                row = rows[k]
+                qi, dqi = (q_meas, dq_meas) if channel.topic == "/joint_states" else (q_cmd, dq_cmd)
+                want_q = [float(row[i]) for i in qi]
+                want_dq = [float(row[i]) for i in dqi]
+                assert list(msg.position) == want_q, (channel.topic, k, list(msg.position), want_q)
+                assert list(msg.velocity) == want_dq, (channel.topic, k)
+                assert message.log_time == round(float(row[0]) * 1e9), (k, message.log_time, row[0])
+                if channel.topic == "/joint_states":
+                    states += 1
+                else:
+                    commands += 1
+    assert states == commands == periods, (states, commands, periods)
+    if cut:
+        assert 0 < states <= len(rows), (states, len(rows))
+    else:
+        assert states == len(rows), (states, len(rows))
+        assert counts.get("/pivot/summary") == 1, counts
+    assert counts.get("/robot_description") == 1 and counts.get("/tf_static") == 1
+    print(json.dumps({"periods": states, "topics": counts}))
+
+
+if __name__ == "__main__":
+    main()

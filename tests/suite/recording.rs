@@ -1,0 +1,115 @@
+//! MCAP recordings read back by independent readers (`tests/python/check_mcap.py`: the
+//! `mcap` and `mcap-ros2-support` packages from PyPI, which `.ci/run` installs): every
+//! message reads, every ROS 2 message decodes, joint positions, velocities and RCM errors
+//! equal log.csv's to the last digit, the TF tree reaches the tool tip at every period; and
+//! a run stopped by SIGTERM leaves a complete, readable file.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::common::{pivot, root, scratch};
+
+/// Runs the independent reader; fails loudly when Python or its packages are missing.
+fn check_mcap(mcap: &Path, log: &Path) -> String {
+    let out = Command::new("python3")
+        .arg(root().join("tests/python/check_mcap.py"))
+        .arg(mcap)
+        .arg(log)
+        .output()
+        .expect("python3 runs (pip install mcap mcap-ros2-support)");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "check_mcap.py refused {} (pip install mcap mcap-ros2-support?): {}",
+        mcap.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text
+}
+
+#[test]
+fn an_mcap_recording_reads_back_equal_to_its_log_on_both_plants_and_levels() {
+    let dir = scratch("mcap");
+    for (scene, plant, seconds) in [
+        ("paper-velocity", "physics", "2"),
+        ("paper-acceleration", "ideal", "1"),
+    ] {
+        let out_dir = dir.join(scene);
+        let mcap = out_dir.join("run.mcap");
+        let scene_file = root().join(format!("scenes/{scene}.toml"));
+        let plant = format!("plant=\"{plant}\"");
+        let duration = format!("duration_s={seconds}");
+        let out = pivot(&[
+            "run",
+            scene_file.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--mcap",
+            mcap.to_str().unwrap(),
+            "--set",
+            &plant,
+            "--set",
+            &duration,
+            "--set",
+            "assert=[]",
+            "-q",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report = check_mcap(&mcap, &out_dir.join("log.csv"));
+        let periods = (seconds.parse::<f64>().unwrap() * 1000.0) as usize;
+        assert!(
+            report.contains(&format!("\"periods\": {periods}")),
+            "{scene}: {report}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
+    let dir = scratch("mcap-sigterm");
+    let mcap = dir.join("run.mcap");
+    let scene = root().join("scenes/paper-velocity.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .args(["--mcap", mcap.to_str().unwrap(), "-q"])
+        .args(["--set", "duration_s=600", "--set", "plant=\"ideal\""])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Under way: a few chunks written.
+    let start = Instant::now();
+    while std::fs::metadata(&mcap).map_or(0, |m| m.len()) < 1_500_000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the recording never grew"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(128 + 15),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = check_mcap(&mcap, &dir.join("log.csv"));
+    assert!(report.contains("/pivot/summary"), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
