@@ -4,11 +4,9 @@
 //! equal log.csv's to the last digit, the TF tree reaches the tool tip at every period; and
 //! a run stopped by SIGTERM leaves a complete, readable file.
 
+use crate::common::{pivot, root, scratch, send_signal, wait_for_growth};
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-use crate::common::{pivot, root, scratch};
 
 /// Runs the independent reader; fails loudly when Python or its packages are missing.
 fn check_mcap(mcap: &Path, log: &Path) -> String {
@@ -89,19 +87,8 @@ fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
         .spawn()
         .unwrap();
     // Under way: a few chunks written.
-    let start = Instant::now();
-    while std::fs::metadata(&mcap).map_or(0, |m| m.len()) < 1_500_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the recording never grew"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    wait_for_growth(&mcap, 1_500_000, 60, "the recording");
+    send_signal("TERM", &child);
     let out = child.wait_with_output().unwrap();
     assert_eq!(
         out.status.code(),

@@ -5,7 +5,7 @@
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::{root, scratch, top_level_boxes};
+use crate::common::{root, scratch, send_signal, top_level_boxes, wait_for_growth};
 use serde_json::Value;
 
 /// `pivot <command> paper-velocity <extra>` for 600 simulated seconds on the ideal plant.
@@ -21,28 +21,13 @@ fn spawn_long(command: &str, extra: &[&str]) -> Child {
         .unwrap()
 }
 
-fn send(signal: &str, child: &Child) {
-    let sent = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-}
-
 fn stop_a_run_with(signal: &str, code: i32) {
     let dir = scratch(&format!("signal-{signal}"));
     let child = spawn_long("run", &["--out", dir.to_str().unwrap(), "-q"]);
     // Wait until the run is well under way: its log has grown past its buffer.
     let log = dir.join("log.csv");
-    let start = Instant::now();
-    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 200_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the run never started"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    send(signal, &child);
+    wait_for_growth(&log, 200_000, 60, "the run");
+    send_signal(signal, &child);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(code), "{signal}: {err}");
@@ -84,7 +69,7 @@ fn sighup_flushes_and_exits_129() {
 fn sigterm_stops_check_with_143() {
     let child = spawn_long("check", &[]);
     std::thread::sleep(Duration::from_millis(1500));
-    send("TERM", &child);
+    send_signal("TERM", &child);
     let start = Instant::now();
     let out = child.wait_with_output().unwrap();
     assert!(start.elapsed() < Duration::from_secs(10));
@@ -112,15 +97,8 @@ fn sigterm_during_a_sweep_keeps_the_runs_so_far_and_indexes_every_value() {
         .spawn()
         .unwrap();
     let first = dir.join("controller.rcm_kp=0.5");
-    let start = Instant::now();
-    while std::fs::metadata(first.join("log.csv")).map_or(0, |m| m.len()) < 200_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the sweep never started"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    send("TERM", &child);
+    wait_for_growth(&first.join("log.csv"), 200_000, 60, "the sweep");
+    send_signal("TERM", &child);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{err}");
@@ -162,15 +140,8 @@ fn sigterm_while_rendering_closes_the_video() {
         ],
     );
     // Wait until frames are being encoded (the MP4's data box grows).
-    let start = Instant::now();
-    while std::fs::metadata(&video).map_or(0, |m| m.len()) < 20_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "no video frames"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    send("TERM", &child);
+    wait_for_growth(&video, 20_000, 120, "the video");
+    send_signal("TERM", &child);
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{err}");

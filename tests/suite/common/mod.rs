@@ -119,3 +119,27 @@ pub fn top_level_boxes(bytes: &[u8]) -> Vec<(String, u64)> {
     assert_eq!(at, bytes.len(), "boxes tile the file");
     boxes
 }
+
+/// Waits until the file at `path` has grown past `bytes` (a run well under way), for at
+/// most `seconds`.
+#[allow(dead_code)]
+pub fn wait_for_growth(path: &Path, bytes: u64, seconds: u64, what: &str) {
+    let start = std::time::Instant::now();
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(seconds),
+            "{what} never started"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Sends `signal` (e.g. "TERM") to a child process.
+#[allow(dead_code)]
+pub fn send_signal(signal: &str, child: &std::process::Child) {
+    let sent = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+}
