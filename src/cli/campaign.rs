@@ -6,10 +6,11 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use pivot_twin::campaign::aggregate::AssertionResult;
 use pivot_twin::campaign::{self, output, Aggregate, CampaignSpec, CaseRecord, Selection};
 
 use super::scene::{install_interrupt, interrupted, STOP};
-use super::{input_error, CliError};
+use super::{input_error, junit, CliError};
 
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -36,6 +37,9 @@ pub struct CampaignArgs {
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
+    /// Also write the campaign's assertions as JUnit XML: one test case each.
+    #[arg(long, value_name = "FILE.xml")]
+    junit: Option<PathBuf>,
 }
 
 #[derive(clap::Subcommand, Debug)]
@@ -118,6 +122,13 @@ pub fn run(args: CampaignArgs) -> Result<(), CliError> {
     output::write(&dir, &aggregate, &records, selection, wall_s, &figures)
         .map_err(|e| CliError::Run(format!("{}: {e}", dir.display())))?;
     print_summary(&aggregate, &dir, wall_s, workers);
+    if let Some(path) = &args.junit {
+        junit::write(
+            path,
+            &format!("pivot campaign {}", aggregate.name),
+            &junit_cases(&aggregate, wall_s),
+        )?;
+    }
     if STOP.load(Ordering::Relaxed) {
         return Err(interrupted());
     }
@@ -267,10 +278,49 @@ fn print_summary(a: &Aggregate, dir: &Path, wall_s: f64, workers: usize) {
     println!("  outputs in {}", dir.display());
 }
 
+/// The campaign's assertions as JUnit test cases, a failed one with its value, bound and
+/// worst cases.
+fn junit_cases(a: &Aggregate, wall_s: f64) -> Vec<junit::Case> {
+    let share = wall_s / a.assertions.len().max(1) as f64;
+    a.assertions
+        .iter()
+        .map(|r| junit::Case {
+            name: format!("{} {}", r.metric, r.stat),
+            time_s: share,
+            failures: (!r.passed)
+                .then(|| assertion_line(a, r))
+                .into_iter()
+                .collect(),
+            error: None,
+        })
+        .collect()
+}
+
 /// Exit 1 when a campaign assertion fails, naming it and its worst cases.
 fn judge(a: &Aggregate, selection: Selection) -> Result<(), CliError> {
-    let mut lines = Vec::new();
-    for r in a.assertions.iter().filter(|r| !r.passed) {
+    let lines: Vec<String> = a
+        .assertions
+        .iter()
+        .filter(|r| !r.passed)
+        .map(|r| assertion_line(a, r))
+        .collect();
+    if let Selection::Shard { .. } = selection {
+        // A shard's statistics are partial: its assertions are reported, not judged.
+        if !lines.is_empty() {
+            eprintln!("pivot: (a shard's assertions are judged after merge)");
+        }
+        return Ok(());
+    }
+    if lines.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Failed(lines))
+    }
+}
+
+/// "metric stat = value, bound B" and the worst cases with the commands that rerun them.
+fn assertion_line(a: &Aggregate, r: &AssertionResult) -> String {
+    {
         let bound = match (r.min, r.max) {
             (Some(lo), Some(hi)) => format!("within [{lo}, {hi}]"),
             (Some(lo), None) => format!(">= {lo}"),
@@ -306,18 +356,6 @@ fn judge(a: &Aggregate, selection: Selection) -> Result<(), CliError> {
         for w in worst {
             line.push_str(&format!("\n    worst {w}"));
         }
-        lines.push(line);
-    }
-    if let Selection::Shard { .. } = selection {
-        // A shard's statistics are partial: its assertions are reported, not judged.
-        if !lines.is_empty() {
-            eprintln!("pivot: (a shard's assertions are judged after merge)");
-        }
-        return Ok(());
-    }
-    if lines.is_empty() {
-        Ok(())
-    } else {
-        Err(CliError::Failed(lines))
+        line
     }
 }

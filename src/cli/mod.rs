@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch to the subcommands.
 
 mod campaign;
+mod junit;
 mod kinematics;
 mod numbers;
 mod recording;

@@ -10,6 +10,7 @@ use pivot_twin::record::assertions::TASK_NAMES;
 use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{RunOptions, RunResult, Scene, Summary};
 
+use super::junit;
 use super::recording;
 use super::video::{self, VideoArgs};
 use super::{input_error, CliError};
@@ -42,6 +43,9 @@ pub struct CheckArgs {
     /// Override a value in every scene (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     set: Vec<String>,
+    /// Also write the verdicts as JUnit XML: one test case per scene run.
+    #[arg(long, value_name = "FILE.xml")]
+    junit: Option<PathBuf>,
 }
 
 /// Set by SIGINT (Ctrl-C), SIGTERM (schedulers, CI runners) or SIGHUP (a closed terminal);
@@ -347,6 +351,11 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
         all.extend(variants(path, &args.set)?);
     }
     let mut failed = Vec::new();
+    let mut cases = Vec::new();
+    let report = |cases: &[junit::Case]| match &args.junit {
+        Some(path) => junit::write(path, "pivot check", cases),
+        None => Ok(()),
+    };
     for (label, scene) in &all {
         let result = run_one(scene, None, false, &scene.name, None, None)?;
         let s = &result.summary;
@@ -364,12 +373,22 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
         for line in &f {
             println!("  {line}");
         }
-        non_finite(s)?;
+        let cut = non_finite(s)
+            .err()
+            .or_else(|| STOP.load(Ordering::Relaxed).then(interrupted));
+        cases.push(junit::Case {
+            name: shown,
+            time_s: s.wall_s,
+            failures: f.clone(),
+            error: cut.as_ref().map(|e| e.to_string()),
+        });
         failed.extend(f);
-        if STOP.load(Ordering::Relaxed) {
-            return Err(interrupted());
+        if let Some(e) = cut {
+            report(&cases)?;
+            return Err(e);
         }
     }
+    report(&cases)?;
     if failed.is_empty() {
         Ok(())
     } else {

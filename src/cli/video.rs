@@ -1,8 +1,6 @@
 //! `pivot run --video/--frames`: the flags, a recorder around one run, and its report.
 
-#[cfg(feature = "render")]
-use std::path::Path;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pivot_twin::Scene;
 
@@ -59,8 +57,8 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     ))
 }
 
-/// The file for one run: `out.mp4`, or `out-LABEL.mp4` for a sweep's run.
-#[cfg(feature = "render")]
+/// The file for one run: `out.mp4`, or `out-LABEL.mp4` for a sweep's run (`out.mcap`
+/// likewise).
 pub(super) fn per_run(path: &Path, label: Option<&str>, extension: bool) -> PathBuf {
     let Some(label) = label else {
         return path.to_path_buf();

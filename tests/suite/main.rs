@@ -6,6 +6,7 @@ mod architecture;
 mod campaign;
 mod cli;
 mod common;
+mod junit;
 mod mutations;
 mod recording;
 mod reference;
