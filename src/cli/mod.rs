@@ -41,6 +41,8 @@ enum Command {
     /// Run seeded random variations of a scene in parallel, with statistics and
     /// assertions over them; shards for clusters and their merge.
     Campaign(campaign::CampaignArgs),
+    /// Record a run already on disk (its log.csv and summary.json) as MCAP.
+    Export(recording::ExportArgs),
 }
 
 /// A failure that ends the program, with the exit code it maps to.
@@ -116,6 +118,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Command::Check(a) => scene::check(a),
         Command::Teleop(a) => teleop::run(a),
         Command::Campaign(a) => campaign::run(a),
+        Command::Export(a) => recording::export(a),
     }
 }
 

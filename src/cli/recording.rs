@@ -45,3 +45,49 @@ pub fn close(recording: Option<McapRecording>, summary: Option<&Summary>) -> Res
     r.close(value.as_ref())
         .map_err(|e| CliError::Run(format!("cannot close the recording: {e}")))
 }
+
+/// `pivot export RUN_DIR --mcap FILE`: a run on disk recorded as MCAP.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// A run's output directory (its log.csv, and summary.json when it has one).
+    run_dir: PathBuf,
+    /// The MCAP file to write.
+    #[arg(long, value_name = "FILE.mcap")]
+    mcap: PathBuf,
+    /// The scene the run ran (default: summary.json's `scene_file`).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The overrides the run had (repeatable), as for `pivot run`.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn export(args: ExportArgs) -> Result<(), CliError> {
+    let scene_path = match &args.scene {
+        Some(p) => p.clone(),
+        None => scene_file_of(&args.run_dir)?,
+    };
+    let scene =
+        Scene::load(&scene_path, &args.set).map_err(|e| super::input_error(e.to_string()))?;
+    let periods = pivot_mcap::export(&args.run_dir, &scene, &args.mcap)
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    println!(
+        "{periods} periods of {} → {}",
+        args.run_dir.display(),
+        args.mcap.display()
+    );
+    Ok(())
+}
+
+/// The scene file a run's summary.json names.
+fn scene_file_of(run_dir: &Path) -> Result<PathBuf, CliError> {
+    let path = run_dir.join("summary.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::Input(format!("{}: {e} (or give --scene)", path.display())))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    value["scene_file"]
+        .as_str()
+        .map(PathBuf::from)
+        .ok_or_else(|| CliError::Input(format!("{}: no scene_file (give --scene)", path.display())))
+}

@@ -2,12 +2,14 @@
 independent reader of the format and of ROS 2's CDR) and checks it against the run's
 log.csv.
 
-Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut]
+Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut] [--same-as OTHER.mcap]
 Checks: every message reads; every ROS 2 message decodes; /joint_commands equals log.csv's
 q_cmd/dq_cmd and /joint_states its q_meas/dq_meas (or the command on the ideal plant) to
 the last digit; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; at every
 period /tf with /tf_static connects base_link to tool_tip_link. With --cut the file may
 end without its summary (cut by a signal) and the log may hold more rows than the file.
+With --same-as every message but /tf's must equal OTHER's byte for byte (an export beside
+the live recording: the log holds no cannula pose, so /tf differs on the physics plant).
 Prints a JSON line of counts.
 """
 import csv
@@ -97,7 +99,19 @@ def main():
         assert states == len(rows), (states, len(rows))
         assert counts.get("/pivot/summary") == 1, counts
     assert counts.get("/robot_description") == 1 and counts.get("/tf_static") == 1
+    if "--same-as" in sys.argv:
+        other = sys.argv[sys.argv.index("--same-as") + 1]
+        assert messages_by_topic(mcap_path) == messages_by_topic(other), "differs from " + other
     print(json.dumps({"periods": states, "topics": counts}))
+
+
+def messages_by_topic(path, skip=("/tf",)):
+    out = {}
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            if channel.topic not in skip:
+                out.setdefault(channel.topic, []).append((message.log_time, bytes(message.data)))
+    return out
 
 
 if __name__ == "__main__":

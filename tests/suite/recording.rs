@@ -10,10 +10,15 @@ use std::process::{Command, Stdio};
 
 /// Runs the independent reader; fails loudly when Python or its packages are missing.
 fn check_mcap(mcap: &Path, log: &Path) -> String {
+    check_mcap_with(mcap, log, &[])
+}
+
+fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&Path]) -> String {
     let out = Command::new("python3")
         .arg(root().join("tests/python/check_mcap.py"))
         .arg(mcap)
         .arg(log)
+        .args(extra)
         .output()
         .expect("python3 runs (pip install mcap mcap-ros2-support)");
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
@@ -99,4 +104,61 @@ fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
     let report = check_mcap(&mcap, &dir.join("log.csv"));
     assert!(report.contains("/pivot/summary"), "{report}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `pivot export` of a run on disk gives the live recording's messages byte for byte,
+/// /tf aside (the log holds no cannula pose); a directory without a log is refused.
+#[test]
+fn an_export_of_a_run_on_disk_equals_its_live_recording() {
+    let dir = scratch("mcap-export");
+    let scene = root().join("scenes/paper-velocity.toml");
+    let live = dir.join("live.mcap");
+    let out = pivot(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--mcap",
+        live.to_str().unwrap(),
+        "--set",
+        "duration_s=1.5",
+        "--set",
+        "assert=[]",
+        "-q",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let exported = dir.join("exported.mcap");
+    let out = pivot(&[
+        "export",
+        dir.to_str().unwrap(),
+        "--mcap",
+        exported.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let same_as = Path::new("--same-as");
+    let report = check_mcap_with(&exported, &dir.join("log.csv"), &[same_as, &live]);
+    assert!(report.contains("\"periods\": 1500"), "{report}");
+    let empty = scratch("mcap-export-empty");
+    let out = pivot(&[
+        "export",
+        empty.to_str().unwrap(),
+        "--mcap",
+        exported.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("summary.json") && err.contains("--scene"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&empty);
 }

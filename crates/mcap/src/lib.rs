@@ -12,6 +12,8 @@
 //! `/pivot/summary` at the end.
 
 pub mod cdr;
+pub mod export;
+pub mod log_rows;
 pub mod messages;
 pub mod recording;
 pub mod row;
@@ -19,6 +21,7 @@ pub mod scene_markers;
 pub mod schemas;
 mod writer;
 
+pub use export::export;
 pub use recording::{McapRecording, RecordingError};
 
 /// The JSON Schema of `/pivot/period`'s messages.

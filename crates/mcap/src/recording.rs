@@ -143,16 +143,30 @@ fn write_jobs(
     file.close(None)
 }
 
-impl PeriodSink for McapRecording {
-    fn period(&mut self, trace: &Trace, cannula: Option<&Isometry3<f64>>) -> Result<(), String> {
+impl McapRecording {
+    /// Records one period: `fill` writes it into a free row (waiting for one when the
+    /// writer is behind), which then goes to the writer.
+    pub fn record(
+        &mut self,
+        fill: impl FnOnce(&mut PeriodRow) -> Result<(), String>,
+    ) -> Result<(), String> {
         let Ok(mut row) = self.free.recv() else {
             return Err(self.writer_failed());
         };
-        row.copy_from(trace, cannula);
+        fill(&mut row)?;
         if self.jobs.send(Job::Period(row)).is_err() {
             return Err(self.writer_failed());
         }
         Ok(())
+    }
+}
+
+impl PeriodSink for McapRecording {
+    fn period(&mut self, trace: &Trace, cannula: Option<&Isometry3<f64>>) -> Result<(), String> {
+        self.record(|row| {
+            row.copy_from(trace, cannula);
+            Ok(())
+        })
     }
 
     fn flush(&mut self) -> Result<(), String> {
