@@ -31,6 +31,27 @@ fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&Path]) -> String {
     text
 }
 
+/// `pivot run` of a bundled scene into `out_dir`, recorded to `mcap`, assertions off.
+fn run_recorded(scene: &str, out_dir: &Path, mcap: &Path, set: &[&str]) {
+    let scene_file = root().join(format!("scenes/{scene}.toml"));
+    let mut args = vec![
+        "run",
+        scene_file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ];
+    args.extend(["--mcap", mcap.to_str().unwrap(), "-q", "--set", "assert=[]"]);
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    let out = pivot(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn an_mcap_recording_reads_back_equal_to_its_log_on_both_plants_and_levels() {
     let dir = scratch("mcap");
@@ -40,29 +61,9 @@ fn an_mcap_recording_reads_back_equal_to_its_log_on_both_plants_and_levels() {
     ] {
         let out_dir = dir.join(scene);
         let mcap = out_dir.join("run.mcap");
-        let scene_file = root().join(format!("scenes/{scene}.toml"));
         let plant = format!("plant=\"{plant}\"");
         let duration = format!("duration_s={seconds}");
-        let out = pivot(&[
-            "run",
-            scene_file.to_str().unwrap(),
-            "--out",
-            out_dir.to_str().unwrap(),
-            "--mcap",
-            mcap.to_str().unwrap(),
-            "--set",
-            &plant,
-            "--set",
-            &duration,
-            "--set",
-            "assert=[]",
-            "-q",
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        run_recorded(scene, &out_dir, &mcap, &[&plant, &duration]);
         let report = check_mcap(&mcap, &out_dir.join("log.csv"));
         let periods = (seconds.parse::<f64>().unwrap() * 1000.0) as usize;
         assert!(
@@ -111,26 +112,8 @@ fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
 #[test]
 fn an_export_of_a_run_on_disk_equals_its_live_recording() {
     let dir = scratch("mcap-export");
-    let scene = root().join("scenes/paper-velocity.toml");
     let live = dir.join("live.mcap");
-    let out = pivot(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-        "--mcap",
-        live.to_str().unwrap(),
-        "--set",
-        "duration_s=1.5",
-        "--set",
-        "assert=[]",
-        "-q",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_recorded("paper-velocity", &dir, &live, &["duration_s=1.5"]);
     let exported = dir.join("exported.mcap");
     let out = pivot(&[
         "export",
