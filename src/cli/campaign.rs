@@ -37,6 +37,9 @@ pub struct CampaignArgs {
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
+    /// With --case: also record the case as MCAP (from its log, as `pivot export` does).
+    #[arg(long, value_name = "FILE.mcap", requires = "case")]
+    mcap: Option<PathBuf>,
     /// Also write the campaign's assertions as JUnit XML: one test case each.
     #[arg(long, value_name = "FILE.xml")]
     junit: Option<PathBuf>,
@@ -71,7 +74,7 @@ pub fn run(args: CampaignArgs) -> Result<(), CliError> {
     let path = args.spec.expect("clap requires the spec");
     let spec = load(&path)?;
     if let Some(case) = args.case {
-        return one_case(&spec, case, args.out);
+        return one_case(&spec, case, args.out, args.mcap.as_deref());
     }
     let selection = match &args.shard {
         Some(text) => parse_shard(text)?,
@@ -169,7 +172,12 @@ fn parse_shard(text: &str) -> Result<Selection, CliError> {
     Ok(Selection::Shard { index, count })
 }
 
-fn one_case(spec: &CampaignSpec, case: u64, out: Option<PathBuf>) -> Result<(), CliError> {
+fn one_case(
+    spec: &CampaignSpec,
+    case: u64,
+    out: Option<PathBuf>,
+    mcap: Option<&Path>,
+) -> Result<(), CliError> {
     if case >= spec.cases {
         return Err(input_error(format!(
             "--case {case}: the campaign has cases 0 to {}",
@@ -193,6 +201,12 @@ fn one_case(spec: &CampaignSpec, case: u64, out: Option<PathBuf>) -> Result<(), 
             .collect::<Vec<_>>()
             .join(" ")
     );
+    if let Some(path) = mcap {
+        let scene = pivot_twin::Scene::load(&spec.scene, &record.overrides)
+            .map_err(|e| input_error(e.to_string()))?;
+        pivot_mcap::export(&dir, &scene, path).map_err(|e| CliError::Run(e.to_string()))?;
+        eprintln!("case {case}: recorded in {}", path.display());
+    }
     if STOP.load(Ordering::Relaxed) {
         return Err(interrupted());
     }

@@ -11,6 +11,7 @@ use pivot_twin::run::write_json;
 use pivot_twin::teleop::{StateSender, Teleop, LIVE_TRACE_ROWS};
 use pivot_twin::{RunOptions, Scene};
 
+use super::recording;
 use super::scene::{failures, install_interrupt, interrupted, non_finite, print_table, STOP};
 use super::{input_error, CliError};
 
@@ -39,6 +40,9 @@ pub struct TeleopArgs {
     /// No status line.
     #[arg(long, short)]
     quiet: bool,
+    /// Also record the session as MCAP (log time simulated, publish time the wall clock).
+    #[arg(long, value_name = "FILE.mcap")]
+    mcap: Option<PathBuf>,
 }
 
 pub fn run(args: TeleopArgs) -> Result<(), CliError> {
@@ -76,7 +80,12 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         ),
         None => None,
     };
+    let mcap_path = recording::path(&scene, args.mcap.as_deref(), &dir, None);
+    let mut mcap = recording::start(&scene, mcap_path.as_deref())?.map(|r| r.with_wall_clock());
     let options = RunOptions {
+        sink: mcap
+            .as_mut()
+            .map(|r| r as &mut dyn pivot_twin::run::observe::PeriodSink),
         log: scene.file.outputs.log,
         plots: scene.file.outputs.plots,
         timing: scene.file.outputs.timing,
@@ -93,7 +102,9 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
             .map(|s| -> &mut dyn pivot_twin::run::observe::Observer { s }),
         ..RunOptions::default()
     };
-    let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()))?;
+    let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()));
+    recording::close(mcap, result.as_ref().ok().map(|r| &r.summary))?;
+    let result = result?;
     live.finish_recording()
         .map_err(|e| CliError::Run(e.to_string()))?;
     write_json(&dir.join("teleop.json"), &live.counts).map_err(|e| CliError::Run(e.to_string()))?;

@@ -2,7 +2,7 @@
 independent reader of the format and of ROS 2's CDR) and checks it against the run's
 log.csv.
 
-Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut] [--same-as OTHER.mcap]
+Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut] [--same-as OTHER.mcap] [--wall-clock]
 Checks: every message reads; every ROS 2 message decodes; /joint_commands equals log.csv's
 q_cmd/dq_cmd and /joint_states its q_meas/dq_meas (or the command on the ideal plant) to
 the last digit; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; at every
@@ -10,11 +10,14 @@ period /tf with /tf_static connects base_link to tool_tip_link. With --cut the f
 end without its summary (cut by a signal) and the log may hold more rows than the file.
 With --same-as every message but /tf's must equal OTHER's byte for byte (an export beside
 the live recording: the log holds no cannula pose, so /tf differs on the physics plant).
+With --wall-clock (a tele-op session) every period's publish time is the wall clock of the
+last hour while its log time stays the simulated time.
 Prints a JSON line of counts.
 """
 import csv
 import json
 import sys
+import time
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
@@ -88,6 +91,11 @@ def main():
                 assert list(msg.position) == want_q, (channel.topic, k, list(msg.position), want_q)
                 assert list(msg.velocity) == want_dq, (channel.topic, k)
                 assert message.log_time == round(float(row[0]) * 1e9), (k, message.log_time, row[0])
+                if "--wall-clock" in sys.argv:
+                    now = time.time_ns()
+                    assert now - 3600e9 < message.publish_time <= now, (k, message.publish_time)
+                else:
+                    assert message.publish_time == message.log_time, k
                 if channel.topic == "/joint_states":
                     states += 1
                 else:

@@ -13,7 +13,7 @@ fn check_mcap(mcap: &Path, log: &Path) -> String {
     check_mcap_with(mcap, log, &[])
 }
 
-fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&Path]) -> String {
+pub(crate) fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&Path]) -> String {
     let out = Command::new("python3")
         .arg(root().join("tests/python/check_mcap.py"))
         .arg(mcap)
@@ -144,4 +144,30 @@ fn an_export_of_a_run_on_disk_equals_its_live_recording() {
     );
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&empty);
+}
+
+/// `pivot campaign SPEC --case I --mcap FILE` records the case it reruns.
+#[test]
+fn a_campaign_case_rerun_is_recorded() {
+    let dir = scratch("mcap-case");
+    let spec = root().join("scenes/campaigns/paper-velocity-trocar.toml");
+    let mcap = dir.join("case.mcap");
+    let out = pivot(&[
+        "campaign",
+        spec.to_str().unwrap(),
+        "--case",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+        "--mcap",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = check_mcap(&mcap, &dir.join("log.csv"));
+    assert!(report.contains("\"periods\": 2000"), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

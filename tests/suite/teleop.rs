@@ -308,6 +308,23 @@ fn lossy_jittery_streams_stay_safe() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A live session with `outputs.mcap`: the recording reads back equal to its log, its
+/// log times simulated and its publish times the wall clock.
+#[test]
+fn a_live_session_records_mcap_stamped_with_the_wall_clock() {
+    let dir = scratch("teleop-mcap");
+    let port = free_port();
+    let child = spawn_teleop(port, &dir, &["outputs.mcap=true"]);
+    sleep(Duration::from_millis(250));
+    send_with(port, 0.6, 0.0, 0.0);
+    summary_when_done(child, &dir);
+    let wall = std::path::Path::new("--wall-clock");
+    let report =
+        crate::recording::check_mcap_with(&dir.join("run.mcap"), &dir.join("log.csv"), &[wall]);
+    assert!(report.contains("\"periods\": 1200"), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn datagrams_from_other_addresses_are_ignored_and_counted() {
     let dir = scratch("teleop-foreign");

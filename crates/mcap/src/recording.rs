@@ -59,6 +59,8 @@ pub struct McapRecording {
     free: Receiver<Box<PeriodRow>>,
     writer: Option<JoinHandle<Result<(), RecordingError>>>,
     path: PathBuf,
+    /// Stamp each period with the wall clock as its publish time (a live run).
+    wall_clock: bool,
 }
 
 impl McapRecording {
@@ -83,7 +85,15 @@ impl McapRecording {
             free,
             writer: Some(writer),
             path: path.to_path_buf(),
+            wall_clock: false,
         })
+    }
+
+    /// Stamps every period from now on with the wall clock as its publish time (log time
+    /// stays simulated time): a live run's recording.
+    pub fn with_wall_clock(mut self) -> McapRecording {
+        self.wall_clock = true;
+        self
     }
 
     /// Writes the summary (summary.json's value), the index, and closes the file; the
@@ -163,8 +173,14 @@ impl McapRecording {
 
 impl PeriodSink for McapRecording {
     fn period(&mut self, trace: &Trace, cannula: Option<&Isometry3<f64>>) -> Result<(), String> {
+        let wall_ns = self.wall_clock.then(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos() as u64)
+        });
         self.record(|row| {
             row.copy_from(trace, cannula);
+            row.wall_ns = wall_ns;
             Ok(())
         })
     }

@@ -35,6 +35,8 @@ pub struct PeriodRow {
     pub insertion_limited: bool,
     pub port: Option<PortMeasurement>,
     pub cannula: Option<Isometry3<f64>>,
+    /// Wall-clock time the period was recorded (ns since the Unix epoch), in a live run.
+    pub wall_ns: Option<u64>,
 }
 
 impl PeriodRow {
@@ -63,6 +65,7 @@ impl PeriodRow {
             insertion_limited: false,
             port: None,
             cannula: None,
+            wall_ns: None,
         }
     }
 

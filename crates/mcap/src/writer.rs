@@ -52,6 +52,9 @@ pub(crate) struct McapFile {
     json: String,
     /// Last period's event flags: e-stop, RCM lost, insertion limited.
     flags: [bool; 3],
+    /// The publish time of the period being written (wall clock, live runs); else the
+    /// log time.
+    publish_ns: Option<u64>,
 }
 
 impl McapFile {
@@ -111,6 +114,7 @@ impl McapFile {
             cdr: Cdr::default(),
             json: String::new(),
             flags: [false; 3],
+            publish_ns: None,
         };
         recording.write_start(scene, [description, tf_static, markers])?;
         Ok(recording)
@@ -133,7 +137,7 @@ impl McapFile {
             channel_id: channel,
             sequence: self.sequence,
             log_time: nanoseconds(t_s),
-            publish_time: nanoseconds(t_s),
+            publish_time: self.publish_ns.unwrap_or(nanoseconds(t_s)),
         };
         self.sequence = self.sequence.wrapping_add(1);
         let data = if bytes_from_json {
@@ -199,6 +203,7 @@ impl McapFile {
     /// One period's messages.
     pub fn period(&mut self, row: &PeriodRow) -> Result<(), RecordingError> {
         let t = row.t_s;
+        self.publish_ns = row.wall_ns;
         let (q, dq) = match row.q_meas.is_empty() {
             true => (&row.q_cmd, &row.dq_cmd),
             false => (&row.q_meas, &row.dq_meas),
