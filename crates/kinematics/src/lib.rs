@@ -37,6 +37,7 @@
 // Index loops mirror the subscripts of the math they implement.
 #![allow(clippy::needless_range_loop)]
 
+mod axes;
 mod chain;
 mod description;
 mod error;
@@ -46,6 +47,7 @@ mod load;
 pub mod text;
 mod trig;
 
+pub use axes::z_onto;
 pub use chain::{Chain, ChainData, JointKind, JointSpec, LinkId};
 pub use description::{
     Inertial, JointDescription, JointMotion, LinkDescription, RobotDescription, Shape, Visual,

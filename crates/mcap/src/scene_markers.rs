@@ -8,27 +8,16 @@ use crate::messages::Marker;
 
 /// The body wall (a thin slab), the RCM point (a sphere) and the cannula (a cylinder).
 pub fn scene_markers(scene: &Scene) -> Vec<Marker<'static>> {
-    let rotation = UnitQuaternion::rotation_between(&Vector3::z(), &scene.port_axis)
-        .unwrap_or_else(|| {
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-        });
-    let (centre, radius, length) = match &scene.physics {
-        Some(p) => {
-            let t = &p.trocar;
-            let r = t.shaft_radius_m + t.clearance_m + 2.0 * t.capsule_radius_m;
-            (t.centre, r, t.length_m)
-        }
-        None => (scene.trocar, 0.0085, 0.04),
-    };
-    let at = |p: nalgebra::Point3<f64>, r: UnitQuaternion<f64>| {
-        Isometry3::from_parts(Translation3::from(p.coords), r)
+    let cannula = scene.cannula();
+    let at = |p: nalgebra::Point3<f64>| {
+        Isometry3::from_parts(Translation3::from(p.coords), UnitQuaternion::identity())
     };
     vec![
         Marker {
             ns: "body_wall",
             id: 0,
             kind: 1,
-            pose: at(scene.trocar, UnitQuaternion::identity()),
+            pose: at(scene.trocar),
             scale: Vector3::new(0.16, 0.16, 0.006),
             rgba: [0.8, 0.42, 0.33, 0.35],
             points: &[],
@@ -37,7 +26,7 @@ pub fn scene_markers(scene: &Scene) -> Vec<Marker<'static>> {
             ns: "rcm_point",
             id: 1,
             kind: 2,
-            pose: at(scene.trocar, UnitQuaternion::identity()),
+            pose: at(scene.trocar),
             scale: Vector3::repeat(0.008),
             rgba: [0.85, 0.05, 0.05, 1.0],
             points: &[],
@@ -46,8 +35,12 @@ pub fn scene_markers(scene: &Scene) -> Vec<Marker<'static>> {
             ns: "cannula",
             id: 2,
             kind: 3,
-            pose: at(centre, rotation),
-            scale: Vector3::new(2.0 * radius, 2.0 * radius, length),
+            pose: cannula.rest,
+            scale: Vector3::new(
+                2.0 * cannula.radius_m,
+                2.0 * cannula.radius_m,
+                cannula.length_m,
+            ),
             rgba: [0.25, 0.27, 0.3, 0.55],
             points: &[],
         },

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
-use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Vector3};
 
 use crate::mesh::Mesh;
 
@@ -79,13 +79,8 @@ impl Solid {
     }
 }
 
-/// The rotation taking the z axis onto `direction` (a half-turn about x when it points
-/// along −z, where the shortest rotation is not unique). The unit meshes lie along z.
-pub fn z_onto(direction: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::z(), direction).unwrap_or_else(|| {
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-    })
-}
+/// The rotation taking z onto a direction: the unit meshes lie along z.
+pub use pivot_kinematics::z_onto;
 
 /// Linear RGB in [0, 1] with opacity.
 pub type Rgba = [f32; 4];

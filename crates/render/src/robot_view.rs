@@ -10,7 +10,7 @@ use pivot_kinematics::{Chain, ChainData, LinkId};
 use pivot_twin::Scene;
 
 pub use crate::colour::{linear_to_srgb, srgb_to_linear};
-use crate::content::{z_onto, FrameContent, Rgba, Solid};
+use crate::content::{FrameContent, Rgba, Solid};
 use crate::mesh::Mesh;
 use crate::robot_parts::{robot_parts, Part, RobotParts};
 use crate::RenderError;
@@ -60,23 +60,12 @@ impl RobotView {
             meshes,
             warnings,
         } = robot_parts(scene)?;
-        let rotation = z_onto(&scene.port_axis);
-        let port = match &scene.physics {
-            Some(p) => {
-                let t = &p.trocar;
-                Port {
-                    rcm: scene.trocar,
-                    rest: Isometry3::from_parts(t.centre.coords.into(), rotation),
-                    cannula_radius: t.shaft_radius_m + t.clearance_m + 2.0 * t.capsule_radius_m,
-                    cannula_length: t.length_m,
-                }
-            }
-            None => Port {
-                rcm: scene.trocar,
-                rest: Isometry3::from_parts(scene.trocar.coords.into(), rotation),
-                cannula_radius: 0.0085,
-                cannula_length: 0.04,
-            },
+        let cannula = scene.cannula();
+        let port = Port {
+            rcm: scene.trocar,
+            rest: cannula.rest,
+            cannula_radius: cannula.radius_m,
+            cannula_length: cannula.length_m,
         };
         // The floor lies under the port with room for the patient; the robot stands on a
         // pedestal when its base is higher.

@@ -22,6 +22,6 @@ pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_NAME_BYTES, MAX_PERIODS
 pub use error::SceneError;
 pub use limits::DEFAULT_ACCELERATION;
 pub use pivot_control::MAX_LOOK_AHEAD;
-pub use resolve::Scene;
+pub use resolve::{CannulaShape, Scene};
 pub use safety::{DEFAULT_INSERTION_DECELERATION_M_S2, DEFAULT_INSERTION_MARGIN_M};
 pub use video::{CameraSettings, DrawnGeometry, MissingMesh, VideoSettings};

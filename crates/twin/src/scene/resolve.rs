@@ -71,7 +71,38 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
+/// The cannula as drawn and recorded: where it rests (base frame, z along the port axis),
+/// its outer radius and its length (m). The physics plant's trocar where there is one,
+/// else a typical 8 mm port at the registered point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CannulaShape {
+    pub rest: nalgebra::Isometry3<f64>,
+    pub radius_m: f64,
+    pub length_m: f64,
+}
+
 impl Scene {
+    /// The cannula at rest (see [`CannulaShape`]).
+    pub fn cannula(&self) -> CannulaShape {
+        let rotation = pivot_kinematics::z_onto(&self.port_axis);
+        let at = |p: Point3<f64>| nalgebra::Isometry3::from_parts(p.coords.into(), rotation);
+        match &self.physics {
+            Some(p) => {
+                let t = &p.trocar;
+                CannulaShape {
+                    rest: at(t.centre),
+                    radius_m: t.shaft_radius_m + t.clearance_m + 2.0 * t.capsule_radius_m,
+                    length_m: t.length_m,
+                }
+            }
+            None => CannulaShape {
+                rest: at(self.trocar),
+                radius_m: 0.0085,
+                length_m: 0.04,
+            },
+        }
+    }
+
     /// The control period T (s).
     pub fn period_s(&self) -> f64 {
         self.controller.period_s
