@@ -3,6 +3,7 @@
 //! written (Rust's shortest round-trip form, so the doubles are the run's own).
 
 use pivot_sns::TaskStatus;
+use pivot_twin::record::log::{MEASURED, TWIST};
 
 use crate::row::PeriodRow;
 
@@ -39,13 +40,6 @@ const SINGLE: [&str; 13] = [
     "rcm_lost",
     "insertion_limited",
 ];
-const PORT: [&str; 4] = [
-    "rcm_measured_m",
-    "port_depth_m",
-    "contact_force_n",
-    "trocar_displacement_m",
-];
-const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
 
 impl LogColumns {
     /// The columns of `header` for the chain's `joints`, or which one is missing.
@@ -78,7 +72,7 @@ impl LogColumns {
         let port = match measured {
             true => {
                 let mut p = [0; 4];
-                for (slot, name) in p.iter_mut().zip(PORT) {
+                for (slot, name) in p.iter_mut().zip(MEASURED) {
                     *slot = find(name)?;
                 }
                 Some(p)

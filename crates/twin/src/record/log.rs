@@ -8,8 +8,10 @@ use std::io::{self, Write};
 use crate::record::trace::Trace;
 use crate::record::trace::TASK_NAMES;
 
-const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
-const MEASURED: [&str; 4] = [
+/// The tip twists' columns are `tip_cmd.<c>` and `tip_ach.<c>` for these components.
+pub const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
+/// The physics plant's port measurement, in its columns' order.
+pub const MEASURED: [&str; 4] = [
     "rcm_measured_m",
     "port_depth_m",
     "contact_force_n",
