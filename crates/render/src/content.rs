@@ -58,10 +58,9 @@ pub enum Solid {
         radius: f64,
         length: f64,
     },
-    /// A loaded mesh in its own frame, scaled per axis.
+    /// A loaded mesh in its own frame (the URDF's scale already applied when it was read).
     Mesh {
         mesh: MeshKind,
-        scale: Vector3<f64>,
     },
 }
 
@@ -74,7 +73,7 @@ impl Solid {
             Solid::Sphere { radius } => (MeshKind::SPHERE, Vector3::repeat(radius)),
             Solid::Box { size } => (MeshKind::CUBE, size),
             Solid::Rod { radius, length } => (MeshKind::ROD, Vector3::new(radius, radius, length)),
-            Solid::Mesh { mesh, scale } => (mesh, scale),
+            Solid::Mesh { mesh } => (mesh, Vector3::repeat(1.0)),
         }
     }
 }

@@ -49,7 +49,8 @@ struct MeshLoader<'a> {
     urdf: &'a Path,
     /// The URDF's text, to name the line of a mesh that cannot be read.
     urdf_text: String,
-    index: HashMap<PathBuf, MeshKind>,
+    /// Each file read once per scale: (path, the scale's bits).
+    index: HashMap<(PathBuf, [u64; 3]), MeshKind>,
     meshes: Vec<Mesh>,
     triangles: u64,
     /// Drawn meshes are simplified to this distance from the file's surface (m).
@@ -59,11 +60,12 @@ struct MeshLoader<'a> {
 impl MeshLoader<'_> {
     fn load(&mut self, filename: &str, scale: &Vector3<f64>) -> Result<MeshKind, String> {
         let path = self.search.resolve(filename)?;
-        let key = path.join(format!("{scale:?}"));
+        let key = (path, [scale.x, scale.y, scale.z].map(f64::to_bits));
         if let Some(&kind) = self.index.get(&key) {
             return Ok(kind);
         }
-        let mesh = read_stl(&path, scale).map_err(|e| format!("{}: {e}", path.display()))?;
+        let path = &key.0;
+        let mesh = read_stl(path, scale).map_err(|e| format!("{}: {e}", path.display()))?;
         let mesh = simplified(&mesh, self.tolerance_m);
         self.triangles += mesh.indices.len() as u64 / 3;
         if self.triangles > MAX_TRIANGLES {
@@ -135,42 +137,35 @@ fn visual_parts(
 ) -> Result<(), RenderError> {
     for visual in &link.visuals {
         let colour = visual.rgba.as_ref().map_or(DEFAULT_VISUAL, linear_colour);
-        let solid = match &visual.shape {
-            Shape::Mesh { filename, scale } => match loader.load(filename, scale) {
-                Ok(mesh) => Solid::Mesh {
-                    mesh,
-                    scale: Vector3::repeat(1.0),
-                },
-                Err(why) => {
-                    let message = loader.located(&link.name, filename, &why);
-                    if scene.video.missing_mesh == MissingMesh::Error {
-                        return Err(RenderError::File {
-                            path: loader.urdf.display().to_string(),
-                            message: format!(
-                                "{message} (video.missing_mesh = \"collision\" draws the \
-                                 link's collision shapes instead)"
-                            ),
-                        });
-                    }
-                    out.warnings.push(format!(
-                        "{}: {message}; its collision shapes are drawn instead",
-                        loader.urdf.display()
-                    ));
-                    collision_parts(link, id, &mut out.parts);
-                    continue;
-                }
-            },
-            shape => {
-                shape_parts(id, &visual.origin, shape, colour, &mut out.parts);
-                continue;
-            }
+        let Shape::Mesh { filename, scale } = &visual.shape else {
+            shape_parts(id, &visual.origin, &visual.shape, colour, &mut out.parts);
+            continue;
         };
-        out.parts.push(Part {
-            link: id,
-            local: visual.origin,
-            solid,
-            colour,
-        });
+        match loader.load(filename, scale) {
+            Ok(mesh) => out.parts.push(Part {
+                link: id,
+                local: visual.origin,
+                solid: Solid::Mesh { mesh },
+                colour,
+            }),
+            Err(why) => {
+                let message = loader.located(&link.name, filename, &why);
+                if scene.video.missing_mesh == MissingMesh::Error {
+                    return Err(RenderError::File {
+                        path: loader.urdf.display().to_string(),
+                        message: format!(
+                            "{message} (video.missing_mesh = \"collision\" draws the \
+                             link's collision shapes instead)"
+                        ),
+                    });
+                }
+                out.warnings.push(format!(
+                    "{}: {message}; its collision shapes are drawn instead",
+                    loader.urdf.display()
+                ));
+                collision_parts(link, id, &mut out.parts);
+            }
+        }
     }
     Ok(())
 }
