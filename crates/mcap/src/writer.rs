@@ -23,6 +23,21 @@ use crate::{RecordingError, PERIOD_SCHEMA};
 /// Target uncompressed size of a chunk (bytes).
 const CHUNK_BYTES: u64 = 1 << 20;
 
+/// Which buffer a message's bytes are in.
+#[derive(Clone, Copy)]
+enum Body {
+    Cdr,
+    Json,
+}
+
+/// An error writing the file at `path`.
+fn failed(path: &Path, e: impl std::fmt::Display) -> RecordingError {
+    RecordingError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
 /// Channel ids, one per topic.
 struct Channels {
     joint_states: u16,
@@ -61,10 +76,7 @@ impl McapFile {
     /// Creates `path` and writes what a viewer needs first: the URDF, the static frames
     /// and the scene's markers.
     pub fn create(path: &Path, scene: &Scene) -> Result<McapFile, RecordingError> {
-        let fail = |e: &dyn std::fmt::Display| RecordingError {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        };
+        let fail = |e: &dyn std::fmt::Display| failed(path, e);
         let file = File::create(path).map_err(|e| fail(&e))?;
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -121,18 +133,10 @@ impl McapFile {
     }
 
     fn error(&self, e: impl std::fmt::Display) -> RecordingError {
-        RecordingError {
-            path: self.path.display().to_string(),
-            message: e.to_string(),
-        }
+        failed(&self.path, e)
     }
 
-    fn send(
-        &mut self,
-        channel: u16,
-        t_s: f64,
-        bytes_from_json: bool,
-    ) -> Result<(), RecordingError> {
+    fn send(&mut self, channel: u16, t_s: f64, body: Body) -> Result<(), RecordingError> {
         let header = mcap::records::MessageHeader {
             channel_id: channel,
             sequence: self.sequence,
@@ -140,17 +144,13 @@ impl McapFile {
             publish_time: self.publish_ns.unwrap_or(nanoseconds(t_s)),
         };
         self.sequence = self.sequence.wrapping_add(1);
-        let data = if bytes_from_json {
-            self.json.as_bytes()
-        } else {
-            self.cdr.bytes()
+        let data = match body {
+            Body::Cdr => self.cdr.bytes(),
+            Body::Json => self.json.as_bytes(),
         };
         self.writer
             .write_to_known_channel(&header, data)
-            .map_err(|e| RecordingError {
-                path: self.path.display().to_string(),
-                message: e.to_string(),
-            })
+            .map_err(|e| failed(&self.path, e))
     }
 
     /// The URDF, the registered RCM point as a static frame, the scene's markers.
@@ -161,7 +161,7 @@ impl McapFile {
     ) -> Result<(), RecordingError> {
         let urdf = std::fs::read_to_string(&scene.urdf).map_err(|e| self.error(e))?;
         messages::string(&mut self.cdr, &urdf);
-        self.send(description, 0.0, false)?;
+        self.send(description, 0.0, Body::Cdr)?;
         let base = self.links[0].clone();
         let rcm = Isometry3::from_parts(
             Translation3::from(scene.trocar.coords),
@@ -183,10 +183,10 @@ impl McapFile {
                 &relative,
             );
         }
-        self.send(tf_static, 0.0, false)?;
+        self.send(tf_static, 0.0, Body::Cdr)?;
         let list = scene_markers(scene);
         messages::marker_array(&mut self.cdr, 0.0, &base, &list);
-        self.send(markers, 0.0, false)
+        self.send(markers, 0.0, Body::Cdr)
     }
 
     /// Writes the summary (JSON, at simulated time `t_s`) and the file's index, and
@@ -194,7 +194,7 @@ impl McapFile {
     pub fn close(mut self, summary: Option<(f64, String)>) -> Result<(), RecordingError> {
         if let Some((t_s, text)) = summary {
             self.json = text;
-            self.send(self.channels.summary, t_s, true)?;
+            self.send(self.channels.summary, t_s, Body::Json)?;
         }
         self.writer.finish().map_err(|e| self.error(e))?;
         Ok(())
@@ -209,16 +209,16 @@ impl McapFile {
             false => (&row.q_meas, &row.dq_meas),
         };
         messages::joint_state(&mut self.cdr, t, &self.joints, q, dq);
-        self.send(self.channels.joint_states, t, false)?;
+        self.send(self.channels.joint_states, t, Body::Cdr)?;
         messages::joint_state(&mut self.cdr, t, &self.joints, &row.q_cmd, &row.dq_cmd);
-        self.send(self.channels.joint_commands, t, false)?;
+        self.send(self.channels.joint_commands, t, Body::Cdr)?;
         self.write_tf(t, q, row.cannula.as_ref())?;
         messages::twist_stamped(&mut self.cdr, t, &self.links[0], &row.twist_cmd);
-        self.send(self.channels.tip_commanded, t, false)?;
+        self.send(self.channels.tip_commanded, t, Body::Cdr)?;
         messages::twist_stamped(&mut self.cdr, t, &self.links[0], &row.twist_ach);
-        self.send(self.channels.tip_achieved, t, false)?;
+        self.send(self.channels.tip_achieved, t, Body::Cdr)?;
         period_json(&mut self.json, row);
-        self.send(self.channels.period, t, true)?;
+        self.send(self.channels.period, t, Body::Json)?;
         self.write_events(row)
     }
 
@@ -247,7 +247,7 @@ impl McapFile {
         if let Some(c) = cannula {
             messages::transform(&mut self.cdr, t, &self.links[0], "cannula", c);
         }
-        self.send(self.channels.tf, t, false)
+        self.send(self.channels.tf, t, Body::Cdr)
     }
 
     /// Link `i` in link `i − 1`'s frame at the last forward kinematics.
@@ -277,7 +277,7 @@ impl McapFile {
                     r#"{{"t_s":{},"event":"{name}","phase":"{phase}"}}"#,
                     row.t_s
                 );
-                self.send(self.channels.events, row.t_s, true)?;
+                self.send(self.channels.events, row.t_s, Body::Json)?;
             }
         }
         self.flags = now;
