@@ -25,6 +25,22 @@ fn read_junit(path: &Path) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// The run exited 1 and its report holds two cases, one failed: the cases.
+fn one_of_two_failed(out: &std::process::Output, report: &Path) -> Vec<Value> {
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let junit = read_junit(report);
+    assert_eq!(
+        (junit["tests"].as_u64(), junit["failures"].as_u64()),
+        (Some(2), Some(1))
+    );
+    junit["cases"].as_array().unwrap().clone()
+}
+
 #[test]
 fn check_reports_each_scene_and_each_broken_assertion_with_its_numbers() {
     let dir = scratch("junit-check");
@@ -38,18 +54,7 @@ fn check_reports_each_scene_and_each_broken_assertion_with_its_numbers() {
         "--junit",
         report.to_str().unwrap(),
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let junit = read_junit(&report);
-    assert_eq!(
-        (junit["tests"].as_u64(), junit["failures"].as_u64()),
-        (Some(2), Some(1))
-    );
-    let cases = junit["cases"].as_array().unwrap();
+    let cases = one_of_two_failed(&out, &report);
     assert_eq!(cases[1]["name"], "gen3-6dof-translation");
     assert_eq!(cases[1]["result"], "passed");
     let failed = &cases[0];
@@ -126,18 +131,7 @@ fn a_campaign_reports_each_assertion_and_the_broken_one_with_its_worst_cases() {
         "--junit",
         report.to_str().unwrap(),
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let junit = read_junit(&report);
-    assert_eq!(
-        (junit["tests"].as_u64(), junit["failures"].as_u64()),
-        (Some(2), Some(1))
-    );
-    let cases = junit["cases"].as_array().unwrap();
+    let cases = one_of_two_failed(&out, &report);
     assert_eq!(cases[0]["result"], "passed");
     let text = cases[1]["text"].as_str().unwrap();
     assert!(text.starts_with("rcm.model_max_m max = "), "{text}");

@@ -5,6 +5,7 @@
 //! a run stopped by SIGTERM leaves a complete, readable file.
 
 use crate::common::{pivot, root, scratch, send_signal, wait_for_growth};
+use std::ffi::OsStr;
 use std::path::Path;
 use std::process::{Command, Stdio};
 
@@ -13,7 +14,7 @@ fn check_mcap(mcap: &Path, log: &Path) -> String {
     check_mcap_with(mcap, log, &[])
 }
 
-pub(crate) fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&Path]) -> String {
+pub(crate) fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&OsStr]) -> String {
     let out = Command::new("python3")
         .arg(root().join("tests/python/check_mcap.py"))
         .arg(mcap)
@@ -126,8 +127,8 @@ fn an_export_of_a_run_on_disk_equals_its_live_recording() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let same_as = Path::new("--same-as");
-    let report = check_mcap_with(&exported, &dir.join("log.csv"), &[same_as, &live]);
+    let same_as = [OsStr::new("--same-as"), live.as_os_str()];
+    let report = check_mcap_with(&exported, &dir.join("log.csv"), &same_as);
     assert!(report.contains("\"periods\": 1500"), "{report}");
     let empty = scratch("mcap-export-empty");
     let out = pivot(&[

@@ -318,7 +318,7 @@ fn a_live_session_records_mcap_stamped_with_the_wall_clock() {
     sleep(Duration::from_millis(250));
     send_with(port, 0.6, 0.0, 0.0);
     summary_when_done(child, &dir);
-    let wall = std::path::Path::new("--wall-clock");
+    let wall = std::ffi::OsStr::new("--wall-clock");
     let report =
         crate::recording::check_mcap_with(&dir.join("run.mcap"), &dir.join("log.csv"), &[wall]);
     assert!(report.contains("\"periods\": 1200"), "{report}");
