@@ -2,7 +2,8 @@
 //! MSAA), H.264 encoding alone, and both together as the recorder runs them (render on this
 //! thread, encode on the writer's), each per frame. The robot moves every frame and the tip
 //! path holds 300 segments, as at the end of a 10 s run at 30 fps. The robot is drawn with
-//! Kinova's meshes and, side by side, as primitives (its collision capsules).
+//! Kinova's meshes simplified to half a pixel (the default) and, side by side, as
+//! primitives (its collision capsules) and with the meshes as the files have them.
 
 use std::path::{Path, PathBuf};
 
@@ -22,14 +23,13 @@ const FORMAT: VideoFormat = VideoFormat {
     bitrate_bps: 6_000_000,
 };
 
-/// `robot`: "visual" (Kinova's meshes) or "collision" (capsules).
-fn scene(robot: &str) -> Scene {
+/// paper-velocity on the ideal plant with `set` (the robot drawn as its meshes unless it
+/// says otherwise).
+fn scene(set: &[&str]) -> Scene {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/paper-velocity.toml");
-    let set = [
-        "plant=\"ideal\"".to_string(),
-        format!("video.robot=\"{robot}\""),
-    ];
-    Scene::load(&path, &set).unwrap()
+    let mut all = vec!["plant=\"ideal\"".to_string()];
+    all.extend(set.iter().map(|s| s.to_string()));
+    Scene::load(&path, &all).unwrap()
 }
 
 /// A pose per frame: the start pose with every joint swinging.
@@ -52,8 +52,8 @@ struct Bench {
 }
 
 impl Bench {
-    fn new(robot: &str) -> Bench {
-        let scene = scene(robot);
+    fn new(set: &[&str]) -> Bench {
+        let scene = scene(set);
         let mut view = RobotView::new(&scene).unwrap();
         let path = (0..301)
             .map(|k| {
@@ -94,8 +94,9 @@ fn frames(c: &mut Criterion) {
     std::fs::create_dir_all(&out).unwrap();
     let mut group = c.benchmark_group("frame_1280x720");
     group.sample_size(30);
-    let mut bench = Bench::new("visual");
-    let mut primitives = Bench::new("collision");
+    let mut bench = Bench::new(&[]);
+    let mut primitives = Bench::new(&["video.robot=\"collision\""]);
+    let mut unsimplified = Bench::new(&["video.mesh_tolerance_m=0"]);
     eprintln!("adapter: {}", Gpu::headless().unwrap().adapter);
     let mut rgba = Vec::new();
     for msaa in [1, 4] {
@@ -136,7 +137,12 @@ fn frames(c: &mut Criterion) {
     encoder.finish().unwrap();
 
     // What the recorder does: render here, encode on the writer's thread.
-    for (name, robot) in [("meshes", &mut bench), ("primitives", &mut primitives)] {
+    let robots = [
+        ("meshes", &mut bench),
+        ("primitives", &mut primitives),
+        ("meshes unsimplified", &mut unsimplified),
+    ];
+    for (name, robot) in robots {
         let mut writer = Mp4Writer::create(&out.join(format!("{name}.mp4")), FORMAT).unwrap();
         group.bench_function(format!("render msaa4 + encode (recorder), {name}"), |b| {
             b.iter(|| {
