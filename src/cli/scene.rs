@@ -46,6 +46,10 @@ pub struct CheckArgs {
     /// Also write the verdicts as JUnit XML: one test case per scene run.
     #[arg(long, value_name = "FILE.xml")]
     junit: Option<PathBuf>,
+    /// Record each scene run as MCAP in this directory: `DIR/<scene name>.mcap`, or
+    /// `DIR/<scene name>-key=value.mcap` for a sweep's run.
+    #[arg(long, value_name = "DIR")]
+    mcap: Option<PathBuf>,
 }
 
 /// Set by SIGINT (Ctrl-C), SIGTERM (schedulers, CI runners) or SIGHUP (a closed terminal);
@@ -357,7 +361,17 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
         None => Ok(()),
     };
     for (label, scene) in &all {
-        let result = run_one(scene, None, false, &scene.name, None, None)?;
+        let mcap_path = args.mcap.as_ref().map(|dir| {
+            let file = dir.join(format!("{}.mcap", scene.name));
+            video::per_run(&file, label.as_deref(), true)
+        });
+        let mut mcap = recording::start(scene, mcap_path.as_deref())?;
+        let sink = mcap
+            .as_mut()
+            .map(|r| r as &mut (dyn pivot_twin::run::observe::PeriodSink + 'static));
+        let result = run_one(scene, None, false, &scene.name, None, sink);
+        recording::close(mcap, result.as_ref().ok().map(|r| &r.summary))?;
+        let result = result?;
         let s = &result.summary;
         let shown = match label {
             Some(l) => format!("{} [{l}]", s.scene),

@@ -5,11 +5,12 @@ log.csv.
 Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut] [--same-as OTHER.mcap] [--wall-clock]
 Checks: every message reads; every ROS 2 message decodes; /joint_commands equals log.csv's
 q_cmd/dq_cmd and /joint_states its q_meas/dq_meas (or the command on the ideal plant) to
-the last digit; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; at every
+the last digit; every channel is CDR; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; at every
 period /tf with /tf_static connects base_link to tool_tip_link. With --cut the file may
 end without its summary (cut by a signal) and the log may hold more rows than the file.
-With --same-as every message but /tf's must equal OTHER's byte for byte (an export beside
-the live recording: the log holds no cannula pose, so /tf differs on the physics plant).
+With --same-as every message but /tf's and /pivot/trocar/wrench's must equal OTHER's byte
+for byte (an export beside the live recording: the log holds neither the cannula's pose nor
+the body wall's wrench).
 With --wall-clock (a tele-op session) every period's publish time is the wall clock of the
 last hour while its log time stays the simulated time.
 Prints a JSON line of counts.
@@ -64,20 +65,18 @@ def main():
     with open(mcap_path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            if channel.message_encoding == "json":
-                value = json.loads(message.data)
-                if channel.topic == "/pivot/period":
-                    row = rows[periods]
-                    # Both texts are shortest round-trip forms: equal doubles, to the last digit.
-                    assert float(value["rcm_error_m"]) == float(row[rcm]), (periods, value["rcm_error_m"], row[rcm])
-                    if measured is not None:
-                        assert float(value["rcm_measured_m"]) == float(row[measured]), periods
-                    periods += 1
-                continue
+            assert channel.message_encoding == "cdr", channel.topic
             if schema.id not in decoders:
                 decoders[schema.id] = factory.decoder_for(channel.message_encoding, schema)
             msg = decoders[schema.id](message.data)
-            if channel.topic == "/tf_static":
+            if channel.topic == "/pivot/period":
+                row = rows[periods]
+                # The log's text is the shortest round-trip form: equal doubles, to the last digit.
+                assert msg.rcm_error_m == float(row[rcm]), (periods, msg.rcm_error_m, row[rcm])
+                if measured is not None:
+                    assert msg.rcm_measured_m == float(row[measured]), periods
+                periods += 1
+            elif channel.topic == "/tf_static":
                 static.update({t.child_frame_id: t.header.frame_id for t in msg.transforms})
             elif channel.topic == "/tf":
                 links = {t.child_frame_id: t.header.frame_id for t in msg.transforms}
@@ -113,7 +112,7 @@ def main():
     print(json.dumps({"periods": states, "topics": counts}))
 
 
-def messages_by_topic(path, skip=("/tf",)):
+def messages_by_topic(path, skip=("/tf", "/pivot/trocar/wrench")):
     out = {}
     with open(path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages():

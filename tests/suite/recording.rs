@@ -1,8 +1,9 @@
 //! MCAP recordings read back by independent readers (`tests/python/check_mcap.py`: the
-//! `mcap` and `mcap-ros2-support` packages from PyPI, which `.ci/run` installs): every
-//! message reads, every ROS 2 message decodes, joint positions, velocities and RCM errors
-//! equal log.csv's to the last digit, the TF tree reaches the tool tip at every period; and
-//! a run stopped by SIGTERM leaves a complete, readable file.
+//! `mcap` and `mcap-ros2-support` packages from PyPI; `check_rosbag.py`: `rosbags`; all
+//! installed by README's test command): every message reads, every ROS 2 message decodes,
+//! joint positions, velocities and RCM errors equal log.csv's to the last digit, the TF
+//! tree reaches the tool tip at every period, the file opens as a ROS 2 bag; and a run
+//! stopped by SIGTERM leaves a complete, readable file.
 
 use crate::common::{pivot, root, scratch, send_signal, wait_for_growth};
 use std::ffi::OsStr;
@@ -15,17 +16,22 @@ fn check_mcap(mcap: &Path, log: &Path) -> String {
 }
 
 pub(crate) fn check_mcap_with(mcap: &Path, log: &Path, extra: &[&OsStr]) -> String {
+    python_check("check_mcap.py", mcap, log, extra)
+}
+
+/// `tests/python/<script> MCAP LOG EXTRA...`: its report, or a failure with its reasons.
+fn python_check(script: &str, mcap: &Path, log: &Path, extra: &[&OsStr]) -> String {
     let out = Command::new("python3")
-        .arg(root().join("tests/python/check_mcap.py"))
+        .arg(root().join("tests/python").join(script))
         .arg(mcap)
         .arg(log)
         .args(extra)
         .output()
-        .expect("python3 runs (pip install mcap mcap-ros2-support)");
+        .expect("python3 runs (pip install -r tests/python/requirements.txt)");
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
-        "check_mcap.py refused {} (pip install mcap mcap-ros2-support?): {}",
+        "{script} refused {} (pip install -r tests/python/requirements.txt?): {}",
         mcap.display(),
         String::from_utf8_lossy(&out.stderr)
     );
@@ -65,11 +71,24 @@ fn an_mcap_recording_reads_back_equal_to_its_log_on_both_plants_and_levels() {
         let plant = format!("plant=\"{plant}\"");
         let duration = format!("duration_s={seconds}");
         run_recorded(scene, &out_dir, &mcap, &[&plant, &duration]);
-        let report = check_mcap(&mcap, &out_dir.join("log.csv"));
+        let log = out_dir.join("log.csv");
         let periods = (seconds.parse::<f64>().unwrap() * 1000.0) as usize;
-        assert!(
-            report.contains(&format!("\"periods\": {periods}")),
-            "{scene}: {report}"
+        let periods = format!("\"periods\": {periods}");
+        let report = check_mcap(&mcap, &log);
+        assert!(report.contains(&periods), "{scene}: {report}");
+        // paper-velocity's body wall is the default one (`[trocar.body]`'s defaults).
+        let wall = ["--body-wall", "500,5,0.05,0.001"].map(OsStr::new);
+        let law = if plant.contains("physics") {
+            &wall[..]
+        } else {
+            &[]
+        };
+        let report = python_check("check_rosbag.py", &mcap, &log, law);
+        assert!(report.contains(&periods), "{scene}: {report}");
+        assert_eq!(
+            report.contains("body_wall_departure"),
+            !law.is_empty(),
+            "{report}"
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -170,5 +189,35 @@ fn a_campaign_case_rerun_is_recorded() {
     );
     let report = check_mcap(&mcap, &dir.join("log.csv"));
     assert!(report.contains("\"periods\": 2000"), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `pivot check SCENE... --mcap DIR` records each scene's run as `DIR/<name>.mcap`, equal to
+/// the log of the same scene run by `pivot run` (a run is deterministic).
+#[test]
+fn a_check_records_each_scene_run() {
+    let dir = scratch("mcap-check");
+    let run_dir = dir.join("run");
+    let set = ["duration_s=1.2", "plant=\"ideal\""];
+    run_recorded(
+        "paper-acceleration",
+        &run_dir,
+        &run_dir.join("run.mcap"),
+        &set,
+    );
+    let scene = root().join("scenes/paper-acceleration.toml");
+    let recordings = dir.join("checked");
+    let mut args = vec!["check", scene.to_str().unwrap(), "--set", "assert=[]"];
+    args.extend(set.iter().flat_map(|s| ["--set", s]));
+    args.extend(["--mcap", recordings.to_str().unwrap()]);
+    let out = pivot(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let checked = recordings.join("paper-acceleration.mcap");
+    let report = check_mcap(&checked, &run_dir.join("log.csv"));
+    assert!(report.contains("\"periods\": 1200"), "{report}");
     let _ = std::fs::remove_dir_all(&dir);
 }

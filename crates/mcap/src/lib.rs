@@ -8,8 +8,10 @@
 //! every period `/joint_states` (measured; the command on the ideal plant),
 //! `/joint_commands`, `/tf` (each link on a moving joint in its parent's frame, the
 //! cannula in the base frame), `/pivot/tip_twist/commanded` and `/achieved`,
-//! `/pivot/period` (JSON, schema [`PERIOD_SCHEMA`]), `/pivot/events` on changes,
-//! `/pivot/summary` at the end.
+//! `/pivot/period` (pivot's own `pivot_msgs/Period`, its definition in the file),
+//! `/pivot/trocar/wrench` (physics plant), `/pivot/events` (`pivot_msgs/Event`) on
+//! changes, `/pivot/summary` (summary.json as a `std_msgs/String`) at the end. Every
+//! channel is CDR, so the file is also a ROS 2 bag.
 
 pub mod cdr;
 pub mod export;
@@ -23,6 +25,3 @@ mod writer;
 
 pub use export::export;
 pub use recording::{McapRecording, RecordingError};
-
-/// The JSON Schema of `/pivot/period`'s messages.
-pub const PERIOD_SCHEMA: &str = include_str!("period.schema.json");

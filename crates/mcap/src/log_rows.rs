@@ -163,9 +163,12 @@ impl LogColumns {
                 insertion_depth_m: number(p[1])?,
                 contact_force_n: number(p[2])?,
                 trocar_displacement_m: number(p[3])?,
+                // log.csv does not hold the body wall's wrench.
+                ..Default::default()
             }),
             None => None,
         };
+        row.wall_wrench = None;
         row.cannula = None;
         Ok(())
     }

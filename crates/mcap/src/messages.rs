@@ -4,6 +4,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::cdr::Cdr;
+use crate::row::PeriodRow;
 
 /// `builtin_interfaces/Time` of `t_s` seconds (t ≥ 0).
 pub fn time(c: &mut Cdr, t_s: f64) {
@@ -99,5 +100,56 @@ pub fn marker_array(c: &mut Cdr, t_s: f64, frame: &str, markers: &[Marker]) {
             vector3(c, &p.coords);
         }
         c.count(0).string("").string("").bool(false);
+    }
+}
+
+/// `geometry_msgs/WrenchStamped`: force (N) and torque (N m) in `frame`.
+pub fn wrench_stamped(c: &mut Cdr, t_s: f64, frame: &str, force: &[f64; 3], torque: &[f64; 3]) {
+    c.begin();
+    header(c, t_s, frame);
+    for &v in force.iter().chain(torque) {
+        c.f64(v);
+    }
+}
+
+/// `pivot_msgs/Event`: a safety event's `phase` ("start" or "end").
+pub fn event(c: &mut Cdr, t_s: f64, name: &str, phase: &str) {
+    c.begin();
+    header(c, t_s, "");
+    c.string(name).string(phase);
+}
+
+/// `pivot_msgs/Period`: the period's controller record, as log.csv has it.
+pub fn period(c: &mut Cdr, row: &PeriodRow) {
+    c.begin();
+    header(c, row.t_s, "");
+    c.f64(row.t_s);
+    for t in 0..2 {
+        c.f64(row.scale[t]).string(row.status[t].name());
+    }
+    let joints = row.q_cmd.len();
+    let saturated = |j: &usize| (row.saturated >> j) & 1 == 1;
+    c.count((0..joints).filter(saturated).count());
+    for j in (0..joints).filter(saturated) {
+        c.u32(j as u32);
+    }
+    c.f64(row.rcm_error_m)
+        .f64(row.insertion_depth_m)
+        .f64(row.deviation_rad);
+    c.bool(row.estop)
+        .bool(row.held)
+        .bool(row.rcm_lost)
+        .bool(row.insertion_limited);
+    c.f64s(&row.box_lo).f64s(&row.box_hi);
+    let port = row.port.map_or([f64::NAN; 4], |p| {
+        [
+            p.lateral_offset_m,
+            p.insertion_depth_m,
+            p.contact_force_n,
+            p.trocar_displacement_m,
+        ]
+    });
+    for v in port {
+        c.f64(v);
     }
 }

@@ -34,6 +34,9 @@ pub struct PeriodRow {
     pub rcm_lost: bool,
     pub insertion_limited: bool,
     pub port: Option<PortMeasurement>,
+    /// The port's force and torque on the body wall, when the run measured them (a live
+    /// physics run; log.csv does not hold them).
+    pub wall_wrench: Option<([f64; 3], [f64; 3])>,
     pub cannula: Option<Isometry3<f64>>,
     /// Wall-clock time the period was recorded (ns since the Unix epoch), in a live run.
     pub wall_ns: Option<u64>,
@@ -64,6 +67,7 @@ impl PeriodRow {
             rcm_lost: false,
             insertion_limited: false,
             port: None,
+            wall_wrench: None,
             cannula: None,
             wall_ns: None,
         }
@@ -111,6 +115,7 @@ impl PeriodRow {
         self.rcm_lost = trace.rcm_lost[k];
         self.insertion_limited = trace.insertion_limited[k];
         self.port = trace.port.get(k).copied();
+        self.wall_wrench = self.port.map(|p| (p.wall_force_n, p.wall_torque_n_m));
         self.cannula = cannula.copied();
     }
 }

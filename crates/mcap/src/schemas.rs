@@ -19,6 +19,8 @@ const TWIST: &str =
     "MSG: geometry_msgs/Twist\ngeometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n";
 const POSE: &str =
     "MSG: geometry_msgs/Pose\ngeometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n";
+const WRENCH: &str =
+    "MSG: geometry_msgs/Wrench\ngeometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n";
 const COLOR: &str = "MSG: std_msgs/ColorRGBA\nfloat32 r\nfloat32 g\nfloat32 b\nfloat32 a\n";
 const MARKER: &str = "MSG: visualization_msgs/Marker\nint32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\nint32 ADD=0\nstd_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\ngeometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\nbool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring text\nstring mesh_resource\nbool mesh_use_embedded_materials\n";
 
@@ -81,4 +83,25 @@ pub const MARKER_ARRAY: Schema = Schema {
     uses: &[
         MARKER, HEADER, TIME, POSE, POINT, QUATERNION, VECTOR3, COLOR, DURATION,
     ],
+};
+
+pub const WRENCH_STAMPED: Schema = Schema {
+    name: "geometry_msgs/msg/WrenchStamped",
+    fields: "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n",
+    uses: &[HEADER, TIME, WRENCH, VECTOR3],
+};
+
+/// pivot's own record of a period: log.csv's row as a typed ROS 2 message, so that a
+/// bag reader (rosbags, `ros2 bag`) takes the whole file and a plot panel every field.
+pub const PERIOD: Schema = Schema {
+    name: "pivot_msgs/msg/Period",
+    fields: include_str!("Period.msg"),
+    uses: &[HEADER, TIME],
+};
+
+/// A safety event's start or end.
+pub const EVENT: Schema = Schema {
+    name: "pivot_msgs/msg/Event",
+    fields: include_str!("Event.msg"),
+    uses: &[HEADER, TIME],
 };

@@ -3,14 +3,12 @@
 //! zstd-compressed as they fill, so memory stays bounded however long the run.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use pivot_kinematics::{Chain, ChainData, LinkId};
-use pivot_twin::record::trace::TASK_NAMES;
 use pivot_twin::Scene;
 
 use crate::cdr::Cdr;
@@ -18,17 +16,10 @@ use crate::messages::{self, nanoseconds};
 use crate::row::PeriodRow;
 use crate::scene_markers::scene_markers;
 use crate::schemas::{self, Schema};
-use crate::{RecordingError, PERIOD_SCHEMA};
+use crate::RecordingError;
 
 /// Target uncompressed size of a chunk (bytes).
 const CHUNK_BYTES: u64 = 1 << 20;
-
-/// Which buffer a message's bytes are in.
-#[derive(Clone, Copy)]
-enum Body {
-    Cdr,
-    Json,
-}
 
 /// An error writing the file at `path`.
 fn failed(path: &Path, e: impl std::fmt::Display) -> RecordingError {
@@ -48,6 +39,8 @@ struct Channels {
     period: u16,
     events: u16,
     summary: u16,
+    /// The port's load on the body wall (physics plant).
+    wrench: Option<u16>,
 }
 
 /// The open file and the buffers its messages are built in.
@@ -64,7 +57,6 @@ pub(crate) struct McapFile {
     /// the others are on /tf_static.
     moving: Vec<bool>,
     cdr: Cdr,
-    json: String,
     /// Last period's event flags: e-stop, RCM lost, insertion limited.
     flags: [bool; 3],
     /// The publish time of the period being written (wall clock, live runs); else the
@@ -103,12 +95,13 @@ impl McapFile {
             tf: add("/tf", &schemas::TF_MESSAGE)?,
             tip_commanded: add("/pivot/tip_twist/commanded", &schemas::TWIST_STAMPED)?,
             tip_achieved: add("/pivot/tip_twist/achieved", &schemas::TWIST_STAMPED)?,
-            period: json_channel(&mut writer, "/pivot/period", "pivot/Period", PERIOD_SCHEMA)
-                .map_err(|e| fail(&e))?,
-            events: json_channel(&mut writer, "/pivot/events", "pivot/Event", "{}")
-                .map_err(|e| fail(&e))?,
-            summary: json_channel(&mut writer, "/pivot/summary", "pivot/Summary", "{}")
-                .map_err(|e| fail(&e))?,
+            period: add("/pivot/period", &schemas::PERIOD)?,
+            events: add("/pivot/events", &schemas::EVENT)?,
+            summary: add("/pivot/summary", &schemas::STRING)?,
+            wrench: match scene.physics {
+                Some(_) => Some(add("/pivot/trocar/wrench", &schemas::WRENCH_STAMPED)?),
+                None => None,
+            },
         };
         let chain = scene.chain.clone();
         let mut recording = McapFile {
@@ -124,7 +117,6 @@ impl McapFile {
             joints: scene.joint_names(),
             chain,
             cdr: Cdr::default(),
-            json: String::new(),
             flags: [false; 3],
             publish_ns: None,
         };
@@ -136,7 +128,8 @@ impl McapFile {
         failed(&self.path, e)
     }
 
-    fn send(&mut self, channel: u16, t_s: f64, body: Body) -> Result<(), RecordingError> {
+    /// Writes the message in the CDR buffer on `channel` at simulated time `t_s`.
+    fn send(&mut self, channel: u16, t_s: f64) -> Result<(), RecordingError> {
         let header = mcap::records::MessageHeader {
             channel_id: channel,
             sequence: self.sequence,
@@ -144,12 +137,8 @@ impl McapFile {
             publish_time: self.publish_ns.unwrap_or(nanoseconds(t_s)),
         };
         self.sequence = self.sequence.wrapping_add(1);
-        let data = match body {
-            Body::Cdr => self.cdr.bytes(),
-            Body::Json => self.json.as_bytes(),
-        };
         self.writer
-            .write_to_known_channel(&header, data)
+            .write_to_known_channel(&header, self.cdr.bytes())
             .map_err(|e| failed(&self.path, e))
     }
 
@@ -161,7 +150,7 @@ impl McapFile {
     ) -> Result<(), RecordingError> {
         let urdf = std::fs::read_to_string(&scene.urdf).map_err(|e| self.error(e))?;
         messages::string(&mut self.cdr, &urdf);
-        self.send(description, 0.0, Body::Cdr)?;
+        self.send(description, 0.0)?;
         let base = self.links[0].clone();
         let rcm = Isometry3::from_parts(
             Translation3::from(scene.trocar.coords),
@@ -183,18 +172,18 @@ impl McapFile {
                 &relative,
             );
         }
-        self.send(tf_static, 0.0, Body::Cdr)?;
+        self.send(tf_static, 0.0)?;
         let list = scene_markers(scene);
         messages::marker_array(&mut self.cdr, 0.0, &base, &list);
-        self.send(markers, 0.0, Body::Cdr)
+        self.send(markers, 0.0)
     }
 
-    /// Writes the summary (JSON, at simulated time `t_s`) and the file's index, and
-    /// closes it.
+    /// Writes the summary (its JSON text, at simulated time `t_s`) and the file's index,
+    /// and closes it.
     pub fn close(mut self, summary: Option<(f64, String)>) -> Result<(), RecordingError> {
         if let Some((t_s, text)) = summary {
-            self.json = text;
-            self.send(self.channels.summary, t_s, Body::Json)?;
+            messages::string(&mut self.cdr, &text);
+            self.send(self.channels.summary, t_s)?;
         }
         self.writer.finish().map_err(|e| self.error(e))?;
         Ok(())
@@ -209,16 +198,20 @@ impl McapFile {
             false => (&row.q_meas, &row.dq_meas),
         };
         messages::joint_state(&mut self.cdr, t, &self.joints, q, dq);
-        self.send(self.channels.joint_states, t, Body::Cdr)?;
+        self.send(self.channels.joint_states, t)?;
         messages::joint_state(&mut self.cdr, t, &self.joints, &row.q_cmd, &row.dq_cmd);
-        self.send(self.channels.joint_commands, t, Body::Cdr)?;
+        self.send(self.channels.joint_commands, t)?;
         self.write_tf(t, q, row.cannula.as_ref())?;
         messages::twist_stamped(&mut self.cdr, t, &self.links[0], &row.twist_cmd);
-        self.send(self.channels.tip_commanded, t, Body::Cdr)?;
+        self.send(self.channels.tip_commanded, t)?;
         messages::twist_stamped(&mut self.cdr, t, &self.links[0], &row.twist_ach);
-        self.send(self.channels.tip_achieved, t, Body::Cdr)?;
-        period_json(&mut self.json, row);
-        self.send(self.channels.period, t, Body::Json)?;
+        self.send(self.channels.tip_achieved, t)?;
+        messages::period(&mut self.cdr, row);
+        self.send(self.channels.period, t)?;
+        if let (Some(channel), Some((force, torque))) = (self.channels.wrench, &row.wall_wrench) {
+            messages::wrench_stamped(&mut self.cdr, t, "cannula", force, torque);
+            self.send(channel, t)?;
+        }
         self.write_events(row)
     }
 
@@ -247,7 +240,7 @@ impl McapFile {
         if let Some(c) = cannula {
             messages::transform(&mut self.cdr, t, &self.links[0], "cannula", c);
         }
-        self.send(self.channels.tf, t, Body::Cdr)
+        self.send(self.channels.tf, t)
     }
 
     /// Link `i` in link `i − 1`'s frame at the last forward kinematics.
@@ -262,7 +255,7 @@ impl McapFile {
         pose(i - 1).inverse() * pose(i)
     }
 
-    /// A JSON event when an e-stop, an RCM loss or an insertion limit starts or ends.
+    /// An event when an e-stop, an RCM loss or an insertion limit starts or ends.
     fn write_events(&mut self, row: &PeriodRow) -> Result<(), RecordingError> {
         let now = [row.estop, row.rcm_lost, row.insertion_limited];
         for (i, name) in ["estop", "rcm_lost", "insertion_limited"]
@@ -270,14 +263,9 @@ impl McapFile {
             .enumerate()
         {
             if now[i] != self.flags[i] {
-                self.json.clear();
                 let phase = if now[i] { "start" } else { "end" };
-                let _ = write!(
-                    self.json,
-                    r#"{{"t_s":{},"event":"{name}","phase":"{phase}"}}"#,
-                    row.t_s
-                );
-                self.send(self.channels.events, row.t_s, Body::Json)?;
+                messages::event(&mut self.cdr, row.t_s, name, phase);
+                self.send(self.channels.events, row.t_s)?;
             }
         }
         self.flags = now;
@@ -288,61 +276,4 @@ impl McapFile {
     pub fn flush(&mut self) -> Result<(), RecordingError> {
         self.writer.flush().map_err(|e| self.error(e))
     }
-}
-
-fn json_channel(
-    writer: &mut mcap::Writer<BufWriter<File>>,
-    topic: &str,
-    name: &str,
-    schema: &str,
-) -> mcap::McapResult<u16> {
-    let id = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
-    writer.add_channel(id, topic, "json", &BTreeMap::new())
-}
-
-/// `/pivot/period`: the period's controller record, as log.csv has it.
-fn period_json(out: &mut String, row: &PeriodRow) {
-    out.clear();
-    let _ = write!(out, r#"{{"t_s":{}"#, row.t_s);
-    for (t, name) in TASK_NAMES.iter().enumerate() {
-        let (scale, status) = (row.scale[t], row.status[t].name());
-        let _ = write!(out, r#","scale_{name}":{scale},"status_{name}":"{status}""#);
-    }
-    out.push_str(r#","saturated":["#);
-    let mut first = true;
-    for j in (0..row.q_cmd.len()).filter(|j| (row.saturated >> j) & 1 == 1) {
-        let _ = write!(out, "{}{j}", if first { "" } else { "," });
-        first = false;
-    }
-    let _ = write!(
-        out,
-        r#"],"rcm_error_m":{},"insertion_depth_m":{},"deviation_rad":{},"estop":{},"held":{},"rcm_lost":{},"insertion_limited":{}"#,
-        row.rcm_error_m,
-        row.insertion_depth_m,
-        row.deviation_rad,
-        row.estop,
-        row.held,
-        row.rcm_lost,
-        row.insertion_limited
-    );
-    for (name, series) in [("box_lo", &row.box_lo), ("box_hi", &row.box_hi)] {
-        let _ = write!(out, r#","{name}":["#);
-        for (j, v) in series.iter().enumerate() {
-            let comma = if j == 0 { "" } else { "," };
-            let _ = match v.is_finite() {
-                true => write!(out, "{comma}{v}"),
-                // JSON has no infinity: an unbounded side of the box is null.
-                false => write!(out, "{comma}null"),
-            };
-        }
-        out.push(']');
-    }
-    if let Some(p) = &row.port {
-        let _ = write!(
-            out,
-            r#","rcm_measured_m":{},"port_depth_m":{},"contact_force_n":{},"trocar_displacement_m":{}"#,
-            p.lateral_offset_m, p.insertion_depth_m, p.contact_force_n, p.trocar_displacement_m
-        );
-    }
-    out.push('}');
 }

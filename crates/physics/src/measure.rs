@@ -18,6 +18,10 @@ pub struct PortMeasurement {
     pub contact_force_n: f64,
     /// How far the cannula has moved from where it was placed (m).
     pub trocar_displacement_m: f64,
+    /// The cannula's load on the body wall: force (N) and torque (N m) about the
+    /// cannula's centre, in the cannula's frame (z along the port axis).
+    pub wall_force_n: [f64; 3],
+    pub wall_torque_n_m: [f64; 3],
 }
 
 /// Lateral offset and insertion depth of `centre` against the shaft segment start → end.

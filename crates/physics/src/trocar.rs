@@ -117,19 +117,27 @@ impl Trocar {
 
     /// The body wall's pull back towards rest, applied before each step.
     pub fn apply_body_wall(&self, world: &mut PhysicsWorld, external_force: &Vector3<f64>) {
+        let (force, torque) = self.body_wall_wrench(world);
         let rb = &mut world.bodies[self.body];
+        rb.reset_forces(false);
+        rb.reset_torques(false);
+        rb.add_force(convert::vec(&(force + external_force)), true);
+        rb.add_torque(convert::vec(&torque), true);
+    }
+
+    /// The body wall's spring-damper force (N) and torque (N m) on the cannula now, about
+    /// its centre, in the base frame: the cannula's load on the tissue is their opposite.
+    pub fn body_wall_wrench(&self, world: &PhysicsWorld) -> (Vector3<f64>, Vector3<f64>) {
+        let rb = &world.bodies[self.body];
         let pose = convert::to_isometry(rb.position());
         let c = &self.config;
         let dx = pose.translation.vector - self.rest.translation.vector;
-        let v = nalgebra::Vector3::new(rb.linvel().x, rb.linvel().y, rb.linvel().z);
-        let w = nalgebra::Vector3::new(rb.angvel().x, rb.angvel().y, rb.angvel().z);
+        let v = Vector3::new(rb.linvel().x, rb.linvel().y, rb.linvel().z);
+        let w = Vector3::new(rb.angvel().x, rb.angvel().y, rb.angvel().z);
         let tilt = (pose.rotation * self.rest.rotation.inverse()).scaled_axis();
-        let force = -dx * c.stiffness_n_m - v * c.damping_n_s_m + external_force;
+        let force = -dx * c.stiffness_n_m - v * c.damping_n_s_m;
         let torque = -tilt * c.tilt_stiffness_n_m_rad - w * c.tilt_damping_n_m_s_rad;
-        rb.reset_forces(false);
-        rb.reset_torques(false);
-        rb.add_force(convert::vec(&force), true);
-        rb.add_torque(convert::vec(&torque), true);
+        (force, torque)
     }
 
     /// Where the cannula's centre is now (base frame).

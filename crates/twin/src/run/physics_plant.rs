@@ -74,6 +74,9 @@ impl PhysicsPlant {
         let end = self.robot.link_pose(self.shaft.1).translation.vector.into();
         let centre = self.trocar.centre(&self.robot.world);
         let (offset, depth) = port_geometry(&start, &end, &centre);
+        let (force, torque) = self.trocar.body_wall_wrench(&self.robot.world);
+        let into_cannula = self.trocar.pose(&self.robot.world).rotation.inverse();
+        let load = |v: Vector3<f64>| (into_cannula * -v).into();
         self.port = PortMeasurement {
             lateral_offset_m: offset,
             insertion_depth_m: depth,
@@ -82,6 +85,8 @@ impl PhysicsPlant {
                 .own_contact_force_n()
                 .unwrap_or_else(|| self.trocar.contact_force(&self.robot.world)),
             trocar_displacement_m: (centre - self.trocar.rest_centre()).norm(),
+            wall_force_n: load(force),
+            wall_torque_n_m: load(torque),
         };
     }
 }
