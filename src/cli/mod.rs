@@ -6,6 +6,7 @@ mod kinematics;
 mod numbers;
 mod recording;
 mod scene;
+mod schema;
 mod solve;
 mod teleop;
 mod video;
@@ -43,6 +44,8 @@ enum Command {
     Campaign(campaign::CampaignArgs),
     /// Record a run already on disk (its log.csv and summary.json) as MCAP.
     Export(recording::ExportArgs),
+    /// Print the JSON Schema of the scene format (for editors: scenes/README.md).
+    Schema(schema::SchemaArgs),
 }
 
 /// A failure that ends the program, with the exit code it maps to.
@@ -119,6 +122,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Command::Teleop(a) => teleop::run(a),
         Command::Campaign(a) => campaign::run(a),
         Command::Export(a) => recording::export(a),
+        Command::Schema(a) => schema::run(a),
     }
 }
 

@@ -12,6 +12,7 @@ mod recording;
 mod reference;
 mod regressions;
 mod scenes;
+mod schema;
 mod signals;
 mod stop_on_path;
 mod teleop;

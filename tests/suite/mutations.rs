@@ -19,7 +19,7 @@ use crate::common::{root, scratch};
 use pivot_testkit::Rng;
 
 /// Values a careless or hostile user writes.
-const HOSTILE: [&str; 18] = [
+pub(crate) const HOSTILE: [&str; 18] = [
     "0",
     "-1",
     "1e308",

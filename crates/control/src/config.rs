@@ -16,15 +16,17 @@ pub const DEFAULT_RCM_ERROR_FILTER_S: f64 = 0.01;
 /// Controller settings (SI units). [`Default`] gives pivot's: the velocity level at 1 kHz
 /// with every guard on.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
+    derive(serde::Deserialize, serde::Serialize),
     serde(default, deny_unknown_fields)
 )]
 pub struct ControllerConfig {
     /// Which quantity the controller solves for: joint velocities or accelerations.
     pub level: Level,
     /// Control period T (s).
+    #[cfg_attr(feature = "schemars", schemars(range(min = 0.0)))]
     pub period_s: f64,
     /// Velocity level: RCM gains K_p (1/s) and K_v (1), paper eq. (2).
     pub rcm_kp: f64,
@@ -76,6 +78,7 @@ pub struct ControllerConfig {
     /// command is accepted, the controller is run m periods ahead from its state with the
     /// input held; if that foresees an e-stop or a tip scale dropping and recovering, the
     /// robot is held (braked to rest) this period instead (paper Sec. III-D).
+    #[cfg_attr(feature = "schemars", schemars(range(max = crate::MAX_LOOK_AHEAD)))]
     pub look_ahead: usize,
     /// Acceleration level: how the software e-stop (and a look-ahead hold) brakes.
     pub estop: EstopKind,

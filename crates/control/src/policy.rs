@@ -9,9 +9,10 @@ use pivot_sns::SolverConfig;
 /// paper's Section II) or the joint accelerations (Section III, with the extended box,
 /// the e-stop and the look-ahead).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
+    derive(serde::Deserialize, serde::Serialize),
     serde(rename_all = "kebab-case")
 )]
 pub enum Level {
@@ -22,9 +23,10 @@ pub enum Level {
 
 /// What the tip does when its full command cannot be realized.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
+    derive(serde::Deserialize, serde::Serialize),
     serde(rename_all = "kebab-case")
 )]
 pub enum TipInfeasible {
@@ -63,9 +65,10 @@ impl TipInfeasible {
 /// level. On a plant without lag the two are the same. The commanded form is the default;
 /// the measured one is the paper's.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
+    derive(serde::Deserialize, serde::Serialize),
     serde(rename_all = "kebab-case")
 )]
 pub enum VelocityFeedback {
@@ -78,9 +81,10 @@ pub enum VelocityFeedback {
 
 /// How the robot brakes when the RCM task is infeasible (or the look-ahead holds it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
+    derive(serde::Deserialize, serde::Serialize),
     serde(rename_all = "kebab-case")
 )]
 pub enum EstopKind {

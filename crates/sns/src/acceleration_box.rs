@@ -6,9 +6,10 @@ use crate::limits::JointLimits;
 
 /// Which acceleration box to form (`"original"`, `"extended"` in a scene file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
+    derive(serde::Deserialize, serde::Serialize),
     serde(rename_all = "kebab-case")
 )]
 pub enum AccelerationBoxKind {

@@ -9,7 +9,17 @@
 use pivot_sns::TaskStatus;
 
 /// What the run does when the RCM is lost.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Deserialize,
+    serde::Serialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum OnRcmLost {
     /// Bring the robot to rest (the tip command goes to zero, the RCM task stays first)

@@ -4,6 +4,7 @@
 mod asserts;
 mod checks;
 mod controller;
+mod editor_schema;
 mod error;
 mod limits;
 mod locate;
@@ -18,7 +19,10 @@ mod twist_csv;
 mod video;
 
 pub use crate::run::physics_plant::PhysicsSetup;
-pub use checks::{readable, MAX_CAPSULES, MAX_JOINTS, MAX_NAME_BYTES, MAX_PERIODS};
+pub use checks::{
+    readable, MAX_CAPSULES, MAX_JOINTS, MAX_NAME_BYTES, MAX_PERIODS, MAX_SOLVER_ITERATIONS,
+};
+pub use editor_schema::scene_json_schema;
 pub use error::SceneError;
 pub use limits::DEFAULT_ACCELERATION;
 pub use pivot_control::MAX_LOOK_AHEAD;

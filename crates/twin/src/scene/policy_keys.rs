@@ -2,9 +2,10 @@
 //! file spells them, and the library values they mean. (The controller's policies are read
 //! as `pivot_control` names them.)
 
-use serde::Deserialize;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ArmModelKey {
     JointSpace,
@@ -21,7 +22,7 @@ impl From<ArmModelKey> for pivot_physics::ArmModel {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactModelKey {
     #[default]

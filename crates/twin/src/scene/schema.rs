@@ -3,17 +3,19 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 pub use super::policy_keys::{ArmModelKey, ContactModelKey};
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     /// Short name; defaults to the file stem. Names the output directory.
     pub name: Option<String>,
     pub description: Option<String>,
     /// Simulated time (s).
+    #[schemars(range(min = 0.0))]
     pub duration_s: f64,
     /// `"physics"` (the Rapier twin) or `"ideal"` (the measured joint state is the command).
     #[serde(default)]
@@ -43,10 +45,11 @@ pub struct SceneFile {
 }
 
 /// `[teleop]`: the live input's watchdog and datagram checks.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TeleopSection {
     /// No valid datagram for this long (ms): the tip command goes to zero.
+    #[schemars(range(min = 0.0))]
     pub timeout_ms: f64,
     /// Commanded tip speeds above this (m/s) are clamped.
     pub max_speed_m_s: f64,
@@ -67,7 +70,7 @@ impl Default for TeleopSection {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlantKind {
     #[default]
@@ -75,7 +78,7 @@ pub enum PlantKind {
     Physics,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicsSection {
     /// The arm's dynamics: `"joint-space"` (pivot's, links kinematic in Rapier) or
@@ -84,6 +87,7 @@ pub struct PhysicsSection {
     /// Who solves the joint-space arm's contacts with the cannula: `"rapier"` (its step)
     /// or `"pivot"` (pivot's own, no Rapier step; joint-space arm only).
     pub contact: ContactModelKey,
+    #[schemars(range(min = 1, max = crate::scene::MAX_SOLVER_ITERATIONS))]
     pub solver_iterations: usize,
     /// Base frame (m/s²).
     pub gravity_m_s2: [f64; 3],
@@ -114,7 +118,7 @@ impl Default for PhysicsSection {
     }
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MotorOverride {
     pub stiffness: Option<f64>,
@@ -123,7 +127,7 @@ pub struct MotorOverride {
 }
 
 /// Joint readings as the controller gets them from the physics plant.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct EncoderSection {
     /// Position noise standard deviation (rad) and resolution (rad; 0 = exact).
@@ -134,7 +138,7 @@ pub struct EncoderSection {
     pub seed: u64,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSection {
     /// URDF path, relative to the scene file.
@@ -153,7 +157,7 @@ pub struct RobotSection {
 
 /// The registered trocar point, as the controller knows it, and (physics plant) the
 /// cannula in the body wall.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TrocarSection {
     /// Base-frame position (m).
@@ -169,7 +173,7 @@ pub struct TrocarSection {
     pub body: TrocarBodySection,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrocarBodySection {
     /// Where the cannula really is relative to the registered point (m): a registration
@@ -179,6 +183,7 @@ pub struct TrocarBodySection {
     pub clearance_m: f64,
     /// Distance between the two rings (m), capsules per ring, their radius (m).
     pub length_m: f64,
+    #[schemars(range(min = 3, max = crate::scene::MAX_CAPSULES))]
     pub capsules: usize,
     pub capsule_radius_m: f64,
     pub mass_kg: f64,
@@ -215,7 +220,7 @@ impl Default for TrocarBodySection {
     }
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSection {
     /// Acceleration limit for joints without their own (rad/s²); URDFs carry none.
@@ -225,7 +230,7 @@ pub struct LimitsSection {
     pub joints: BTreeMap<String, JointOverride>,
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointOverride {
     /// [min, max] (rad or m).
@@ -246,7 +251,7 @@ pub struct ControllerSection {
 }
 
 /// The `[controller]` keys that are the run's, not the controller's.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct WatchKeys {
     /// The RCM counts as lost above this model error (m), after `rcm_settling_s` (s).
@@ -280,7 +285,7 @@ impl WatchKeys {
     ];
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum InputKind {
     Circle,
@@ -291,7 +296,7 @@ pub enum InputKind {
 
 /// The surgeon's motion: an analytic tip path whose time derivative is the commanded
 /// twist, or a CSV file of timestamped twists.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InputSection {
     pub kind: InputKind,
@@ -324,7 +329,7 @@ pub struct InputSection {
     pub turn_deg: Option<f64>,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AssertionSection {
     /// A summary metric, e.g. `rcm.model_max_m` or `scaling.min_scale.tip`.
@@ -333,7 +338,7 @@ pub struct AssertionSection {
     pub min: Option<f64>,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputsSection {
     /// Output directory, relative to the working directory; default `out/<name>`.
@@ -363,10 +368,11 @@ impl Default for OutputsSection {
 }
 
 /// How `pivot run --video` renders the run (flags override `fps` and `size`).
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct VideoSection {
     /// Frames per second of simulated time.
+    #[schemars(range(min = 0.0))]
     pub fps: f64,
     /// Width and height in pixels (even: H.264 stores colour at half resolution).
     pub size: [u32; 2],
@@ -405,7 +411,7 @@ impl Default for VideoSection {
 }
 
 /// Which of a link's URDF geometry a picture shows.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum DrawnGeometry {
     #[default]
@@ -414,7 +420,7 @@ pub enum DrawnGeometry {
 }
 
 /// A visual mesh file that is missing or unreadable.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum MissingMesh {
     /// The video is refused, naming the URDF line.
@@ -425,7 +431,7 @@ pub enum MissingMesh {
 }
 
 /// What a camera without `eye_m` and `target_m` frames.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum CameraView {
     /// The whole robot and the trocar.
@@ -436,7 +442,7 @@ pub enum CameraView {
 }
 
 /// A pinhole camera; without `eye_m` and `target_m` it frames what `view` says.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraSection {
     pub view: CameraView,
@@ -446,6 +452,7 @@ pub struct CameraSection {
     /// Which way is up in the picture (base frame).
     pub up: [f64; 3],
     /// Vertical field of view (degrees).
+    #[schemars(range(min = 1.0, max = 170.0))]
     pub fov_deg: f64,
 }
 
@@ -462,7 +469,7 @@ impl Default for CameraSection {
 }
 
 /// Runs the scene once per value of one key (e.g. the paper's Fig. 13 gain comparison).
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSection {
     pub key: String,
