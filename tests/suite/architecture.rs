@@ -177,7 +177,7 @@ fn no_file_imports_from_a_file_that_imports_from_it() {
 /// In the twin, the scene layer (files → `Scene`) sits on top: the simulation (inputs,
 /// plants, the loop's pieces) and the reports (trace, summary, metrics, figures) take
 /// their settings as plain values and never read the scene's types. Only what runs a
-/// whole scene — the run, a sweep, a campaign — imports `scene`.
+/// whole scene — the run, a stepped session of it, a sweep, a campaign — imports `scene`.
 #[test]
 fn only_what_runs_a_whole_scene_imports_the_scene_layer() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/twin/src");
@@ -185,7 +185,14 @@ fn only_what_runs_a_whole_scene_imports_the_scene_layer() {
     // The run's entry, its loop and its files read the scene; its plants, input and
     // watches are given what they need.
     let runs_scenes = |m: &str| {
-        ["run", "run::periods", "run::outputs", "campaign"].contains(&m)
+        [
+            "run",
+            "run::periods",
+            "run::outputs",
+            "run::session",
+            "campaign",
+        ]
+        .contains(&m)
             || m.starts_with("campaign::")
     };
     let offenders: Vec<String> = graph

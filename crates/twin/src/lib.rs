@@ -33,5 +33,5 @@ pub mod teleop;
 pub mod text;
 
 pub use record::summary::Summary;
-pub use run::{run, RunError, RunOptions, RunResult};
+pub use run::{run, RunError, RunOptions, RunResult, Session};
 pub use scene::{Scene, SceneError};

@@ -4,6 +4,7 @@
 pub mod assertions;
 pub mod font;
 pub mod log;
+pub mod log_columns;
 pub mod metrics;
 pub mod path_summary;
 #[cfg(feature = "plots")]

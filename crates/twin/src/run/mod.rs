@@ -10,6 +10,7 @@ mod periods;
 pub mod physics_plant;
 pub mod plant;
 pub mod rcm_watch;
+mod session;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -26,6 +27,7 @@ use crate::run::rcm_watch::StopKind;
 use crate::scene::Scene;
 
 pub use observe::Observer;
+pub use session::Session;
 
 /// What to write and how to report progress.
 #[derive(Default)]
@@ -109,34 +111,15 @@ pub struct RunResult {
 /// Runs a scene. A run cut short (Ctrl-C, a controller error mid-run) still flushes its
 /// log and writes a summary with `completed = false`.
 pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError> {
-    let (chain, limits) = (scene.chain.clone(), scene.limits.clone());
-    let mut controller = Controller::new(chain, limits, scene.controller.clone())?;
-    // The limits hold for the command: it starts where the plant starts, within them.
-    controller.reset(&scene.initial_q);
-    let mut plant: Box<dyn Plant> = match &scene.physics {
-        Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.robot, &scene.initial_q)?),
-        None => Box::new(IdealPlant::new(&scene.initial_q)),
-    };
-    let tolerances = scene.physics.as_ref().map(|p| Tolerances {
-        position_rad: p.position_tolerance_rad,
-        velocity: p.velocity_tolerance,
-    });
-    let mut files = outputs::Files::open(scene, &mut options, tolerances.is_some())?;
-    let mut trace = Trace::new(TraceConfig {
-        limits: scene.limits.clone(),
-        steps: scene.steps,
-        tolerances,
-        period_s: scene.period_s(),
-        settling_s: scene.rcm_watch.settling_s,
-        off_direction_deg: scene.file.outputs.off_direction_deg,
-        retention: options.retention,
-    });
+    let (controller, plant) = start(scene)?;
+    let mut files = outputs::Files::open(scene, &mut options, scene.physics.is_some())?;
+    let mut trace = new_trace(scene, options.retention);
     if let Some(obs) = options.observer.as_mut() {
         // The start as it is, without reading the plant (a read advances its encoder).
         let state = periods::watched(plant.as_ref(), 0.0, &scene.initial_q, None);
         obs.period(&state).map_err(RunError::Observer)?;
     }
-    let mut periods = periods::Periods::new(scene, &mut controller, plant.as_mut());
+    let mut periods = periods::Periods::new(scene, controller, plant);
     let ran = periods.run(&mut options, &mut trace, &mut files);
     let (stopped, timing, wall_s) = (periods.stopped(), periods.timing(), periods.wall_s());
     files.flush()?;
@@ -158,6 +141,36 @@ pub fn run(scene: &Scene, mut options: RunOptions) -> Result<RunResult, RunError
     }
     observer_result.map_err(RunError::Observer)?;
     Ok(RunResult { summary, trace })
+}
+
+/// The controller and the plant at the scene's start: the command starts where the plant
+/// starts, within the limits.
+fn start(scene: &Scene) -> Result<(Controller, Box<dyn Plant>), RunError> {
+    let (chain, limits) = (scene.chain.clone(), scene.limits.clone());
+    let mut controller = Controller::new(chain, limits, scene.controller.clone())?;
+    controller.reset(&scene.initial_q);
+    let plant: Box<dyn Plant> = match &scene.physics {
+        Some(setup) => Box::new(PhysicsPlant::new(setup, &scene.robot, &scene.initial_q)?),
+        None => Box::new(IdealPlant::new(&scene.initial_q)),
+    };
+    Ok((controller, plant))
+}
+
+/// An empty trace for the scene's periods, judged by its limits and tolerances.
+fn new_trace(scene: &Scene, retention: Retention) -> Trace {
+    let tolerances = scene.physics.as_ref().map(|p| Tolerances {
+        position_rad: p.position_tolerance_rad,
+        velocity: p.velocity_tolerance,
+    });
+    Trace::new(TraceConfig {
+        limits: scene.limits.clone(),
+        steps: scene.steps,
+        tolerances,
+        period_s: scene.period_s(),
+        settling_s: scene.rcm_watch.settling_s,
+        off_direction_deg: scene.file.outputs.off_direction_deg,
+        retention,
+    })
 }
 
 /// The run's summary: its facts, the trace's figures, the assertions' verdicts and, live,

@@ -2,6 +2,7 @@
 //! wall clock), read (the input and the plant's joint readings), step (the controller),
 //! watch (the RCM), record (the plant's command, the trace, the log, the observer).
 
+use std::ops::Deref;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
@@ -18,11 +19,12 @@ use super::{PacedTiming, RunError, RunOptions};
 use crate::record::trace::Trace;
 use crate::scene::Scene;
 
-/// The loop's state between periods.
-pub(super) struct Periods<'a> {
-    scene: &'a Scene,
-    controller: &'a mut Controller,
-    plant: &'a mut dyn Plant,
+/// The loop's state between periods. It owns the controller and the plant; the scene is
+/// borrowed by a run (`&Scene`) and owned by a stepped session (`Box<Scene>`).
+pub(super) struct Periods<S: Deref<Target = Scene>> {
+    scene: S,
+    controller: Controller,
+    plant: Box<dyn Plant>,
     q: Vec<f64>,
     dq: Vec<f64>,
     cursor: InputCursor,
@@ -37,9 +39,9 @@ pub(super) struct Periods<'a> {
 /// After a period: go on, or end the run for this reason.
 type Flow = Option<(StopKind, String)>;
 
-impl<'a> Periods<'a> {
-    pub fn new(scene: &'a Scene, controller: &'a mut Controller, plant: &'a mut dyn Plant) -> Self {
-        let n = scene.chain.dof();
+impl<S: Deref<Target = Scene>> Periods<S> {
+    pub fn new(scene: S, controller: Controller, plant: Box<dyn Plant>) -> Self {
+        let (n, period_s) = (scene.chain.dof(), scene.period_s());
         Self {
             scene,
             controller,
@@ -47,7 +49,7 @@ impl<'a> Periods<'a> {
             q: vec![0.0; n],
             dq: vec![0.0; n],
             cursor: InputCursor::default(),
-            pacer: Pacer::new(scene.period_s()),
+            pacer: Pacer::new(period_s),
             stopping: None,
             stopped: None,
             wall_s: 0.0,
@@ -101,6 +103,10 @@ impl<'a> Periods<'a> {
         self.stopped.take()
     }
 
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
     pub fn timing(&self) -> PacedTiming {
         self.pacer.timing()
     }
@@ -110,7 +116,7 @@ impl<'a> Periods<'a> {
     }
 
     /// Period `k`: its phases in order.
-    fn period(
+    pub fn period(
         &mut self,
         k: usize,
         options: &mut RunOptions,
@@ -140,7 +146,7 @@ impl<'a> Periods<'a> {
                 return Ok(Some((StopKind::Controller, why)));
             }
         };
-        let verdict = watch(self.scene, &mut self.stopping, t, report);
+        let verdict = watch(&self.scene, &mut self.stopping, t, report);
         let solve_us = clock.elapsed().as_secs_f64() * 1e6;
         let plant = &mut *self.plant;
         if let Some(flow) = record(plant, trace, files, (t, k), report, verdict, solve_us)? {

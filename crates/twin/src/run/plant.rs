@@ -17,7 +17,7 @@ pub struct Truth<'a> {
 }
 
 /// A robot the loop can drive with joint position commands.
-pub trait Plant {
+pub trait Plant: Send {
     /// Joint readings for this period (rad, rad/s), chain order.
     fn read(&mut self, q: &mut [f64], dq: &mut [f64]);
     /// Takes the position command (with its velocity feed-forward) and advances one period.

@@ -119,9 +119,18 @@ impl Scene {
         let file_name = path.display().to_string();
         let text = crate::text::read_text(path)
             .map_err(|e| SceneError::new(&file_name, e.message).at_line(e.line))?;
-        let map = SourceMap::new(&text);
+        Self::from_text(&text, path, overrides)
+    }
+
+    /// Reads and checks a scene from its text, as [`Scene::load`] does with a file's:
+    /// `path` names it in errors and places its relative paths (the URDF, a recorded
+    /// input), though nothing is read from it.
+    pub fn from_text(text: &str, path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let file_name = path.display().to_string();
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let map = SourceMap::new(text);
         let mut table: toml::Table =
-            toml::from_str(&text).map_err(|e| SceneError::from_toml(&file_name, &map, &e))?;
+            toml::from_str(text).map_err(|e| SceneError::from_toml(&file_name, &map, &e))?;
         let mut overridden = Vec::new();
         for arg in overrides {
             let key = apply_override(&mut table, arg)
@@ -133,7 +142,7 @@ impl Scene {
             Ok(f) => f,
             Err(e) => {
                 // Report with the file's own spans when the file alone is at fault.
-                if let Err(e) = toml::from_str::<SceneFile>(&text) {
+                if let Err(e) = toml::from_str::<SceneFile>(text) {
                     let err = SceneError::from_toml(&file_name, &map, &e);
                     return Err(in_controller(err, &table, &map));
                 }
