@@ -1,7 +1,9 @@
 //! A run recorded as MCAP while it goes. The run's thread only copies each period's
-//! numbers into one of a fixed set of rows and hands it over; a writer thread builds the
-//! messages, compresses the chunks and writes the file, and hands the row back. With no
-//! row free the run waits for the writer: memory stays bounded, nothing is dropped.
+//! numbers into the next row of a block of rows and hands each full block over; a writer
+//! thread builds the messages, compresses the chunks and writes the file, and hands the
+//! block back. Handing over blocks rather than rows wakes the writer once per 64 periods,
+//! not every period. With no block free the run waits for the writer: memory stays
+//! bounded, nothing is dropped.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
@@ -17,6 +19,14 @@ use crate::writer::McapFile;
 
 /// Periods in flight between the run and the writer (about 1.5 MB of rows for 9 joints).
 const ROWS: usize = 1024;
+/// Rows handed to the writer at once.
+const BLOCK: usize = 64;
+
+/// Rows filled in order; `len` of them hold periods.
+struct Block {
+    rows: Vec<PeriodRow>,
+    len: usize,
+}
 
 /// Why a recording could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -29,7 +39,7 @@ pub struct RecordingError {
 /// What the run's thread asks of the writer.
 enum Job {
     /// Rows are boxed once at the start and recycled: moving one moves a pointer.
-    Period(Box<PeriodRow>),
+    Periods(Box<Block>),
     /// End the chunk, then answer.
     Flush(SyncSender<Result<(), String>>),
     /// The summary's time and JSON text, if the run has one; then the index and the end.
@@ -56,7 +66,9 @@ enum Job {
 /// ```
 pub struct McapRecording {
     jobs: SyncSender<Job>,
-    free: Receiver<Box<PeriodRow>>,
+    free: Receiver<Box<Block>>,
+    /// The block being filled, if one is.
+    filling: Option<Box<Block>>,
     writer: Option<JoinHandle<Result<(), RecordingError>>>,
     path: PathBuf,
     /// Stamp each period with the wall clock as its publish time (a live run).
@@ -68,10 +80,14 @@ impl McapRecording {
     /// the scene's markers) before the writer thread takes the file over.
     pub fn create(path: &Path, scene: &Scene) -> Result<McapRecording, RecordingError> {
         let file = McapFile::create(path, scene)?;
-        let (jobs, queue) = sync_channel(ROWS + 2);
-        let (give_back, free) = sync_channel(ROWS);
-        for _ in 0..ROWS {
-            let _ = give_back.send(Box::new(PeriodRow::new(scene.chain.dof())));
+        let blocks = ROWS / BLOCK;
+        let (jobs, queue) = sync_channel(blocks + 2);
+        let (give_back, free) = sync_channel(blocks);
+        for _ in 0..blocks {
+            let rows = (0..BLOCK)
+                .map(|_| PeriodRow::new(scene.chain.dof()))
+                .collect();
+            let _ = give_back.send(Box::new(Block { rows, len: 0 }));
         }
         let writer = std::thread::Builder::new()
             .name("pivot mcap".into())
@@ -83,6 +99,7 @@ impl McapRecording {
         Ok(McapRecording {
             jobs,
             free,
+            filling: None,
             writer: Some(writer),
             path: path.to_path_buf(),
             wall_clock: false,
@@ -107,6 +124,7 @@ impl McapRecording {
         let Some(writer) = self.writer.take() else {
             return Ok(());
         };
+        let _ = self.hand_over();
         let _ = self.jobs.send(Job::Close(summary));
         writer
             .join()
@@ -134,13 +152,16 @@ impl McapRecording {
 fn write_jobs(
     mut file: McapFile,
     queue: Receiver<Job>,
-    give_back: SyncSender<Box<PeriodRow>>,
+    give_back: SyncSender<Box<Block>>,
 ) -> Result<(), RecordingError> {
     for job in queue {
         match job {
-            Job::Period(row) => {
-                file.period(&row)?;
-                let _ = give_back.send(row);
+            Job::Periods(mut block) => {
+                for row in &block.rows[..block.len] {
+                    file.period(row)?;
+                }
+                block.len = 0;
+                let _ = give_back.send(block);
             }
             Job::Flush(answer) => {
                 let result = file.flush();
@@ -154,17 +175,39 @@ fn write_jobs(
 }
 
 impl McapRecording {
-    /// Records one period: `fill` writes it into a free row (waiting for one when the
-    /// writer is behind), which then goes to the writer.
+    /// Records one period: `fill` writes it into the next row of the block being filled
+    /// (waiting for a free block when the writer is behind); a full block goes to the
+    /// writer, a part-filled one at a flush or the close.
     pub fn record(
         &mut self,
         fill: impl FnOnce(&mut PeriodRow) -> Result<(), String>,
     ) -> Result<(), String> {
-        let Ok(mut row) = self.free.recv() else {
-            return Err(self.writer_failed());
+        let mut block = match self.filling.take() {
+            Some(block) => block,
+            None => match self.free.recv() {
+                Ok(block) => block,
+                Err(_) => return Err(self.writer_failed()),
+            },
         };
-        fill(&mut row)?;
-        if self.jobs.send(Job::Period(row)).is_err() {
+        let k = block.len;
+        let filled = fill(&mut block.rows[k]);
+        if filled.is_ok() {
+            block.len += 1;
+        }
+        self.filling = Some(block);
+        filled?;
+        if k + 1 == BLOCK {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    /// Sends the block being filled to the writer, full or not.
+    fn hand_over(&mut self) -> Result<(), String> {
+        let Some(block) = self.filling.take() else {
+            return Ok(());
+        };
+        if self.jobs.send(Job::Periods(block)).is_err() {
             return Err(self.writer_failed());
         }
         Ok(())
@@ -186,6 +229,7 @@ impl PeriodSink for McapRecording {
     }
 
     fn flush(&mut self) -> Result<(), String> {
+        self.hand_over()?;
         let (answer, done) = sync_channel(1);
         if self.jobs.send(Job::Flush(answer)).is_err() {
             return Err(self.writer_failed());
