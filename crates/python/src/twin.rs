@@ -21,6 +21,7 @@ use crate::state::State;
 /// >>> s = twin.step([0.01, 0.0, 0.0])          # 1 cm/s along x for one period
 /// >>> s.rcm_error_m < 1e-3
 /// True
+///
 /// A twin belongs to the thread that made it (using it from another raises).
 #[pyclass(module = "pivot", name = "Twin", unsendable)]
 pub struct Twin {
@@ -96,6 +97,35 @@ impl Twin {
             self.tip,
             stopped,
         ))
+    }
+
+    /// Steps one period per row of `twists` (k × 6: `[v; ω]`, m/s and rad/s) without
+    /// coming back to Python in between, stopping early if the run ends; returns the last
+    /// period's `State` (`None` for no rows).
+    fn step_many(&mut self, py: Python<'_>, twists: &Bound<'_, PyAny>) -> PyResult<Option<State>> {
+        let rows = crate::arrays::dense(py, twists, "twists")?;
+        if rows.shape.len() != 2 || rows.shape[1] != 6 {
+            let msg = format!("needs shape (k, 6), got {:?}", rows.shape);
+            return Err(crate::errors::input_error(py, "twists", msg));
+        }
+        let session = &mut self.session;
+        let stopped = py
+            .detach(|| {
+                let mut stopped = None;
+                for row in rows.values.chunks_exact(6) {
+                    stopped = session
+                        .step(&Vector6::from_column_slice(row))?
+                        .map(|(_, w)| w.clone());
+                    if stopped.is_some() {
+                        break;
+                    }
+                }
+                Ok::<_, pivot_twin::RunError>(stopped)
+            })
+            .map_err(|e| run_error(py, e.to_string()))?;
+        let trace = self.session.trace();
+        Ok((!trace.is_empty() && rows.shape[0] > 0)
+            .then(|| State::at(trace, trace.len() - 1, &self.chain, self.tip, stopped)))
     }
 
     /// Periods run since the start.

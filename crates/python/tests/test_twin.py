@@ -29,6 +29,19 @@ def test_stepping_the_scenes_input_is_its_run(scene_file):
     assert stable(twin.summary()) == stable(run.summary)
 
 
+def test_stepping_many_at_once_is_stepping_each():
+    scene = pivot.Scene.load(PAPER, set={"duration_s": 1.5})
+    twists = scene.input_twists()
+    one, many = pivot.Twin(scene), pivot.Twin(scene)
+    last = drive(one, twists)
+    assert many.step_many(twists[:700]).t_s == 699 * scene.period_s
+    assert many.step_many(twists[700:]).q.tolist() == last.q.tolist()
+    assert_logs_equal(many.log, one.log)
+    assert many.step_many(np.zeros((0, 6))) is None
+    with pytest.raises(pivot.InputError):
+        many.step_many(np.zeros((3, 5)))
+
+
 @pytest.mark.parametrize("level", ["velocity", "acceleration"])
 def test_a_reset_repeats_the_run(level):
     scene = pivot.Scene.load(PAPER, set={"duration_s": 0.6, "input.ramp_s": 0.1, "controller.level": level})

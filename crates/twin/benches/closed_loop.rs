@@ -12,7 +12,7 @@ use pivot_control::Controller;
 use pivot_twin::run::input::InputCursor;
 use pivot_twin::run::physics_plant::PhysicsPlant;
 use pivot_twin::run::plant::Plant;
-use pivot_twin::{run, RunOptions, Scene};
+use pivot_twin::{run, RunOptions, Scene, Session};
 
 const SECONDS: f64 = 2.0;
 
@@ -39,8 +39,28 @@ fn whole_runs(c: &mut Criterion) {
         g.bench_function(plant, |b| {
             b.iter(|| black_box(run(&s, RunOptions::default()).unwrap().summary.steps))
         });
+        // The same periods stepped one by one with the scene's twists, as the Python
+        // package's Twin steps them (its benchmark is crates/python/bench/bench.py).
+        let twists = input_twists(&s);
+        g.bench_function(format!("{plant}, stepped (Session)"), |b| {
+            b.iter(|| {
+                let mut session = Session::new(s.clone()).unwrap();
+                for twist in &twists {
+                    black_box(session.step(twist).unwrap());
+                }
+                session.periods()
+            })
+        });
     }
     g.finish();
+}
+
+/// The scene's commanded twist of every period.
+fn input_twists(s: &Scene) -> Vec<nalgebra::Vector6<f64>> {
+    let mut cursor = InputCursor::default();
+    (0..s.steps)
+        .map(|k| s.input.twist(k as f64 * s.period_s(), &mut cursor))
+        .collect()
 }
 
 /// One period's stages, stepping a live scene forward (wrapping round its input).

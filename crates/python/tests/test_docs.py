@@ -1,0 +1,23 @@
+"""The examples in the package's docstrings run and print what they say."""
+
+from __future__ import annotations
+
+import doctest
+import os
+
+import pivot
+from conftest import REPO
+
+
+def test_docstring_examples(monkeypatch):
+    monkeypatch.chdir(REPO)
+    globs = {"pivot": pivot}
+    failed, tried = 0, 0
+    parser, runner = doctest.DocTestParser(), doctest.DocTestRunner()
+    for obj in (pivot.solve, pivot.Twin):
+        test = parser.get_doctest(obj.__doc__, dict(globs), obj.__name__, None, 0)
+        assert test.examples, f"{obj.__name__} has no example"
+        result = runner.run(test)
+        failed, tried = failed + result.failed, tried + result.attempted
+    assert failed == 0 and tried >= 5
+    assert os.getcwd() == str(REPO)
