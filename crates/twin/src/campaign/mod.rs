@@ -9,6 +9,7 @@ pub mod report;
 pub mod sample;
 pub mod spec;
 pub mod sweep;
+mod units;
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
