@@ -21,3 +21,14 @@ def test_docstring_examples(monkeypatch):
         failed, tried = failed + result.failed, tried + result.attempted
     assert failed == 0 and tried >= 5
     assert os.getcwd() == str(REPO)
+
+
+def test_the_readme_example_runs(monkeypatch, capsys):
+    """README.md's Python example, as written, runs and prints its two lines."""
+    monkeypatch.chdir(REPO)
+    text = (REPO / "README.md").read_text()
+    start = text.index("```python\n") + len("```python\n")
+    code = text[start:text.index("```", start)]
+    exec(compile(code, "README.md", "exec"), {})
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("True ")
