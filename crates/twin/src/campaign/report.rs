@@ -273,7 +273,8 @@ mod tests {
             passed,
             completed: passed || case.is_multiple_of(2),
             stop_kind: (!passed && !case.is_multiple_of(2)).then(|| "rcm-lost".to_string()),
-            message: (!passed && !case.is_multiple_of(2)).then(|| "RCM lost at t = 0.4 s".to_string()),
+            message: (!passed && !case.is_multiple_of(2))
+                .then(|| "RCM lost at t = 0.4 s".to_string()),
             periods: 1000,
         }
     }
