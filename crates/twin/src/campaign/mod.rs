@@ -38,7 +38,7 @@ pub struct CaseRecord {
     /// How the run stopped (`rcm-lost`, `non-finite`, …), `refused` when the scene did not
     /// load, `error` when the run could not start.
     pub stop_kind: Option<String>,
-    /// Why it was refused or stopped.
+    /// Why it was refused or stopped, or which of the scene's assertions failed.
     pub message: Option<String>,
     pub periods: u64,
 }
@@ -115,7 +115,7 @@ pub fn run_case_into(
                     .and_then(|v| v.as_str().map(String::from))
                     .unwrap_or_default()
             });
-            record.message = s.stopped.clone();
+            record.message = s.stopped.clone().or_else(|| units::failed_assertions(s));
             record.periods = s.steps as u64;
         }
         Err(e) => {

@@ -136,6 +136,43 @@ fn thousands(n: i64) -> String {
     }
 }
 
+/// The scene's failed assertions of a run that ran to its end, in their units:
+/// `rcm.model_max_m reached 15.2 µm (bound ≤ 10.0 µm) at t = 7.529 s`.
+pub fn failed_assertions(summary: &crate::Summary) -> Option<String> {
+    let failed: Vec<String> = summary
+        .assertions
+        .iter()
+        .filter(|a| !a.passed && !a.skipped)
+        .map(|a| {
+            // "<= 2e-5 and >= 1e-6": each side's relation and number.
+            let sides: Vec<(&str, f64)> = a
+                .bound
+                .split(" and ")
+                .filter_map(|b| {
+                    let (rel, x) = b.split_once(' ')?;
+                    Some((if rel == "<=" { "≤" } else { "≥" }, x.trim().parse().ok()?))
+                })
+                .collect();
+            let largest = sides.iter().fold(a.value.abs(), |m, (_, b)| m.max(b.abs()));
+            let u = unit(&a.name, largest);
+            let bound: Vec<String> = sides
+                .iter()
+                .map(|(r, b)| format!("{r} {}", u.show(*b)))
+                .collect();
+            let at = a
+                .at_s
+                .map_or(String::new(), |t| format!(" at t = {t:.3} s"));
+            format!(
+                "{} reached {} (bound {}){at}",
+                a.name,
+                u.show(a.value),
+                bound.join(" and ")
+            )
+        })
+        .collect();
+    (!failed.is_empty()).then(|| format!("assertion failed: {}", failed.join("; ")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +190,30 @@ mod tests {
         assert_eq!(human("rcm.lost_events", 1_234_567.0), "1,234,567");
         assert_eq!(human("tip.deviation_rms_rad", 3.3e-15), "3.30e-9 µrad");
         assert_eq!(human("rcm.model_max_m", f64::NAN), "—");
+    }
+
+    #[test]
+    fn a_failed_assertion_reads_in_its_unit() {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes/paper-velocity.toml");
+        let sets = [
+            "duration_s=1.2".to_string(),
+            r#"assert=[{metric = "rcm.model_max_m", max = 1e-9}]"#.to_string(),
+        ];
+        let scene = crate::Scene::load(&file, &sets).unwrap();
+        let s = crate::run(&scene, crate::RunOptions::default())
+            .unwrap()
+            .summary;
+        let why = failed_assertions(&s).unwrap();
+        let value = human("rcm.model_max_m", s.rcm.model_max_m);
+        assert!(
+            why.starts_with("assertion failed: rcm.model_max_m reached "),
+            "{why}"
+        );
+        assert!(
+            why.contains(&value) && why.contains("µm (bound ≤ 0.00100 µm) at t = "),
+            "{why}"
+        );
     }
 
     #[test]
