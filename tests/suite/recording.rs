@@ -127,6 +127,37 @@ fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A run killed outright (SIGKILL: no handler, no close) leaves a file without its
+/// footer, ending in the chunk being written; a streaming reader gets every complete
+/// chunk before it, and their periods equal the log's.
+#[test]
+fn a_run_killed_mid_chunk_leaves_its_complete_chunks_readable() {
+    let dir = scratch("mcap-sigkill");
+    let mcap = dir.join("run.mcap");
+    let scene = root().join("scenes/paper-velocity.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .args(["--mcap", mcap.to_str().unwrap(), "-q"])
+        .args(["--set", "duration_s=600", "--set", "plant=\"ideal\""])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_growth(&mcap, 1_500_000, 60, "the recording");
+    send_signal("KILL", &child);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), None, "killed by its signal");
+    let report = check_mcap_with(&mcap, &dir.join("log.csv"), &[OsStr::new("--killed")]);
+    // The script insists on a file that stops mid-record and on periods compared.
+    assert!(report.contains("\"compared\": "), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `pivot export` of a run on disk gives the live recording's messages byte for byte,
 /// /tf aside (the log holds no cannula pose); a directory without a log is refused.
 #[test]
