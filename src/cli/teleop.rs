@@ -81,7 +81,8 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         None => None,
     };
     let mcap_path = recording::path(&scene, args.mcap.as_deref(), &dir, None);
-    let mut mcap = recording::start(&scene, mcap_path.as_deref())?.map(|r| r.with_wall_clock());
+    let mut mcap = recording::start(&scene, mcap_path.as_deref())?
+        .map(|r| r.with_wall_clock().with_watchdog(live.watchdog_flag()));
     let options = RunOptions {
         sink: mcap
             .as_mut()

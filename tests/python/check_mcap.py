@@ -5,7 +5,8 @@ log.csv.
 Usage: python3 check_mcap.py RUN.mcap LOG.csv [--cut | --killed] [--same-as OTHER.mcap] [--wall-clock]
 Checks: every message reads; every ROS 2 message decodes; /joint_commands equals log.csv's
 q_cmd/dq_cmd and /joint_states its q_meas/dq_meas (or the command on the ideal plant) to
-the last digit; every channel is CDR; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; at every
+the last digit; every channel is CDR; /pivot/period's rcm_error_m (and rcm_measured_m) equals the log's; /pivot/events are counted by
+name and phase ("watchdog:start": 1); at every
 period /tf with /tf_static connects base_link to tool_tip_link. With --cut the file may
 end without its summary (cut by a signal) and the log may hold more rows than the file.
 With --killed the process was killed outright (SIGKILL): the file ends in the chunk being
@@ -84,7 +85,7 @@ def main():
         q_meas, dq_meas = q_cmd, dq_cmd
     rcm = header.index("rcm_error_m")
     measured = header.index("rcm_measured_m") if "rcm_measured_m" in header else None
-    counts = {}
+    counts, events = {}, {}
     static, per_period = {}, {}
     states = commands = periods = 0
     factory = DecoderFactory()
@@ -106,6 +107,9 @@ def main():
                 if measured is not None:
                     assert msg.rcm_measured_m == float(row[measured]), periods
                 periods += 1
+            elif channel.topic == "/pivot/events":
+                name = f"{msg.event}:{msg.phase}"
+                events[name] = events.get(name, 0) + 1
             elif channel.topic == "/tf_static":
                 static.update({t.child_frame_id: t.header.frame_id for t in msg.transforms})
             elif channel.topic == "/tf":
@@ -148,7 +152,7 @@ def main():
     if "--same-as" in sys.argv:
         other = sys.argv[sys.argv.index("--same-as") + 1]
         assert messages_by_topic(mcap_path) == messages_by_topic(other), "differs from " + other
-    print(json.dumps({"periods": states, "topics": counts}))
+    print(json.dumps({"periods": states, "topics": counts, "events": events}))
 
 
 def messages_by_topic(path, skip=("/tf", "/pivot/trocar/wrench")):

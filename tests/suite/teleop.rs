@@ -309,7 +309,8 @@ fn lossy_jittery_streams_stay_safe() {
 }
 
 /// A live session with `outputs.mcap`: the recording reads back equal to its log, its
-/// log times simulated and its publish times the wall clock.
+/// log times simulated and its publish times the wall clock; the sender falling silent
+/// trips the watchdog, an event on /pivot/events as often as the summary counts it.
 #[test]
 fn a_live_session_records_mcap_stamped_with_the_wall_clock() {
     let dir = scratch("teleop-mcap");
@@ -317,11 +318,16 @@ fn a_live_session_records_mcap_stamped_with_the_wall_clock() {
     let child = spawn_teleop(port, &dir, &["outputs.mcap=true"]);
     sleep(Duration::from_millis(250));
     send_with(port, 0.6, 0.0, 0.0);
-    summary_when_done(child, &dir);
+    let summary = summary_when_done(child, &dir);
     let wall = std::ffi::OsStr::new("--wall-clock");
     let report =
         crate::recording::check_mcap_with(&dir.join("run.mcap"), &dir.join("log.csv"), &[wall]);
     assert!(report.contains("\"periods\": 1200"), "{report}");
+    let trips = summary["teleop"]["watchdog_events"].as_u64().unwrap();
+    assert!(trips >= 1, "{}", summary["teleop"]);
+    let line = report.lines().last().unwrap_or_default();
+    let counts: Value = serde_json::from_str(line).unwrap();
+    assert_eq!(counts["events"]["watchdog:start"], trips, "{report}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,5 +1,5 @@
 std_msgs/Header header
-# estop, rcm_lost or insertion_limited.
+# estop, rcm_lost, insertion_limited or watchdog (tele-op: no valid datagram in time).
 string event
 # start or end.
 string phase

@@ -6,7 +6,9 @@
 //! bounded, nothing is dropped.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::Arc;
 use std::thread::JoinHandle;
 
 use nalgebra::Isometry3;
@@ -73,6 +75,8 @@ pub struct McapRecording {
     path: PathBuf,
     /// Stamp each period with the wall clock as its publish time (a live run).
     wall_clock: bool,
+    /// Tele-op: the live input's watchdog, read into every period's row.
+    watchdog: Option<Arc<AtomicBool>>,
 }
 
 impl McapRecording {
@@ -103,6 +107,7 @@ impl McapRecording {
             writer: Some(writer),
             path: path.to_path_buf(),
             wall_clock: false,
+            watchdog: None,
         })
     }
 
@@ -110,6 +115,13 @@ impl McapRecording {
     /// stays simulated time): a live run's recording.
     pub fn with_wall_clock(mut self) -> McapRecording {
         self.wall_clock = true;
+        self
+    }
+
+    /// Records the tele-op watchdog's hold (the flag the live input keeps) as events on
+    /// `/pivot/events`.
+    pub fn with_watchdog(mut self, flag: Arc<AtomicBool>) -> McapRecording {
+        self.watchdog = Some(flag);
         self
     }
 
@@ -221,9 +233,14 @@ impl PeriodSink for McapRecording {
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_nanos() as u64)
         });
+        let watchdog = self
+            .watchdog
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed));
         self.record(|row| {
             row.copy_from(trace, cannula);
             row.wall_ns = wall_ns;
+            row.watchdog = watchdog;
             Ok(())
         })
     }

@@ -33,6 +33,8 @@ pub struct PeriodRow {
     pub held: bool,
     pub rcm_lost: bool,
     pub insertion_limited: bool,
+    /// Tele-op: the watchdog held the command at zero (no valid datagram in time).
+    pub watchdog: bool,
     pub port: Option<PortMeasurement>,
     /// The port's force and torque on the body wall, when the run measured them (a live
     /// physics run; log.csv does not hold them).
@@ -66,6 +68,7 @@ impl PeriodRow {
             held: false,
             rcm_lost: false,
             insertion_limited: false,
+            watchdog: false,
             port: None,
             wall_wrench: None,
             cannula: None,

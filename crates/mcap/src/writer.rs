@@ -57,8 +57,8 @@ pub(crate) struct McapFile {
     /// the others are on /tf_static.
     moving: Vec<bool>,
     cdr: Cdr,
-    /// Last period's event flags: e-stop, RCM lost, insertion limited.
-    flags: [bool; 3],
+    /// Last period's event flags: e-stop, RCM lost, insertion limited, watchdog.
+    flags: [bool; 4],
     /// The publish time of the period being written (wall clock, live runs); else the
     /// log time.
     publish_ns: Option<u64>,
@@ -117,7 +117,7 @@ impl McapFile {
             joints: scene.joint_names(),
             chain,
             cdr: Cdr::default(),
-            flags: [false; 3],
+            flags: [false; 4],
             publish_ns: None,
         };
         recording.write_start(scene, [description, tf_static, markers])?;
@@ -255,10 +255,11 @@ impl McapFile {
         pose(i - 1).inverse() * pose(i)
     }
 
-    /// An event when an e-stop, an RCM loss or an insertion limit starts or ends.
+    /// An event when an e-stop, an RCM loss, an insertion limit or the tele-op
+    /// watchdog's hold starts or ends.
     fn write_events(&mut self, row: &PeriodRow) -> Result<(), RecordingError> {
-        let now = [row.estop, row.rcm_lost, row.insertion_limited];
-        for (i, name) in ["estop", "rcm_lost", "insertion_limited"]
+        let now = [row.estop, row.rcm_lost, row.insertion_limited, row.watchdog];
+        for (i, name) in ["estop", "rcm_lost", "insertion_limited", "watchdog"]
             .iter()
             .enumerate()
         {
