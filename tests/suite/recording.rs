@@ -7,7 +7,7 @@
 
 use crate::common::{pivot, root, scratch, send_signal, wait_for_growth};
 use std::ffi::OsStr;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// Runs the independent reader; fails loudly when Python or its packages are missing.
@@ -94,9 +94,9 @@ fn an_mcap_recording_reads_back_equal_to_its_log_on_both_plants_and_levels() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
-    let dir = scratch("mcap-sigterm");
+/// A long recorded run (ten minutes on the ideal plant) in `dir`, once its recording is
+/// under way (a few chunks written), and the recording's path.
+fn recording_under_way(dir: &Path) -> (std::process::Child, PathBuf) {
     let mcap = dir.join("run.mcap");
     let scene = root().join("scenes/paper-velocity.toml");
     let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
@@ -112,8 +112,14 @@ fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Under way: a few chunks written.
     wait_for_growth(&mcap, 1_500_000, 60, "the recording");
+    (child, mcap)
+}
+
+#[test]
+fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
+    let dir = scratch("mcap-sigterm");
+    let (child, mcap) = recording_under_way(&dir);
     send_signal("TERM", &child);
     let out = child.wait_with_output().unwrap();
     assert_eq!(
@@ -133,22 +139,7 @@ fn a_run_stopped_by_sigterm_leaves_a_complete_recording() {
 #[test]
 fn a_run_killed_mid_chunk_leaves_its_complete_chunks_readable() {
     let dir = scratch("mcap-sigkill");
-    let mcap = dir.join("run.mcap");
-    let scene = root().join("scenes/paper-velocity.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args([
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-        ])
-        .args(["--mcap", mcap.to_str().unwrap(), "-q"])
-        .args(["--set", "duration_s=600", "--set", "plant=\"ideal\""])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    wait_for_growth(&mcap, 1_500_000, 60, "the recording");
+    let (child, mcap) = recording_under_way(&dir);
     send_signal("KILL", &child);
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), None, "killed by its signal");
