@@ -71,3 +71,13 @@ def test_the_log_as_a_data_frame():
     assert isinstance(frame, pandas.DataFrame)
     assert list(frame.columns) == list(run.log) and len(frame) == 1000
     assert frame["rcm_error_m"].tolist() == run.log["rcm_error_m"].tolist()
+
+
+def test_progress_reaches_the_planned_periods(capsys):
+    scene = pivot.Scene.load(PAPER, set={"duration_s": 1.0, "input.ramp_s": 0.1, "plant": "ideal"})
+    seen = []
+    scene.run(progress=lambda done, total: seen.append((done, total)))
+    assert seen and seen[-1] == (1000, 1000)
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen)
+    scene.run(progress=True)
+    assert capsys.readouterr().err.strip().endswith("1000/1000 periods (100 %)")
