@@ -20,22 +20,20 @@ fn raise(py: Python<'_>, name: &str, message: String, attrs: &[(&str, Py<PyAny>)
     made.unwrap_or_else(|e| e)
 }
 
-fn opt<T: for<'py> IntoPyObject<'py> + Clone>(py: Python<'_>, v: &Option<T>) -> Py<PyAny> {
-    match v {
-        Some(v) => v.clone().into_py_any(py).unwrap_or_else(|_| py.None()),
-        None => py.None(),
-    }
+/// An attribute's value (`None` for a missing one).
+fn value<'py>(py: Python<'py>, v: impl IntoPyObject<'py>) -> Py<PyAny> {
+    v.into_py_any(py).unwrap_or_else(|_| py.None())
 }
 
 /// A scene that cannot load: `SceneError` with the file, line, column and key, its text
 /// the command line's message.
 pub fn scene_error(py: Python<'_>, e: &pivot_twin::SceneError) -> PyErr {
     let attrs = [
-        ("file", opt(py, &Some(e.file.clone()))),
-        ("line", opt(py, &e.line)),
-        ("column", opt(py, &e.column)),
-        ("key", opt(py, &e.key)),
-        ("detail", opt(py, &Some(e.message.clone()))),
+        ("file", value(py, e.file.as_str())),
+        ("line", value(py, e.line)),
+        ("column", value(py, e.column)),
+        ("key", value(py, e.key.as_deref())),
+        ("detail", value(py, e.message.as_str())),
     ];
     raise(py, "SceneError", e.to_string(), &attrs)
 }
@@ -43,7 +41,7 @@ pub fn scene_error(py: Python<'_>, e: &pivot_twin::SceneError) -> PyErr {
 /// A bad argument (shape, length, a non-finite number): `InputError` naming it.
 pub fn input_error(py: Python<'_>, argument: &str, message: impl Into<String>) -> PyErr {
     let message = format!("{argument}: {}", message.into());
-    let attrs = [("argument", opt(py, &Some(argument.to_string())))];
+    let attrs = [("argument", value(py, argument))];
     raise(py, "InputError", message, &attrs)
 }
 
@@ -54,10 +52,7 @@ pub fn urdf_error(py: Python<'_>, e: &pivot_kinematics::KinematicsError, file: &
         K::Parse { line, .. } => *line,
         _ => None,
     };
-    let attrs = [
-        ("file", opt(py, &Some(file.to_string()))),
-        ("line", opt(py, &line)),
-    ];
+    let attrs = [("file", value(py, file)), ("line", value(py, line))];
     raise(py, "UrdfError", e.to_string(), &attrs)
 }
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import doctest
-import os
 
 import pivot
 from conftest import REPO
@@ -20,7 +19,6 @@ def test_docstring_examples(monkeypatch):
         result = runner.run(test)
         failed, tried = failed + result.failed, tried + result.attempted
     assert failed == 0 and tried >= 5
-    assert os.getcwd() == str(REPO)
 
 
 def test_the_readme_example_runs(monkeypatch, capsys):

@@ -6,7 +6,7 @@
 use std::fmt::Write;
 
 use super::aggregate::Aggregate;
-use super::units::{human, unit, Unit};
+use super::units::{thousands, unit, Unit};
 use super::CaseRecord;
 
 const BINS: usize = 24;
@@ -33,7 +33,7 @@ pub fn html(a: &Aggregate, records: &[CaseRecord], figures: &[(u64, String)]) ->
         failed = a.failed,
         cls = if a.failed > 0 { "fail" } else { "ok" },
         refused = a.refused,
-        periods = human("periods", a.periods as f64),
+        periods = thousands(a.periods as i64),
     );
     failed_cases(&mut h, a, &kept);
     assertions(&mut h, a, records);

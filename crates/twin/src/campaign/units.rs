@@ -102,11 +102,6 @@ pub fn unit(metric: &str, largest: f64) -> Unit {
     }
 }
 
-/// `value` of `metric` in its own best unit.
-pub fn human(metric: &str, value: f64) -> String {
-    unit(metric, value).show(value)
-}
-
 /// Three significant digits, without an exponent between 0.001 and 10⁶.
 fn three_digits(v: f64) -> String {
     if v == 0.0 {
@@ -120,7 +115,8 @@ fn three_digits(v: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-fn thousands(n: i64) -> String {
+/// A whole number with thousands separators (19,200).
+pub fn thousands(n: i64) -> String {
     let digits = n.unsigned_abs().to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
@@ -176,6 +172,11 @@ pub fn failed_assertions(summary: &crate::Summary) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `value` of `metric` in its own best unit.
+    fn human(metric: &str, value: f64) -> String {
+        unit(metric, value).show(value)
+    }
 
     #[test]
     fn values_read_in_their_units() {
