@@ -3,8 +3,12 @@
 mod campaign;
 mod junit;
 mod kinematics;
+mod live_view;
 mod numbers;
 mod recording;
+mod replay;
+#[cfg(feature = "render")]
+mod replay_log;
 mod scene;
 mod schema;
 mod solve;
@@ -44,6 +48,8 @@ enum Command {
     Campaign(campaign::CampaignArgs),
     /// Record a run already on disk (its log.csv and summary.json) as MCAP.
     Export(recording::ExportArgs),
+    /// Write replay.html for a run already on disk (its log.csv and summary.json).
+    Replay(replay::ReplayArgs),
     /// Print the JSON Schema of the scene format (for editors: scenes/README.md).
     Schema(schema::SchemaArgs),
 }
@@ -122,6 +128,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Command::Teleop(a) => teleop::run(a),
         Command::Campaign(a) => campaign::run(a),
         Command::Export(a) => recording::export(a),
+        Command::Replay(a) => replay::replay(a),
         Command::Schema(a) => schema::run(a),
     }
 }

@@ -80,7 +80,7 @@ pub fn export(args: ExportArgs) -> Result<(), CliError> {
 }
 
 /// The scene file a run's summary.json names.
-fn scene_file_of(run_dir: &Path) -> Result<PathBuf, CliError> {
+pub(super) fn scene_file_of(run_dir: &Path) -> Result<PathBuf, CliError> {
     let path = run_dir.join("summary.json");
     let text = std::fs::read_to_string(&path)
         .map_err(|e| CliError::Input(format!("{}: {e} (or give --scene)", path.display())))?;

@@ -7,11 +7,13 @@ use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use indicatif::{ProgressBar, ProgressStyle};
 use pivot_twin::campaign::sweep::sweep_runs;
 use pivot_twin::record::assertions::TASK_NAMES;
+use pivot_twin::run::observe::{PeriodSink, Sinks};
 use pivot_twin::run::rcm_watch::StopKind;
 use pivot_twin::{RunOptions, RunResult, Scene, Summary};
 
 use super::junit;
 use super::recording;
+use super::replay;
 use super::video::{self, VideoArgs};
 use super::{input_error, CliError};
 
@@ -90,13 +92,13 @@ fn variants(path: &Path, set: &[String]) -> Result<Vec<(Option<String>, Scene)>,
     Ok(runs.into_iter().map(|r| (r.label, r.scene)).collect())
 }
 
-fn run_one(
+fn run_one<'s>(
     scene: &Scene,
     out_dir: Option<PathBuf>,
     progress: bool,
     label: &str,
     observer: Option<&mut (dyn pivot_twin::run::observe::Observer + 'static)>,
-    sink: Option<&mut (dyn pivot_twin::run::observe::PeriodSink + 'static)>,
+    sink: Option<&'s mut (dyn PeriodSink + 's)>,
 ) -> Result<RunResult, CliError> {
     let bar = progress.then(|| {
         let bar = ProgressBar::new(scene.steps as u64);
@@ -127,7 +129,7 @@ fn run_one(
         progress: Some(&mut tick),
         // Each use gets its own reborrow: the run's options live shorter than the recorder.
         observer: observer.map(|o| -> &mut dyn pivot_twin::run::observe::Observer { o }),
-        sink: sink.map(|s| -> &mut dyn pivot_twin::run::observe::PeriodSink { s }),
+        sink: sink.map(|s| -> &mut dyn PeriodSink { s }),
         ..RunOptions::default()
     };
     let result = pivot_twin::run(scene, options).map_err(|e| CliError::Run(e.to_string()));
@@ -292,18 +294,26 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         let observer = recorder.as_mut().map(|r| r.observer());
         let mcap_path = recording::path(scene, args.mcap.as_deref(), &dir, label.as_deref());
         let mut mcap = recording::start(scene, mcap_path.as_deref())?;
-        let sink = mcap
-            .as_mut()
-            .map(|r| r as &mut (dyn pivot_twin::run::observe::PeriodSink + 'static));
+        let mut page = replay::start(scene, &dir);
+        let mut sinks = Sinks::default();
+        if let Some(r) = mcap.as_mut() {
+            sinks.0.push(r);
+        }
+        if let Some(r) = page.as_mut() {
+            sinks.0.push(r);
+        }
         let result = run_one(
             scene,
             Some(dir.clone()),
             !args.quiet,
             &shown,
             observer,
-            sink,
+            Some(&mut sinks),
         );
-        recording::close(mcap, result.as_ref().ok().map(|r| &r.summary))?;
+        drop(sinks);
+        let summary = result.as_ref().ok().map(|r| &r.summary);
+        recording::close(mcap, summary)?;
+        replay::close(page, summary)?;
         let result = result?;
         print_table(&result.summary, Some(&dir));
         if let Some(r) = recorder {
@@ -366,9 +376,7 @@ pub fn check(args: CheckArgs) -> Result<(), CliError> {
             video::per_run(&file, label.as_deref(), true)
         });
         let mut mcap = recording::start(scene, mcap_path.as_deref())?;
-        let sink = mcap
-            .as_mut()
-            .map(|r| r as &mut (dyn pivot_twin::run::observe::PeriodSink + 'static));
+        let sink = mcap.as_mut().map(|r| r as &mut dyn PeriodSink);
         let result = run_one(scene, None, false, &scene.name, None, sink);
         recording::close(mcap, result.as_ref().ok().map(|r| &r.summary))?;
         let result = result?;

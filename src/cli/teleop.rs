@@ -7,13 +7,14 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use pivot_twin::record::trace::Retention;
+use pivot_twin::run::observe::Sinks;
 use pivot_twin::run::write_json;
 use pivot_twin::teleop::{StateSender, Teleop, LIVE_TRACE_ROWS};
 use pivot_twin::{RunOptions, Scene};
 
-use super::recording;
 use super::scene::{failures, install_interrupt, interrupted, non_finite, print_table, STOP};
 use super::{input_error, CliError};
+use super::{live_view, recording, replay};
 
 #[derive(clap::Args, Debug)]
 pub struct TeleopArgs {
@@ -43,6 +44,11 @@ pub struct TeleopArgs {
     /// Also record the session as MCAP (log time simulated, publish time the wall clock).
     #[arg(long, value_name = "FILE.mcap")]
     mcap: Option<PathBuf>,
+    /// Serve a live view of the session (the replay page, fed over a WebSocket) here;
+    /// `--view` alone listens on 127.0.0.1:8080. Another address than loopback lets other
+    /// machines watch.
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = "127.0.0.1:8080")]
+    view: Option<SocketAddr>,
 }
 
 pub fn run(args: TeleopArgs) -> Result<(), CliError> {
@@ -83,10 +89,20 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
     let mcap_path = recording::path(&scene, args.mcap.as_deref(), &dir, None);
     let mut mcap = recording::start(&scene, mcap_path.as_deref())?
         .map(|r| r.with_wall_clock().with_watchdog(live.watchdog_flag()));
+    let mut page = replay::start(&scene, &dir).map(|r| r.with_watchdog(live.watchdog_flag()));
+    let mut viewer = live_view::start(&scene, args.view, live.watchdog_flag(), args.quiet)?;
+    let mut sinks = Sinks::default();
+    if let Some(r) = mcap.as_mut() {
+        sinks.0.push(r);
+    }
+    if let Some(r) = page.as_mut() {
+        sinks.0.push(r);
+    }
+    if let Some(v) = viewer.as_mut() {
+        sinks.0.push(v);
+    }
     let options = RunOptions {
-        sink: mcap
-            .as_mut()
-            .map(|r| r as &mut dyn pivot_twin::run::observe::PeriodSink),
+        sink: Some(&mut sinks),
         log: scene.file.outputs.log,
         plots: scene.file.outputs.plots,
         timing: scene.file.outputs.timing,
@@ -104,7 +120,11 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
         ..RunOptions::default()
     };
     let result = pivot_twin::run(&scene, options).map_err(|e| CliError::Run(e.to_string()));
-    recording::close(mcap, result.as_ref().ok().map(|r| &r.summary))?;
+    drop(sinks);
+    live_view::finish(viewer);
+    let summary = result.as_ref().ok().map(|r| &r.summary);
+    recording::close(mcap, summary)?;
+    replay::close(page, summary)?;
     let result = result?;
     live.finish_recording()
         .map_err(|e| CliError::Run(e.to_string()))?;

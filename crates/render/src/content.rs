@@ -65,7 +65,8 @@ pub enum Solid {
 }
 
 impl Solid {
-    fn kind_and_scale(&self) -> (MeshKind, Vector3<f64>) {
+    /// The unit mesh this solid scales, and the scale (m).
+    pub fn kind_and_scale(&self) -> (MeshKind, Vector3<f64>) {
         match *self {
             Solid::Cylinder { radius, length } => {
                 (MeshKind::CYLINDER, Vector3::new(radius, radius, length))
@@ -96,7 +97,8 @@ pub struct Instance {
 }
 
 impl Instance {
-    fn new(pose: &Isometry3<f64>, scale: &Vector3<f64>, colour: Rgba) -> Instance {
+    /// The instance of a unit mesh scaled by `scale` (m) and placed at `pose`.
+    pub fn new(pose: &Isometry3<f64>, scale: &Vector3<f64>, colour: Rgba) -> Instance {
         let r: Matrix3<f64> = pose.rotation.to_rotation_matrix().into_inner();
         let m = r * Matrix3::from_diagonal(scale);
         let inv = scale.map(|s| if s.abs() > 1e-12 { 1.0 / s } else { 0.0 });
@@ -197,6 +199,11 @@ impl FrameContent {
 
     pub fn opaque(&self, kind: MeshKind) -> &[Instance] {
         self.opaque.get(kind.index()).map_or(&[], Vec::as_slice)
+    }
+
+    /// See-through instances in the order they were added.
+    pub fn translucent(&self) -> &[(MeshKind, Instance)] {
+        &self.translucent
     }
 
     /// See-through instances sorted far to near from `eye`, as blending needs.

@@ -20,6 +20,17 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// The unit primitives every renderer draws scaled, in `MeshKind`'s order: cylinder,
+    /// sphere, cube, rod.
+    pub fn primitives() -> [Mesh; 4] {
+        [
+            Mesh::cylinder(40),
+            Mesh::sphere(16, 32),
+            Mesh::cube(),
+            Mesh::tube(8),
+        ]
+    }
+
     fn vertex(&mut self, position: [f32; 3], normal: [f32; 3]) -> u32 {
         self.vertices.push(Vertex { position, normal });
         (self.vertices.len() - 1) as u32

@@ -182,16 +182,10 @@ impl Renderer {
         };
         let opaque = pipeline(false);
         let translucent = pipeline(true);
-        // In MeshKind's order: cylinder, sphere, cube, rod.
-        let meshes = [
-            Mesh::cylinder(40),
-            Mesh::sphere(16, 32),
-            Mesh::cube(),
-            Mesh::tube(8),
-        ]
-        .iter()
-        .map(|m| upload(device, m))
-        .collect();
+        let meshes = Mesh::primitives()
+            .iter()
+            .map(|m| upload(device, m))
+            .collect();
         let extent = wgpu::Extent3d {
             width: size.width,
             height: size.height,

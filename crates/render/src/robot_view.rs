@@ -114,6 +114,17 @@ impl RobotView {
         isometry(self.data.link_pose(self.tip))
     }
 
+    /// The meshes the robot's [`Solid::Mesh`] parts name, in
+    /// [`crate::content::MeshKind::loaded`] order.
+    pub fn meshes(&self) -> &Arc<[Mesh]> {
+        &self.meshes
+    }
+
+    /// The registered RCM point (base frame).
+    pub fn rcm(&self) -> Point3<f64> {
+        self.port.rcm
+    }
+
     /// Fills `content` with the robot at its current pose, the port and the path.
     pub fn fill(
         &self,
@@ -123,6 +134,18 @@ impl RobotView {
     ) {
         content.clear();
         content.set_meshes(&self.meshes);
+        self.fill_surroundings(content);
+        self.each_part(|pose, solid, colour| content.solid(&pose, solid, colour));
+        let (pose, solid, colour) = self.cannula(cannula);
+        content.solid(&pose, &solid, colour);
+        for w in tip_path.windows(2) {
+            content.rod(&w[0], &w[1], 0.0012, true, TIP_PATH);
+        }
+    }
+
+    /// What stays put whatever the robot does: the floor (and a pedestal when the base
+    /// stands higher), the body wall at the port and the registered RCM point.
+    pub fn fill_surroundings(&self, content: &mut FrameContent) {
         let floor = self.floor_z;
         content.solid(
             &Isometry3::translation(0.0, 0.0, floor - 0.005),
@@ -140,19 +163,6 @@ impl RobotView {
                 PEDESTAL,
             );
         }
-        for part in &self.parts {
-            let link = isometry(self.data.link_pose(part.link));
-            content.solid(&(link * part.local), &part.solid, part.colour);
-        }
-        let cannula = cannula.copied().unwrap_or(self.port.rest);
-        content.solid(
-            &cannula,
-            &Solid::Cylinder {
-                radius: self.port.cannula_radius,
-                length: self.port.cannula_length,
-            },
-            CANNULA,
-        );
         // The abdominal wall: level, at the port.
         let wall = Isometry3::from(self.port.rest.translation);
         content.solid(
@@ -167,9 +177,24 @@ impl RobotView {
             0.8 * self.port.cannula_radius.max(0.004),
             RCM_MARKER,
         );
-        for w in tip_path.windows(2) {
-            content.rod(&w[0], &w[1], 0.0012, true, TIP_PATH);
+    }
+
+    /// Each of the robot's parts at the current pose (world pose, solid, colour), in the
+    /// same order every time.
+    pub fn each_part(&self, mut f: impl FnMut(Isometry3<f64>, &Solid, Rgba)) {
+        for part in &self.parts {
+            let link = isometry(self.data.link_pose(part.link));
+            f(link * part.local, &part.solid, part.colour);
         }
+    }
+
+    /// The cannula at its simulated pose (at rest when the plant simulates none).
+    pub fn cannula(&self, pose: Option<&Isometry3<f64>>) -> (Isometry3<f64>, Solid, Rgba) {
+        let solid = Solid::Cylinder {
+            radius: self.port.cannula_radius,
+            length: self.port.cannula_length,
+        };
+        (pose.copied().unwrap_or(self.port.rest), solid, CANNULA)
     }
 }
 

@@ -52,3 +52,29 @@ pub trait PeriodSink {
     /// Makes what was written so far readable (also when the run is cut short).
     fn flush(&mut self) -> Result<(), String>;
 }
+
+/// Several sinks as one: each period goes to each, in order; the first error stops.
+#[derive(Default)]
+pub struct Sinks<'a>(pub Vec<&'a mut dyn PeriodSink>);
+
+impl PeriodSink for Sinks<'_> {
+    fn period(
+        &mut self,
+        trace: &crate::record::trace::Trace,
+        cannula: Option<&Isometry3<f64>>,
+    ) -> Result<(), String> {
+        self.0.iter_mut().try_for_each(|s| s.period(trace, cannula))
+    }
+
+    fn flush(&mut self) -> Result<(), String> {
+        // Every sink gets its flush, whatever an earlier one said.
+        let mut first = Ok(());
+        for s in &mut self.0 {
+            let r = s.flush();
+            if first.is_ok() {
+                first = r;
+            }
+        }
+        first
+    }
+}

@@ -349,6 +349,9 @@ pub struct OutputsSection {
     pub timing: bool,
     /// run.mcap: the run as an MCAP recording of ROS 2 messages (as `--mcap` writes).
     pub mcap: bool,
+    /// replay.html: the run as one self-contained page for a browser (3D view, timeline,
+    /// plots); needs a build with the `render` feature.
+    pub replay: bool,
     /// The angle (deg) beyond which a moving tip period counts as off direction in
     /// summary.json's `tip.off_direction_periods`.
     pub off_direction_deg: f64,
@@ -362,6 +365,7 @@ impl Default for OutputsSection {
             plots: true,
             timing: false,
             mcap: false,
+            replay: true,
             off_direction_deg: crate::record::path_summary::DEFAULT_OFF_DIRECTION_DEG,
         }
     }

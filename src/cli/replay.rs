@@ -1,0 +1,131 @@
+//! `replay.html` beside a run's outputs (unless `outputs.replay = false`), and
+//! `pivot replay RUN_DIR` for a run already on disk.
+
+use std::path::{Path, PathBuf};
+
+use pivot_twin::record::summary::Summary;
+use pivot_twin::Scene;
+
+use super::CliError;
+
+#[cfg(feature = "render")]
+pub use pivot_view::ReplayRecorder as Recorder;
+
+/// Without the `render` feature there is no replay to make.
+#[cfg(not(feature = "render"))]
+pub enum Recorder {}
+
+#[cfg(not(feature = "render"))]
+impl pivot_twin::run::observe::PeriodSink for Recorder {
+    fn period(
+        &mut self,
+        _: &pivot_twin::record::trace::Trace,
+        _: Option<&nalgebra::Isometry3<f64>>,
+    ) -> Result<(), String> {
+        match *self {}
+    }
+    fn flush(&mut self) -> Result<(), String> {
+        match *self {}
+    }
+}
+
+/// The run's replay recorder, when the scene wants one. A scene whose robot cannot be
+/// drawn still runs: the warning says why it has no page.
+pub fn start(scene: &Scene, dir: &Path) -> Option<Recorder> {
+    if !scene.file.outputs.replay {
+        return None;
+    }
+    #[cfg(feature = "render")]
+    match Recorder::new(scene, dir.join("replay.html")) {
+        Ok(r) => Some(r),
+        Err(e) => {
+            eprintln!("warning: no replay.html for {}: {e}", scene.name);
+            None
+        }
+    }
+    #[cfg(not(feature = "render"))]
+    {
+        let _ = dir;
+        eprintln!(
+            "note: no replay.html: this pivot was built without the `render` feature \
+             (outputs.replay = false silences this)"
+        );
+        None
+    }
+}
+
+/// Writes the page with the run's summary (none when the run failed).
+pub fn close(recorder: Option<Recorder>, summary: Option<&Summary>) -> Result<(), CliError> {
+    let Some(r) = recorder else {
+        return Ok(());
+    };
+    #[cfg(feature = "render")]
+    {
+        let value = summary.and_then(|s| serde_json::to_value(s).ok());
+        r.finish(value.as_ref())
+            .map(|_| ())
+            .map_err(|e| CliError::Run(format!("cannot write the replay: {e}")))
+    }
+    #[cfg(not(feature = "render"))]
+    {
+        let _ = summary;
+        match r {}
+    }
+}
+
+/// `pivot replay RUN_DIR`: the page of a run on disk, from its log.csv and summary.json.
+#[derive(clap::Args, Debug)]
+pub struct ReplayArgs {
+    /// A run's output directory (its log.csv, and summary.json when it has one).
+    run_dir: PathBuf,
+    /// Where the page goes (default: RUN_DIR/replay.html).
+    #[arg(long, value_name = "FILE.html")]
+    out: Option<PathBuf>,
+    /// The scene the run ran (default: summary.json's `scene_file`).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The overrides the run had (repeatable), as for `pivot run`.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn replay(args: ReplayArgs) -> Result<(), CliError> {
+    let scene_path = match &args.scene {
+        Some(p) => p.clone(),
+        None => super::recording::scene_file_of(&args.run_dir)?,
+    };
+    let scene =
+        Scene::load(&scene_path, &args.set).map_err(|e| super::input_error(e.to_string()))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.run_dir.join("replay.html"));
+    let periods = from_log(&args.run_dir, &scene, &out)?;
+    println!(
+        "{periods} periods of {} → {}",
+        args.run_dir.display(),
+        out.display()
+    );
+    Ok(())
+}
+
+#[cfg(feature = "render")]
+fn from_log(run_dir: &Path, scene: &Scene, out: &Path) -> Result<usize, CliError> {
+    let replay = pivot_view::Replay::new(scene).map_err(|e| CliError::Run(e.to_string()))?;
+    let (replay, periods) = super::replay_log::read(run_dir, scene, replay)?;
+    let summary = std::fs::read_to_string(run_dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    replay
+        .write(out, summary.as_ref())
+        .map_err(|e| CliError::Run(e.to_string()))?;
+    Ok(periods)
+}
+
+#[cfg(not(feature = "render"))]
+fn from_log(_: &Path, _: &Scene, _: &Path) -> Result<usize, CliError> {
+    Err(super::input_error(
+        "this pivot was built without the `render` feature; rebuild with default features \
+         to write replay pages",
+    ))
+}
