@@ -118,11 +118,12 @@ pub fn run(args: CampaignArgs) -> Result<(), CliError> {
     let wall_s = start.elapsed().as_secs_f64();
     let aggregate = Aggregate::new(&spec, &records);
     // A shard keeps none: its worst cases are not the campaign's.
-    let figures = match selection {
+    let mut kept = match selection {
         Selection::Shard { .. } => Vec::new(),
         _ => output::keep_cases(&spec, &aggregate, &dir, Some(&STOP)),
     };
-    output::write(&dir, &aggregate, &records, selection, wall_s, &figures)
+    super::replay::case_pages(&spec, &mut kept, &dir);
+    output::write(&dir, &aggregate, &records, selection, wall_s, &kept)
         .map_err(|e| CliError::Run(format!("{}: {e}", dir.display())))?;
     print_summary(&aggregate, &dir, wall_s, workers);
     if let Some(path) = &args.junit {
@@ -254,8 +255,9 @@ fn merge(m: MergeArgs) -> Result<(), CliError> {
         )));
     }
     let aggregate = Aggregate::new(&spec, &records);
-    let figures = output::keep_cases(&spec, &aggregate, &m.out, Some(&STOP));
-    output::write(&m.out, &aggregate, &records, Selection::All, 0.0, &figures)
+    let mut kept = output::keep_cases(&spec, &aggregate, &m.out, Some(&STOP));
+    super::replay::case_pages(&spec, &mut kept, &m.out);
+    output::write(&m.out, &aggregate, &records, Selection::All, 0.0, &kept)
         .map_err(|e| CliError::Run(format!("{}: {e}", m.out.display())))?;
     print_summary(&aggregate, &m.out, 0.0, 0);
     if aggregate.cases as u64 != spec.cases {

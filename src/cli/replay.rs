@@ -3,6 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use pivot_twin::campaign::output::{case_dir_name, KeptCase};
+use pivot_twin::campaign::sample::case_overrides;
+use pivot_twin::campaign::CampaignSpec;
 use pivot_twin::record::summary::Summary;
 use pivot_twin::Scene;
 
@@ -14,6 +17,13 @@ pub use pivot_view::ReplayRecorder as Recorder;
 /// Without the `render` feature there is no replay to make.
 #[cfg(not(feature = "render"))]
 pub enum Recorder {}
+
+#[cfg(not(feature = "render"))]
+impl Recorder {
+    pub fn with_watchdog(self, _: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Recorder {
+        match self {}
+    }
+}
 
 #[cfg(not(feature = "render"))]
 impl pivot_twin::run::observe::PeriodSink for Recorder {
@@ -107,6 +117,23 @@ pub fn replay(args: ReplayArgs) -> Result<(), CliError> {
         out.display()
     );
     Ok(())
+}
+
+/// The replay page of each kept case of a campaign, from its log (the cases were rerun
+/// by the campaign, which draws nothing); a case whose page cannot be made is warned of
+/// and linked by its summary.
+pub fn case_pages(spec: &CampaignSpec, kept: &mut [KeptCase], dir: &Path) {
+    for k in kept {
+        let case_dir = dir.join(case_dir_name(k.case));
+        let scene = match Scene::load(&spec.scene, &case_overrides(spec, k.case)) {
+            Ok(s) if s.file.outputs.replay && case_dir.join("log.csv").exists() => s,
+            _ => continue,
+        };
+        match from_log(&case_dir, &scene, &case_dir.join("replay.html")) {
+            Ok(_) => k.replay = true,
+            Err(e) => eprintln!("warning: no replay.html for case {}: {e}", k.case),
+        }
+    }
 }
 
 #[cfg(feature = "render")]

@@ -124,6 +124,12 @@ fn shards_merged_and_any_worker_count_give_what_one_process_gives() {
     assert!(!kept.is_empty());
     for case in kept {
         assert!(dir.join(format!("one/cases/case-{case}/log.csv")).exists());
+        // Each kept case has its replay page, and the report links it.
+        assert!(dir
+            .join(format!("one/cases/case-{case}/replay.html"))
+            .exists());
+        let link = format!("<a href=\"cases/case-{case}/replay.html\">");
+        assert!(report("one").contains(&link), "no {link} in the report");
     }
     // `auto` takes the index from the scheduler's variable.
     let auto = crate::common::pivot_env(

@@ -11,6 +11,7 @@ mod mutations;
 mod recording;
 mod reference;
 mod regressions;
+mod replay;
 mod scenes;
 mod schema;
 mod signals;

@@ -6,6 +6,23 @@
 //!
 //! The poses are the wgpu renderer's own ([`pivot_render::RobotView`]): both renderers
 //! draw the same meshes at the same places.
+//!
+//! ```
+//! use pivot_twin::{run, RunOptions, Scene};
+//! use pivot_view::ReplayRecorder;
+//!
+//! let file = std::path::Path::new("../../scenes/gen3-6dof-translation.toml");
+//! let scene = Scene::load(file, &["duration_s=0.2".to_string()]).unwrap();
+//! let page = std::env::temp_dir().join(format!("pivot-doc-{}.html", std::process::id()));
+//! let mut replay = ReplayRecorder::new(&scene, page.clone()).unwrap();
+//! let options = RunOptions { sink: Some(&mut replay), ..RunOptions::default() };
+//! let result = run(&scene, options).unwrap();
+//! let summary = serde_json::to_value(&result.summary).unwrap();
+//! replay.finish(Some(&summary)).unwrap();
+//! let html = std::fs::read_to_string(&page).unwrap();
+//! assert!(html.starts_with("<!DOCTYPE html>") && html.contains("id=\"pivot-data\""));
+//! # std::fs::remove_file(page).unwrap();
+//! ```
 
 pub mod encode;
 pub mod events;

@@ -10,40 +10,69 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::aggregate::Aggregate;
 use super::{report, run_case_into, CampaignSpec, CaseRecord, Selection};
 
+/// A case rerun with its full outputs, as the report links it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeptCase {
+    pub case: u64,
+    /// Its RCM figure (SVG text), when the run drew one.
+    pub figure: Option<String>,
+    /// Its directory has a replay.html (written by whoever can draw the robot).
+    pub replay: bool,
+}
+
+impl KeptCase {
+    /// Where the report links the case: its replay page, else its summary.
+    pub fn href(&self) -> String {
+        let file = if self.replay {
+            "replay.html"
+        } else {
+            "summary.json"
+        };
+        format!("{}/{file}", case_dir_name(self.case))
+    }
+}
+
+/// `cases/case-<i>`, relative to the campaign's directory.
+pub fn case_dir_name(case: u64) -> String {
+    format!("cases/case-{case}")
+}
+
 /// Reruns the cases the aggregate keeps ([`Aggregate::kept_cases`]) with their full
-/// outputs into `dir/cases/case-<i>/`, and returns each one's RCM figure (SVG text) for
-/// the report. The reruns give the records' numbers again (runs are deterministic).
+/// outputs into `dir/cases/case-<i>/`, each with its RCM figure for the report. The reruns
+/// give the records' numbers again (runs are deterministic).
 pub fn keep_cases(
     spec: &CampaignSpec,
     aggregate: &Aggregate,
     dir: &Path,
     stop: Option<&AtomicBool>,
-) -> Vec<(u64, String)> {
-    let mut figures = Vec::new();
+) -> Vec<KeptCase> {
+    let mut kept = Vec::new();
     for case in aggregate.kept_cases() {
         if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
             break;
         }
-        let case_dir = dir.join("cases").join(format!("case-{case}"));
+        let case_dir = dir.join(case_dir_name(case));
         run_case_into(spec, case, stop, Some(case_dir.clone()));
-        if let Ok(svg) = std::fs::read_to_string(case_dir.join(REPORT_FIGURE)) {
-            figures.push((case, svg));
-        }
+        kept.push(KeptCase {
+            case,
+            figure: std::fs::read_to_string(case_dir.join(REPORT_FIGURE)).ok(),
+            replay: false,
+        });
     }
-    figures
+    kept
 }
 
 /// The figure of a kept case shown in the report: RCM error and tip deviation over time.
 pub const REPORT_FIGURE: &str = "fig3_rcm_deviation.svg";
 
-/// Writes the three files into `dir` (created); `figures` are the kept cases' figures.
+/// Writes the three files into `dir` (created), the report linking the `kept` cases.
 pub fn write(
     dir: &Path,
     aggregate: &Aggregate,
     records: &[CaseRecord],
     selection: Selection,
     wall_s: f64,
-    figures: &[(u64, String)],
+    kept: &[KeptCase],
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut cases = std::io::BufWriter::new(std::fs::File::create(dir.join("cases.jsonl"))?);
@@ -68,7 +97,7 @@ pub fn write(
     )?;
     std::fs::write(
         dir.join("report.html"),
-        report::html(aggregate, records, figures),
+        report::html(aggregate, records, kept),
     )
 }
 

@@ -6,13 +6,13 @@
 use std::fmt::Write;
 
 use super::aggregate::Aggregate;
+use super::output::KeptCase;
 use super::units::{thousands, unit, Unit};
 use super::CaseRecord;
 
 const BINS: usize = 24;
 
-pub fn html(a: &Aggregate, records: &[CaseRecord], figures: &[(u64, String)]) -> String {
-    let kept: Vec<u64> = figures.iter().map(|(c, _)| *c).collect();
+pub fn html(a: &Aggregate, records: &[CaseRecord], kept: &[KeptCase]) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
@@ -35,16 +35,16 @@ pub fn html(a: &Aggregate, records: &[CaseRecord], figures: &[(u64, String)]) ->
         refused = a.refused,
         periods = thousands(a.periods as i64),
     );
-    failed_cases(&mut h, a, &kept);
+    failed_cases(&mut h, a, kept);
     assertions(&mut h, a, records);
-    metrics(&mut h, a, records, &kept);
-    kept_figures(&mut h, figures);
+    metrics(&mut h, a, records, kept);
+    kept_figures(&mut h, kept);
     h.push_str("</body></html>\n");
     h
 }
 
 /// The failed cases, first: how each ended, a link to its outputs if kept, its rerun.
-fn failed_cases(h: &mut String, a: &Aggregate, kept: &[u64]) {
+fn failed_cases(h: &mut String, a: &Aggregate, kept: &[KeptCase]) {
     if a.failed_cases.is_empty() {
         return;
     }
@@ -111,7 +111,7 @@ fn metric_largest(records: &[CaseRecord], metric: &str) -> Option<f64> {
 }
 
 /// Per metric: the statistics, the histogram, the worst cases.
-fn metrics(h: &mut String, a: &Aggregate, records: &[CaseRecord], kept: &[u64]) {
+fn metrics(h: &mut String, a: &Aggregate, records: &[CaseRecord], kept: &[KeptCase]) {
     h.push_str("<h2>Metrics</h2>");
     for (name, stats) in &a.metrics {
         let values: Vec<f64> = records
@@ -148,34 +148,31 @@ fn metrics(h: &mut String, a: &Aggregate, records: &[CaseRecord], kept: &[u64]) 
     }
 }
 
-/// The kept cases' figures, each under a link to its outputs.
-fn kept_figures(h: &mut String, figures: &[(u64, String)]) {
-    if figures.is_empty() {
+/// The kept cases' figures, each under a link to its replay page (or its summary).
+fn kept_figures(h: &mut String, kept: &[KeptCase]) {
+    if kept.is_empty() {
         return;
     }
-    h.push_str("<h2>Kept cases</h2><p>Each metric's worst case and the first failed ones, rerun with their full outputs in <code>cases/case-&lt;i&gt;/</code>: the RCM error and tip deviation over time.</p>");
-    for (case, svg) in figures {
+    h.push_str("<h2>Kept cases</h2><p>Each metric's worst case and the first failed ones, rerun with their full outputs in <code>cases/case-&lt;i&gt;/</code>: the RCM error and tip deviation over time; each title opens the case's replay page.</p>");
+    for k in kept {
         // The figure without its XML prolog, inline.
-        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        let svg = k.figure.as_deref().unwrap_or("");
+        let body = svg.find("<svg").map_or(svg, |i| &svg[i..]);
         let _ = write!(
             h,
-            "<h3 id=\"case-{case}\"><a href=\"{}\">case {case}</a></h3><div style=\"max-width:60em\">{body}</div>",
-            case_dir(*case)
+            "<h3 id=\"case-{case}\"><a href=\"{href}\">case {case}</a></h3><div style=\"max-width:60em\">{body}</div>",
+            case = k.case,
+            href = k.href()
         );
     }
 }
 
 /// A case's index, linked to its outputs when it was kept.
-fn case_cell(case: u64, kept: &[u64]) -> String {
-    if kept.contains(&case) {
-        format!("<a href=\"{}\">{case}</a>", case_dir(case))
-    } else {
-        case.to_string()
+fn case_cell(case: u64, kept: &[KeptCase]) -> String {
+    match kept.iter().find(|k| k.case == case) {
+        Some(k) => format!("<a href=\"{}\">{case}</a>", k.href()),
+        None => case.to_string(),
     }
-}
-
-fn case_dir(case: u64) -> String {
-    format!("cases/case-{case}/summary.json")
 }
 
 fn esc(s: &str) -> String {
@@ -292,7 +289,12 @@ mod tests {
             .collect();
         let a = Aggregate::new(&spec, &records);
         assert!(a.failed > 0);
-        let page = html(&a, &records, &[(3, "<svg></svg>".into())]);
+        let kept = |replay| KeptCase {
+            case: 3,
+            figure: Some("<svg></svg>".into()),
+            replay,
+        };
+        let page = html(&a, &records, &[kept(false)]);
         let at = |s: &str| {
             page.find(s)
                 .unwrap_or_else(|| panic!("no {s:?} in the report"))
@@ -310,7 +312,11 @@ mod tests {
         assert!(!page.contains("1.92e-4") && !page.contains("0.000192"));
         assert!(page.contains("rcm.measured_max_m (µm)</text>"));
         assert!(page.contains("class=\"y-label\">cases</text>"));
-        // The kept case links to its outputs wherever it is named.
+        // The kept case links to its outputs wherever it is named: its replay page when
+        // it has one.
         assert!(page.contains("<a href=\"cases/case-3/summary.json\">3</a>"));
+        let page = html(&a, &records, &[kept(true)]);
+        assert!(page.contains("<a href=\"cases/case-3/replay.html\">3</a>"));
+        assert!(!page.contains("case-3/summary.json"));
     }
 }

@@ -1,0 +1,4 @@
+//! pivot-view's integration tests, one binary.
+
+mod live;
+mod no_allocation;
