@@ -2,48 +2,16 @@
 // within 100 ms, and may leave at any time while the session goes on.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { spawn } from "node:child_process";
-import dgram from "node:dgram";
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
 
 import { launch, watchedPage } from "./chromium.js";
-import { PIVOT, ROOT, column, readLog, scratch } from "./fixtures.js";
-
-// Starts the session and resolves with the addresses it printed.
-function teleop(dir, seconds) {
-  const child = spawn(PIVOT, ["teleop", join(ROOT, "scenes/paper-velocity.toml"), "--listen", "127.0.0.1:0",
-    "--view", "127.0.0.1:0", "--duration", String(seconds), "--out", dir], { stdio: ["ignore", "pipe", "pipe"] });
-  const exited = new Promise((resolve) => child.on("exit", (code) => resolve(code)));
-  let stderr = "";
-  const started = new Promise((resolve, reject) => {
-    child.stderr.on("data", (d) => {
-      stderr += d;
-      const listen = stderr.match(/listening on (\S+):(\d+)/);
-      const view = stderr.match(/live view on (http:\/\/\S+\/)/);
-      if (listen && view) resolve({ udp: { host: listen[1], port: Number(listen[2]) }, url: view[1] });
-    });
-    child.on("exit", (code) => reject(new Error(`pivot teleop exited (${code}): ${stderr}`)));
-  });
-  return { child, started, exited, stderr: () => stderr };
-}
-
-// A hand controller: a slow circle in x–y, 200 datagrams a second.
-function sender(udp) {
-  const socket = dgram.createSocket("udp4");
-  let seq = 0;
-  const t0 = Date.now();
-  const timer = setInterval(() => {
-    const t = (Date.now() - t0) / 1000;
-    const v = [0.01 * Math.cos(t), 0.01 * Math.sin(t), 0];
-    socket.send(JSON.stringify({ seq: ++seq, t, v, w: [0, 0, 0], clutch: true }), udp.port, udp.host);
-  }, 5);
-  return () => { clearInterval(timer); socket.close(); };
-}
+import { column, readLog, scratch } from "./fixtures.js";
+import { sender, teleop } from "./teleop.js";
 
 test("a page connected to pivot teleop shows the loop's pose within 100 ms, and may leave", async () => {
   const dir = scratch();
-  const session = teleop(dir, 9);
+  const session = teleop(dir, 9, ["--view", "127.0.0.1:0"]);
   const { udp, url } = await session.started;
   assert.match(url, /^http:\/\/127\.0\.0\.1:\d+\/$/, "the view is bound to loopback");
   const stop = sender(udp);
@@ -70,8 +38,11 @@ test("a page connected to pivot teleop shows the loop's pose within 100 ms, and 
     assert.ok(p95 <= 100, `95 % of frames drawn within ${p95} ms of their period`);
     const other = await second.page.evaluate(() => window.pivot.live().messages);
     assert.ok(other >= 30, `the second viewer got ${other} frames`);
-    // One viewer leaves abruptly, the other stays to the end.
-    await second.page.close();
+    // One viewer dies abruptly (its renderer crashes: no closing handshake), the other
+    // stays to the end.
+    const cdp = await browser.context.newCDPSession(second.page);
+    // Its reply never comes: the page is gone.
+    cdp.send("Page.crash").catch(() => {});
     await page.waitForTimeout(500);
     assert.deepEqual(seen.errors, []);
     const code = await session.exited;

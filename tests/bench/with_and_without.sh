@@ -1,20 +1,27 @@
 #!/usr/bin/env bash
-# A run of paper-velocity without and with an MCAP recording, alternated PAIRS times
-# (BENCHMARKS.md, "MCAP recordings"): per side the command's time, its peak memory and
-# the loop's own wall_s (summary.json), each as median [min, max], and the median of each
-# pair's wall_s ratio.
-#   crates/mcap/bench/with_and_without.sh target/release/pivot [PAIRS=12]
+# A run of paper-velocity without and with one output, alternated PAIRS times
+# (BENCHMARKS.md, "MCAP recordings" and "Browser views"): per side the command's time,
+# its peak memory and the loop's own wall_s (summary.json), each as median [min, max],
+# and the median of each pair's wall_s ratio. WHAT is `mcap` (an MCAP recording) or
+# `replay` (replay.html).
+#   tests/bench/with_and_without.sh target/release/pivot [PAIRS=12] [WHAT=mcap]
 set -euo pipefail
 pivot=${1:?the pivot program}
 pairs=${2:-12}
-scene="$(dirname "$0")/../../../scenes/paper-velocity.toml"
+what=${3:-mcap}
+scene="$(dirname "$0")/../../scenes/paper-velocity.toml"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for i in $(seq "$pairs"); do
     for side in without with; do
         rm -rf "$tmp/$side"
-        extra=()
-        [ "$side" = with ] && extra=(--mcap "$tmp/$side/run.mcap")
+        case "$what/$side" in
+            mcap/without) extra=() ;;
+            mcap/with) extra=(--mcap "$tmp/$side/run.mcap") ;;
+            replay/without) extra=(--set outputs.replay=false) ;;
+            replay/with) extra=(--set outputs.replay=true) ;;
+            *) echo "WHAT must be mcap or replay, not $what" >&2; exit 2 ;;
+        esac
         /usr/bin/time -f "%e %M" -o "$tmp/time" "$pivot" run "$scene" --out "$tmp/$side" "${extra[@]}" -q >/dev/null
         wall=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_s'])" "$tmp/$side/summary.json")
         echo "$side $(cat "$tmp/time") $wall" >> "$tmp/rows"
