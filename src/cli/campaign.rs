@@ -188,6 +188,7 @@ fn one_case(
     let dir =
         out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-case-{case}", spec.name)));
     let record = campaign::run_case_into(spec, case, Some(&STOP), Some(dir.clone()));
+    super::replay::case_page(spec, case, &dir);
     let line = serde_json::to_string(&record).map_err(|e| CliError::Run(e.to_string()))?;
     println!("{line}");
     eprintln!(

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pivot_twin::campaign::output::{case_dir_name, KeptCase};
+use pivot_twin::campaign::kept::{case_dir_name, KeptCase};
 use pivot_twin::campaign::sample::case_overrides;
 use pivot_twin::campaign::CampaignSpec;
 use pivot_twin::record::summary::Summary;
@@ -124,14 +124,22 @@ pub fn replay(args: ReplayArgs) -> Result<(), CliError> {
 /// and linked by its summary.
 pub fn case_pages(spec: &CampaignSpec, kept: &mut [KeptCase], dir: &Path) {
     for k in kept {
-        let case_dir = dir.join(case_dir_name(k.case));
-        let scene = match Scene::load(&spec.scene, &case_overrides(spec, k.case)) {
-            Ok(s) if s.file.outputs.replay && case_dir.join("log.csv").exists() => s,
-            _ => continue,
-        };
-        match from_log(&case_dir, &scene, &case_dir.join("replay.html")) {
-            Ok(_) => k.replay = true,
-            Err(e) => eprintln!("warning: no replay.html for case {}: {e}", k.case),
+        k.replay = case_page(spec, k.case, &dir.join(case_dir_name(k.case)));
+    }
+}
+
+/// `case_dir/replay.html` for case `case` of a campaign, from the log the case wrote
+/// there; whether it was written.
+pub fn case_page(spec: &CampaignSpec, case: u64, case_dir: &Path) -> bool {
+    let scene = match Scene::load(&spec.scene, &case_overrides(spec, case)) {
+        Ok(s) if s.file.outputs.replay && case_dir.join("log.csv").exists() => s,
+        _ => return false,
+    };
+    match from_log(case_dir, &scene, &case_dir.join("replay.html")) {
+        Ok(_) => true,
+        Err(e) => {
+            eprintln!("warning: no replay.html for case {case}: {e}");
+            false
         }
     }
 }

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 /// The page's data (the JSON in its `pivot-data` script).
-fn page_data(html: &Path) -> Value {
+pub(crate) fn page_data(html: &Path) -> Value {
     let text = std::fs::read_to_string(html).unwrap();
     let start = text.find("id=\"pivot-data\">").expect("a data script") + 16;
     let end = start + text[start..].find("</script>").unwrap();

@@ -170,6 +170,15 @@ fn a_live_run_drops_bad_datagrams_stops_on_silence_and_replays_exactly() {
         assert!(t["period_jitter_us"][k].is_number(), "period_jitter_us.{k}");
     }
     assert!(t["overruns"].as_u64().unwrap() < 1200);
+    // The session's replay page marks each watchdog hold.
+    let page = crate::replay::page_data(&dir.join("replay.html"));
+    let holds = page["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "watchdog hold")
+        .count();
+    assert_eq!(Some(holds as u64), counts["watchdog_trips"].as_u64());
     // The recording replays to the same log, period by period.
     let replay = dir.join("replay");
     let input = format!(

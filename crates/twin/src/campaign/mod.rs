@@ -4,6 +4,7 @@
 //! and reads the files.
 
 pub mod aggregate;
+pub mod kept;
 pub mod output;
 pub mod report;
 pub mod sample;

@@ -8,34 +8,8 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::aggregate::Aggregate;
+use super::kept::{case_dir_name, KeptCase};
 use super::{report, run_case_into, CampaignSpec, CaseRecord, Selection};
-
-/// A case rerun with its full outputs, as the report links it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct KeptCase {
-    pub case: u64,
-    /// Its RCM figure (SVG text), when the run drew one.
-    pub figure: Option<String>,
-    /// Its directory has a replay.html (written by whoever can draw the robot).
-    pub replay: bool,
-}
-
-impl KeptCase {
-    /// Where the report links the case: its replay page, else its summary.
-    pub fn href(&self) -> String {
-        let file = if self.replay {
-            "replay.html"
-        } else {
-            "summary.json"
-        };
-        format!("{}/{file}", case_dir_name(self.case))
-    }
-}
-
-/// `cases/case-<i>`, relative to the campaign's directory.
-pub fn case_dir_name(case: u64) -> String {
-    format!("cases/case-{case}")
-}
 
 /// Reruns the cases the aggregate keeps ([`Aggregate::kept_cases`]) with their full
 /// outputs into `dir/cases/case-<i>/`, each with its RCM figure for the report. The reruns

@@ -6,7 +6,7 @@
 use std::fmt::Write;
 
 use super::aggregate::Aggregate;
-use super::output::KeptCase;
+use super::kept::KeptCase;
 use super::units::{thousands, unit, Unit};
 use super::CaseRecord;
 

@@ -131,15 +131,21 @@ Pivot.Plot = class {
     }
   }
 
+  // After the title, then on lines of their own inside the plot's top when they do not fit.
   legend(g) {
     g.font = "600 12px system-ui, sans-serif";
-    let x = this.left + g.measureText(this.spec.title).width + 16;
+    let x = this.left + g.measureText(this.spec.title).width + 16, y = 2;
     g.font = "11px system-ui, sans-serif";
     g.textBaseline = "top"; g.textAlign = "left";
     for (const l of this.spec.lines) {
-      g.fillStyle = l.colour; g.fillRect(x, 6, 10, 3);
-      g.fillStyle = "#475467"; g.fillText(l.name, x + 13, 2);
-      x += g.measureText(l.name).width + 26;
+      const w = g.measureText(l.name).width + 26;
+      if (x + w > this.w - this.right) {
+        x = this.left + 6; y += 13;
+        g.fillStyle = "rgba(255,255,255,0.8)"; g.fillRect(this.left + 1, y - 1, this.w - this.left - this.right - 2, 13);
+      }
+      g.fillStyle = l.colour; g.fillRect(x, y + 4, 10, 3);
+      g.fillStyle = "#475467"; g.fillText(l.name, x + 13, y);
+      x += w;
     }
   }
 
