@@ -43,6 +43,8 @@ impl pivot_twin::run::observe::PeriodSink for Recorder {
 /// drawn still runs: the warning says why it has no page.
 pub fn start(scene: &Scene, dir: &Path) -> Option<Recorder> {
     if !scene.file.outputs.replay {
+        // An earlier run's page would pass for this run's.
+        let _ = std::fs::remove_file(dir.join("replay.html"));
         return None;
     }
     #[cfg(feature = "render")]

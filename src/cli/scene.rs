@@ -228,6 +228,10 @@ pub(super) fn print_table(s: &Summary, out: Option<&Path>) {
     }
     if let Some(dir) = out {
         println!("  outputs in {}", dir.display());
+        let page = dir.join("replay.html");
+        if page.exists() {
+            println!("  open {} in a browser to see the run", page.display());
+        }
     }
 }
 

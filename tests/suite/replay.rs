@@ -174,6 +174,8 @@ fn pivot_replay_writes_the_runs_page_from_its_log() {
 fn outputs_replay_false_writes_no_page() {
     let dir = scratch("replay-off");
     let scene = root().join("scenes/gen3-6dof-translation.toml");
+    // An earlier run's page does not stay to pass for this run's.
+    std::fs::write(dir.join("replay.html"), "an earlier run's").unwrap();
     run_scene(
         scene.to_str().unwrap(),
         &dir,

@@ -378,6 +378,37 @@ fn bad_teleop_settings_are_refused_with_their_key() {
     }
 }
 
+/// A view address that is taken (or not an address) is refused naming `--view`, before
+/// the session starts.
+#[test]
+fn a_view_address_in_use_is_refused_by_name() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let address = taken.local_addr().unwrap().to_string();
+    let out = pivot(&[
+        "teleop",
+        &scene("paper-velocity.toml"),
+        "--listen",
+        "127.0.0.1:0",
+        "--duration",
+        "0.5",
+        "--view",
+        &address,
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(&format!("--view {address}")), "{stderr}");
+    let out = pivot(&[
+        "teleop",
+        &scene("paper-velocity.toml"),
+        "--listen",
+        "127.0.0.1:0",
+        "--view",
+        "nowhere",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--view"));
+}
+
 fn rust_sender() -> std::path::PathBuf {
     let sender = std::path::Path::new(env!("CARGO_BIN_EXE_pivot"))
         .parent()
