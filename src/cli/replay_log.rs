@@ -34,11 +34,21 @@ pub fn read(
     let mut row = PeriodRow::new(scene.chain.dof());
     let mut cells = Vec::new();
     let mut periods = 0;
-    for (i, line) in lines.enumerate() {
+    let mut lines = lines.enumerate().peekable();
+    while let Some((i, line)) = lines.next() {
         let line = line.map_err(|e| at(i + 2, e.to_string()))?;
-        columns
-            .fill(&line, &mut row, &mut cells)
-            .map_err(|m| at(i + 2, m))?;
+        if let Err(m) = columns.fill(&line, &mut row, &mut cells) {
+            // A run killed outright can leave half a last line: the page shows the rest.
+            if lines.peek().is_none() && periods > 0 {
+                eprintln!(
+                    "warning: {}:{}: {m}; the page ends before it",
+                    path.display(),
+                    i + 2
+                );
+                break;
+            }
+            return Err(at(i + 2, m));
+        }
         replay.push(&view_period(&row));
         periods += 1;
     }

@@ -159,6 +159,23 @@ fn pivot_replay_writes_the_runs_page_from_its_log() {
     for (f, (ra, rb)) in pa.chunks(width).zip(pb.chunks(width)).enumerate() {
         assert_eq!(ra[..2 * parts * 12], rb[..2 * parts * 12], "frame {f}");
     }
+    // Half a last line (a run killed outright) ends the page before it, with a warning.
+    let text = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    std::fs::write(dir.join("log.csv"), &text[..text.len() - 40]).unwrap();
+    let out = pivot(&[
+        "replay",
+        dir.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && stderr.contains("the page ends before it"),
+        "{stderr}"
+    );
+    let cut = page_data(&again);
+    let rows = text.lines().count() - 1;
+    assert_eq!(cut["series"]["count"].as_u64(), Some(rows as u64 - 1));
     // A log that is not one is refused at its line, naming the file.
     std::fs::write(dir.join("log.csv"), "t_s,nothing\n0.1,2\n").unwrap();
     let out = pivot(&["replay", dir.to_str().unwrap()]);

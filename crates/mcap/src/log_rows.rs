@@ -112,7 +112,10 @@ impl LogColumns {
         cells.push(0);
         cells.extend(line.match_indices(',').map(|(i, _)| i + 1));
         let cell = |c: usize| -> &str {
-            let start = cells[c];
+            // A short line (cut mid-write) has no cell here: empty, refused as a number.
+            let Some(&start) = cells.get(c) else {
+                return "";
+            };
             let end = cells.get(c + 1).map_or(line.len(), |e| e - 1);
             line.get(start..end).unwrap_or("").trim_end()
         };
@@ -154,9 +157,16 @@ impl LogColumns {
         row.rcm_error_m = number(s[6])?;
         row.insertion_depth_m = number(s[7])?;
         row.deviation_rad = number(s[8])?;
-        let flag = |c: usize| cell(c) == "1";
+        let flag = |c: usize| match cell(c) {
+            "1" => Ok(true),
+            "0" => Ok(false),
+            other => Err(format!(
+                "column {}: {other:?} is not a flag (0 or 1)",
+                c + 1
+            )),
+        };
         (row.estop, row.held, row.rcm_lost, row.insertion_limited) =
-            (flag(s[9]), flag(s[10]), flag(s[11]), flag(s[12]));
+            (flag(s[9])?, flag(s[10])?, flag(s[11])?, flag(s[12])?);
         row.port = match &self.port {
             Some(p) => Some(pivot_physics::PortMeasurement {
                 lateral_offset_m: number(p[0])?,
@@ -237,6 +247,19 @@ mod tests {
         let bad = line.replacen("0.12", "x", 1);
         let e = columns.fill(&bad, &mut row, &mut cells).unwrap_err();
         assert!(e.contains("column 12") && e.contains("\"x\""), "{e}");
+        // A line cut short (a run killed mid-write) is refused, wherever the cut falls:
+        // the last cell is a one-digit flag, so any cut empties or drops a cell.
+        for cut in 1..line.len() {
+            let short = &line[..line.len() - cut];
+            assert!(
+                columns.fill(short, &mut row, &mut cells).is_err(),
+                "{short:?} read"
+            );
+        }
+        let e = columns
+            .fill(&line[..line.len() - 2], &mut row, &mut cells)
+            .unwrap_err();
+        assert!(e.contains("column 29"), "{e}");
         let e = LogColumns::new("t_s,q_cmd.j1", &joints).unwrap_err();
         assert!(e.contains("has no column scale.rcm"), "{e}");
     }
