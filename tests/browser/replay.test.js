@@ -51,41 +51,52 @@ test("the replay of paper-velocity loads with no console error and no network re
   await page.close();
 });
 
-// Two renderers, one truth: the WebGL2 page and the wgpu renderer draw the robot at
-// t = 5 s from the scene's camera; their silhouettes differ only along the edges.
-test("the page's robot at t = 5 s has the wgpu renderer's silhouette", async () => {
+// Two renderers, one truth: the WebGL2 page and the wgpu renderer draw the robot from the
+// scene's camera at t = 5 s (a display frame: the wgpu renderer's own poses) and at
+// t = 5.017 s (between frames: the page's own kinematics at that period); their
+// silhouettes differ only along the edges.
+async function silhouettes(page, t) {
   const reference = join(scratch(), "wgpu.png");
-  execFileSync(join(EXAMPLES, "robot_silhouette"), [join(ROOT, "scenes/paper-velocity.toml"), velocity, "5", reference], { stdio: "pipe" });
+  execFileSync(join(EXAMPLES, "robot_silhouette"), [join(ROOT, "scenes/paper-velocity.toml"), velocity, String(t), reference], { stdio: "pipe" });
   const wgpu = PNG.sync.read(readFileSync(reference));
-  const { page } = await open(velocity);
-  const dataUrl = await page.evaluate(([w, h]) => {
-    window.pivot.seek(5);
+  const dataUrl = await page.evaluate(([t, w, h]) => {
+    window.pivot.seek(t);
     window.pivot.silhouette(w, h);
     return document.getElementById("view").toDataURL("image/png");
-  }, [wgpu.width, wgpu.height]);
+  }, [t, wgpu.width, wgpu.height]);
   const webgl = PNG.sync.read(Buffer.from(dataUrl.split(",")[1], "base64"));
   assert.equal(webgl.width, wgpu.width);
   assert.equal(webgl.height, wgpu.height);
-  const [a, b] = [mask(wgpu), mask(webgl)];
+  return [mask(wgpu), mask(webgl)];
+}
+
+function iou(a, b) {
   let both = 0, either = 0;
   for (let i = 0; i < a.length; i++) { both += a[i] & b[i]; either += a[i] | b[i]; }
-  const area = a.reduce((s, v) => s + v, 0);
-  const iou = both / either;
-  console.log(`silhouette: ${area} px in wgpu's, ${b.reduce((s, v) => s + v, 0)} in the page's, intersection over union ${iou.toFixed(4)}`);
-  assert.ok(area > 20000, `the robot covers ${area} px: not drawn?`);
-  // Stated tolerance: 99 % of the union shared (0.997 measured); the rest is edge pixels,
-  // where the two rasterizers' sample patterns differ.
-  assert.ok(iou >= 0.99, `intersection over union ${iou}`);
-  // The same pictures a tenth of a second apart differ by more: the test can fail.
-  const moved = await page.evaluate(() => {
-    window.pivot.seek(5.5);
-    window.pivot.render();
-    return document.getElementById("view").toDataURL("image/png");
-  });
-  const c = mask(PNG.sync.read(Buffer.from(moved.split(",")[1], "base64")));
-  let both2 = 0, either2 = 0;
-  for (let i = 0; i < a.length; i++) { both2 += a[i] & c[i]; either2 += a[i] | c[i]; }
-  assert.ok(both2 / either2 < iou - 0.01, `0.5 s later: ${both2 / either2} vs ${iou}`);
+  return both / either;
+}
+
+test("the page's robot has the wgpu renderer's silhouette, on frames and between them", async () => {
+  const { page } = await open(velocity);
+  const masks = {};
+  for (const t of [5, 5.017]) {
+    const [a, b] = await silhouettes(page, t);
+    masks[t] = a;
+    const area = a.reduce((s, v) => s + v, 0);
+    console.log(`silhouette at ${t} s: ${area} px in wgpu's, ${b.reduce((s, v) => s + v, 0)} in the page's, intersection over union ${iou(a, b).toFixed(4)}`);
+    assert.ok(area > 20000, `the robot covers ${area} px: not drawn?`);
+    // Stated tolerance: 99 % of the union shared (0.999 measured); the rest is edge
+    // pixels, where the two rasterizers' sample patterns differ.
+    assert.ok(iou(a, b) >= 0.99, `intersection over union ${iou(a, b)} at ${t} s`);
+  }
+  // The robot half a second later covers other pixels: the comparison can fail.
+  const [later] = await silhouettes(page, 5.5);
+  assert.ok(iou(masks[5], later) < 0.98, `0.5 s later: ${iou(masks[5], later)}`);
+  // The page's kinematics give the frames' poses (the wgpu renderer's) at every frame.
+  const check = await page.evaluate(() => window.pivot.poseCheck());
+  assert.ok(check.checked >= 300, `${check.checked} frames checked`);
+  assert.ok(check.worst < 1e-5, `largest difference ${check.worst}`);
+  console.log(`page kinematics vs frames: ${check.checked} frames, largest difference ${check.worst.toExponential(2)}`);
   await page.close();
 });
 

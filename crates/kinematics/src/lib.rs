@@ -44,6 +44,7 @@ mod error;
 mod lint;
 pub use lint::joint_limit_line;
 mod load;
+mod segments;
 pub mod text;
 mod trig;
 
@@ -53,3 +54,4 @@ pub use description::{
     Inertial, JointDescription, JointMotion, LinkDescription, RobotDescription, Shape, Visual,
 };
 pub use error::KinematicsError;
+pub use segments::SegmentFrame;

@@ -188,6 +188,19 @@ impl RobotView {
         }
     }
 
+    /// Each part where it sits on its link: the link's index in the chain, the part's
+    /// pose in the link frame, the solid and its colour (the order of [`RobotView::each_part`]).
+    pub fn each_part_on_its_link(&self, mut f: impl FnMut(usize, &Isometry3<f64>, &Solid, Rgba)) {
+        for part in &self.parts {
+            f(part.link.0, &part.local, &part.solid, part.colour);
+        }
+    }
+
+    /// The chain the parts hang on.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
     /// The cannula at its simulated pose (at rest when the plant simulates none).
     pub fn cannula(&self, pose: Option<&Isometry3<f64>>) -> (Isometry3<f64>, Solid, Rgba) {
         let solid = Solid::Cylinder {

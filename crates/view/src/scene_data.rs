@@ -24,8 +24,11 @@ pub fn scene_data(scene: &Scene, view: &RobotView) -> Value {
     }
     fixed.extend(content.translucent().iter().map(|(k, i)| solid(*k, i)));
     let mut parts = Vec::new();
-    view.each_part(|_, s, colour| {
-        parts.push(json!({"mesh": s.kind_and_scale().0.index(), "colour": colour}));
+    view.each_part_on_its_link(|link, local, s, colour| {
+        let (kind, scale) = s.kind_and_scale();
+        let model = Instance::new(local, &scale, colour).model;
+        let local: Vec<f32> = model.iter().flat_map(|c| c[..3].to_vec()).collect();
+        parts.push(json!({"mesh": kind.index(), "colour": colour, "link": link, "local": local}));
     });
     let (_, cannula, cannula_colour) = view.cannula(None);
     let primitives = Mesh::primitives();
@@ -62,7 +65,26 @@ pub fn scene_data(scene: &Scene, view: &RobotView) -> Value {
         "fixed": fixed,
         "parts": parts,
         "cannula": {"mesh": cannula.kind_and_scale().0.index(), "colour": cannula_colour},
+        "chain": chain(view),
     })
+}
+
+/// The chain's segments, for the page's own forward kinematics between display frames.
+fn chain(view: &RobotView) -> Vec<Value> {
+    view.chain()
+        .segment_frames()
+        .iter()
+        .map(|f| {
+            let m = f.origin.to_homogeneous();
+            let origin: Vec<f64> = (0..4)
+                .flat_map(|c| (0..3).map(move |r| m[(r, c)]))
+                .collect();
+            let joint = f.joint.map(|(dof, axis, slides)| {
+                json!({"dof": dof, "axis": [axis.x, axis.y, axis.z], "slides": slides})
+            });
+            json!({"origin": origin, "joint": joint})
+        })
+        .collect()
 }
 
 fn solid(kind: MeshKind, instance: &Instance) -> Value {

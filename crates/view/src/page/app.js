@@ -15,6 +15,7 @@ Pivot.App = class {
     this.canvas = document.getElementById("view");
     this.renderer = new Pivot.Renderer(this.canvas, sc);
     this.fixed = sc.fixed.map((f) => ({ mesh: f.mesh, model: Pivot.Mat.fromModel(f.model, 0), colour: f.colour }));
+    this.kinematics = new Pivot.Kinematics(sc.chain, sc.parts);
     this.cameraPreset("scene");
     this.orbit();
     this.t = 0;
@@ -227,24 +228,54 @@ Pivot.App = class {
     requestAnimationFrame((next) => this.tick(next, now));
   }
 
-  // The solids of the frame shown at time t.
+  // The solids at time t: the display frame at or before t (the wgpu renderer's poses);
+  // between frames the robot at the period's own joint positions, walked in the page.
   items() {
     const fr = this.frames, P = this.parts, sc = this.scene;
     const f = this.live ? (this.livePose ? 0 : -1) : Pivot.indexAt(fr.t, fr.count, this.t);
     if (f < 0) return { items: this.silhouette ? [] : this.fixed.slice(), tips: null };
     const poses = this.live ? this.livePose : fr.poses, o = this.live ? 0 : f * fr.width;
+    const between = this.live ? null : this.periodPose(fr.t[f]);
     const items = [];
     const flat = this.silhouette;
     for (let i = 0; i < P; i++) {
-      items.push({ mesh: sc.parts[i].mesh, model: Pivot.Mat.fromModel(poses, o + i * 12), colour: flat ? [0, 0, 0, 1] : sc.parts[i].colour });
+      const model = between ? between.models[i] : Pivot.Mat.fromModel(poses, o + i * 12);
+      items.push({ mesh: sc.parts[i].mesh, model, colour: flat ? [0, 0, 0, 1] : sc.parts[i].colour });
     }
     if (flat) return { items, tips: null };
     if (this.showGhost) {
       for (let i = 0; i < P; i++) items.push({ mesh: sc.parts[i].mesh, model: Pivot.Mat.fromModel(poses, o + (P + i) * 12), colour: GHOST });
     }
     items.push({ mesh: sc.cannula.mesh, model: Pivot.Mat.fromModel(poses, o + 2 * P * 12), colour: sc.cannula.colour });
-    const tips = this.live ? this.liveTips : this.tips.subarray(0, (f + 1) * 3);
+    let tips = this.live ? this.liveTips : this.tips.subarray(0, (f + 1) * 3);
+    if (between && tips) { const more = new Float32Array(tips.length + 3); more.set(tips); more.set(between.tip, tips.length); tips = more; }
     return { items: this.fixed.concat(items), tips: this.showPath ? tips : null };
+  }
+
+  // The robot at the period shown when it is not the frame's own period (else null).
+  periodPose(frameT) {
+    const s = this.series, n = this.scene.joints.length;
+    const k = Pivot.indexAt(s.t_s, s.count, this.t);
+    if (k < 0 || Math.abs(s.t_s[k] - frameT) < 1e-9 || s.t_s[k] < frameT) return null;
+    return this.kinematics.pose(s.q, k * n);
+  }
+
+  // Largest difference between the page's kinematics and the frames' poses, over every
+  // frame whose period the series hold (a check the browser tests run).
+  poseCheck() {
+    const fr = this.frames, s = this.series, n = this.scene.joints.length;
+    let worst = 0, checked = 0;
+    for (let f = 0; f < fr.count; f++) {
+      const k = Pivot.indexAt(s.t_s, s.count, fr.t[f]);
+      if (k < 0 || Math.abs(s.t_s[k] - fr.t[f]) > 1e-9) continue;
+      const { models } = this.kinematics.pose(s.q, k * n);
+      models.forEach((m, i) => {
+        const want = Pivot.Mat.fromModel(fr.poses, f * fr.width + i * 12);
+        for (let e = 0; e < 16; e++) worst = Math.max(worst, Math.abs(m[e] - want[e]));
+      });
+      checked++;
+    }
+    return { worst, checked };
   }
 
   render() {
@@ -322,6 +353,7 @@ window.addEventListener("DOMContentLoaded", () => {
     readout: () => Object.fromEntries([...document.querySelectorAll("#readout tr")].map((r) => [r.dataset.key, Number(r.querySelector("td.num").dataset.value)])),
     firstFrameMs: () => app.firstFrameMs,
     frameIntervals: () => app.intervals.slice(),
+    poseCheck: () => app.poseCheck(),
     live: () => app.liveStats && JSON.parse(JSON.stringify(app.liveStats)),
   };
 });

@@ -239,3 +239,38 @@ Pivot.Renderer = class {
     gl.drawElements(gl.TRIANGLES, mesh.count, gl.UNSIGNED_INT, 0);
   }
 };
+
+// The chain walked in the page: between two display frames the robot is drawn at the
+// period's own joint positions. Link i+1 = link i · origin · the joint's motion at q.
+Pivot.Kinematics = class {
+  constructor(chain, parts) {
+    this.chain = chain.map((s) => ({ origin: Pivot.Mat.fromModel(s.origin, 0), joint: s.joint }));
+    this.parts = parts.map((p) => ({ link: p.link, local: Pivot.Mat.fromModel(p.local, 0) }));
+  }
+
+  // Each part's model matrix at q (q[offset ...]), and the tip link's position.
+  pose(q, offset) {
+    const M = Pivot.Mat;
+    let pose = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+    const links = [pose];
+    for (const s of this.chain) {
+      pose = M.mul(pose, s.origin);
+      if (s.joint) pose = M.mul(pose, motion(s.joint, q[offset + s.joint.dof]));
+      links.push(pose);
+    }
+    const tip = links[links.length - 1];
+    return { models: this.parts.map((p) => M.mul(links[p.link], p.local)), tip: [tip[12], tip[13], tip[14]] };
+  }
+};
+
+// A joint's motion: a slide of v along its axis, or a turn of v about it (Rodrigues).
+function motion(joint, v) {
+  const [x, y, z] = joint.axis;
+  if (joint.slides) return new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, x * v, y * v, z * v, 1]);
+  const c = Math.cos(v), s = Math.sin(v), t = 1 - c;
+  return new Float32Array([
+    c + t * x * x, t * x * y + s * z, t * x * z - s * y, 0,
+    t * x * y - s * z, c + t * y * y, t * y * z + s * x, 0,
+    t * x * z + s * y, t * y * z - s * x, c + t * z * z, 0,
+    0, 0, 0, 1]);
+}
