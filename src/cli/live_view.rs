@@ -14,21 +14,7 @@ pub use pivot_view::live::LiveView;
 
 /// Without the `render` feature there is no page to serve.
 #[cfg(not(feature = "render"))]
-pub enum LiveView {}
-
-#[cfg(not(feature = "render"))]
-impl pivot_twin::run::observe::PeriodSink for LiveView {
-    fn period(
-        &mut self,
-        _: &pivot_twin::record::trace::Trace,
-        _: Option<&nalgebra::Isometry3<f64>>,
-    ) -> Result<(), String> {
-        match *self {}
-    }
-    fn flush(&mut self) -> Result<(), String> {
-        match *self {}
-    }
-}
+pub use super::without_render::Unavailable as LiveView;
 
 /// Serves the view at `address` (none without the flag) and says where.
 pub fn start(
@@ -63,7 +49,12 @@ pub fn start(
 pub fn finish(view: Option<LiveView>) {
     #[cfg(feature = "render")]
     if let Some(v) = view {
-        v.finish();
+        let skipped = v.finish();
+        if skipped > 0 {
+            eprintln!(
+                "pivot teleop: the live view skipped {skipped} frames (its broadcaster was busy)"
+            );
+        }
     }
     #[cfg(not(feature = "render"))]
     if let Some(v) = view {

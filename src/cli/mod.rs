@@ -14,6 +14,8 @@ mod schema;
 mod solve;
 mod teleop;
 mod video;
+#[cfg(not(feature = "render"))]
+mod without_render;
 
 use std::fmt;
 use std::path::Path;

@@ -16,28 +16,7 @@ pub use pivot_view::ReplayRecorder as Recorder;
 
 /// Without the `render` feature there is no replay to make.
 #[cfg(not(feature = "render"))]
-pub enum Recorder {}
-
-#[cfg(not(feature = "render"))]
-impl Recorder {
-    pub fn with_watchdog(self, _: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Recorder {
-        match self {}
-    }
-}
-
-#[cfg(not(feature = "render"))]
-impl pivot_twin::run::observe::PeriodSink for Recorder {
-    fn period(
-        &mut self,
-        _: &pivot_twin::record::trace::Trace,
-        _: Option<&nalgebra::Isometry3<f64>>,
-    ) -> Result<(), String> {
-        match *self {}
-    }
-    fn flush(&mut self) -> Result<(), String> {
-        match *self {}
-    }
-}
+pub use super::without_render::Unavailable as Recorder;
 
 /// The run's replay recorder, when the scene wants one. A scene whose robot cannot be
 /// drawn still runs: the warning says why it has no page.

@@ -57,13 +57,7 @@ fn floats(array: &Value) -> Vec<f64> {
 
 /// log.csv as its header and rows of cells.
 fn log(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(dir.join("log.csv")).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
-    (header, rows)
+    crate::common::csv(&dir.join("log.csv"))
 }
 
 fn run_scene(scene: &str, dir: &Path, extra: &[&str]) {

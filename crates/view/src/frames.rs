@@ -45,10 +45,6 @@ impl Frames {
         }
     }
 
-    pub fn view(&self) -> &RobotView {
-        &self.view
-    }
-
     /// Floats per frame.
     pub fn width(&self) -> usize {
         row_floats(self.parts)

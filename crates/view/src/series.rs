@@ -52,10 +52,6 @@ impl Series {
         }
     }
 
-    pub fn joints(&self) -> usize {
-        self.joints
-    }
-
     pub fn len(&self) -> usize {
         self.thin.len()
     }

@@ -1,7 +1,7 @@
 //! The slot the loop writes, the broadcaster that reads it, and each viewer's queue.
 
 use std::collections::VecDeque;
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -34,11 +34,10 @@ pub struct Snapshot {
     pub flags: u8,
 }
 
-/// The loop's latest frame, and how many frames it has left.
+/// The loop's latest frame and its sequence number.
 pub struct Slot {
     latest: Mutex<Snapshot>,
     seq: AtomicU64,
-    pub viewers: AtomicUsize,
 }
 
 impl Slot {
@@ -50,7 +49,6 @@ impl Slot {
                 ..Snapshot::default()
             }),
             seq: AtomicU64::new(0),
-            viewers: AtomicUsize::new(0),
         }
     }
 
@@ -149,7 +147,6 @@ pub fn start(
             snapshot.clone_from(&slot.latest.lock().unwrap_or_else(|e| e.into_inner()));
             let mut list = viewers.0.lock().unwrap_or_else(|e| e.into_inner());
             list.retain(|v| v.open.load(Ordering::Relaxed));
-            slot.viewers.store(list.len(), Ordering::Relaxed);
             if list.is_empty() {
                 continue;
             }

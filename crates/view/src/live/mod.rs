@@ -37,7 +37,7 @@ pub struct LiveView {
     watchdog: Option<Arc<AtomicBool>>,
     crossings: usize,
     /// Frames the loop skipped because the broadcaster held the slot.
-    pub busy_skips: u64,
+    busy_skips: u64,
 }
 
 impl LiveView {
@@ -83,17 +83,14 @@ impl LiveView {
         self.address
     }
 
-    /// Viewers connected now.
-    pub fn viewers(&self) -> usize {
-        self.slot.viewers.load(Ordering::Relaxed)
-    }
-
-    /// Stops serving and waits for the threads.
-    pub fn finish(mut self) {
+    /// Stops serving and waits for the threads; the frames the loop skipped because the
+    /// broadcaster held the slot.
+    pub fn finish(mut self) -> u64 {
         self.stop.store(true, Ordering::Relaxed);
         for t in self.threads.drain(..) {
             let _ = t.join();
         }
+        self.busy_skips
     }
 }
 
