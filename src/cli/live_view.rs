@@ -21,7 +21,6 @@ pub fn start(
     scene: &Scene,
     address: Option<SocketAddr>,
     watchdog: Arc<AtomicBool>,
-    quiet: bool,
 ) -> Result<Option<LiveView>, CliError> {
     let Some(address) = address else {
         return Ok(None);
@@ -31,14 +30,13 @@ pub fn start(
         let view = LiveView::serve(address, scene)
             .map_err(|e| super::input_error(format!("--view {address}: {e}")))?
             .with_watchdog(watchdog);
-        let _ = quiet;
         // Always said, also with --quiet: with port 0 this is the only way to know it.
         eprintln!("pivot teleop: live view on http://{}/", view.address());
         Ok(Some(view))
     }
     #[cfg(not(feature = "render"))]
     {
-        let _ = (scene, watchdog, quiet);
+        let _ = (scene, watchdog);
         Err(super::input_error(format!(
             "--view {address}: this pivot was built without the `render` feature; rebuild \
              with default features to serve the live view"

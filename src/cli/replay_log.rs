@@ -2,10 +2,9 @@
 //! names (as `pivot export` reads them), the cannula at rest (the log does not hold its
 //! pose), and no crossing marks (the log does not judge limits; summary.json counts them).
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
 
-use pivot_mcap::log_rows::LogColumns;
+use pivot_mcap::log_file::LogFile;
 use pivot_mcap::row::PeriodRow;
 use pivot_twin::Scene;
 use pivot_view::period::flag;
@@ -19,35 +18,20 @@ pub fn read(
     scene: &Scene,
     mut replay: Replay,
 ) -> Result<(Replay, usize), CliError> {
-    let path = run_dir.join("log.csv");
-    let at = |line: usize, message: String| match line {
-        0 => CliError::Input(format!("{}: {message}", path.display())),
-        n => CliError::Input(format!("{}:{n}: {message}", path.display())),
-    };
-    let file = std::fs::File::open(&path).map_err(|e| at(0, e.to_string()))?;
-    let mut lines = BufReader::new(file).lines();
-    let header = match lines.next() {
-        Some(Ok(h)) => h,
-        _ => return Err(at(1, "no header line".into())),
-    };
-    let columns = LogColumns::new(&header, &scene.joint_names()).map_err(|m| at(1, m))?;
+    let located = |e: pivot_mcap::RecordingError| CliError::Input(e.to_string());
+    let mut log = LogFile::open(&run_dir.join("log.csv"), &scene.joint_names()).map_err(located)?;
     let mut row = PeriodRow::new(scene.chain.dof());
     let mut cells = Vec::new();
     let mut periods = 0;
-    let mut lines = lines.enumerate().peekable();
-    while let Some((i, line)) = lines.next() {
-        let line = line.map_err(|e| at(i + 2, e.to_string()))?;
-        if let Err(m) = columns.fill(&line, &mut row, &mut cells) {
+    while let Some(line) = log.next_line() {
+        let (n, line) = line.map_err(located)?;
+        if let Err(m) = log.columns.fill(&line, &mut row, &mut cells) {
             // A run killed outright can leave half a last line: the page shows the rest.
-            if lines.peek().is_none() && periods > 0 {
-                eprintln!(
-                    "warning: {}:{}: {m}; the page ends before it",
-                    path.display(),
-                    i + 2
-                );
+            if log.at_end() && periods > 0 {
+                eprintln!("warning: {}; the page ends before it", log.error(n, m));
                 break;
             }
-            return Err(at(i + 2, m));
+            return Err(located(log.error(n, m)));
         }
         replay.push(&view_period(&row));
         periods += 1;

@@ -90,7 +90,7 @@ pub fn run(args: TeleopArgs) -> Result<(), CliError> {
     let mut mcap = recording::start(&scene, mcap_path.as_deref())?
         .map(|r| r.with_wall_clock().with_watchdog(live.watchdog_flag()));
     let mut page = replay::start(&scene, &dir).map(|r| r.with_watchdog(live.watchdog_flag()));
-    let mut viewer = live_view::start(&scene, args.view, live.watchdog_flag(), args.quiet)?;
+    let mut viewer = live_view::start(&scene, args.view, live.watchdog_flag())?;
     let mut sinks = Sinks::default();
     if let Some(r) = mcap.as_mut() {
         sinks.0.push(r);

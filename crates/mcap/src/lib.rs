@@ -15,6 +15,7 @@
 
 pub mod cdr;
 pub mod export;
+pub mod log_file;
 pub mod log_rows;
 pub mod messages;
 pub mod recording;

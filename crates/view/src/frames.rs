@@ -18,13 +18,35 @@ pub const MAX_FRAMES: usize = 9_000;
 /// Floats of one placed solid: its model matrix's first three rows, column by column.
 pub const MODEL_FLOATS: usize = 12;
 
+/// When display frames are due: frame i shows the first period ending at or after
+/// i / [`DISPLAY_HZ`], as the video's do.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrameClock {
+    next_frame: u64,
+}
+
+impl FrameClock {
+    /// Whether the period ending at `t_s` shows a frame (then the clock moves past it).
+    pub fn due(&mut self, t_s: f64) -> bool {
+        // Half a microsecond of slack: frame times are not multiples of the period in f64.
+        let at = |frame: u64| frame as f64 / DISPLAY_HZ;
+        if t_s + 5e-7 < at(self.next_frame) {
+            return false;
+        }
+        while at(self.next_frame) <= t_s + 5e-7 {
+            self.next_frame += 1;
+        }
+        true
+    }
+}
+
 /// The frames of a run, one flat f32 row each: parts at the pose drawn, parts at the
 /// command, the cannula (each [`MODEL_FLOATS`]), the tip (3).
 pub struct Frames {
     view: RobotView,
     parts: usize,
     thin: Thinning,
-    next_frame: u64,
+    clock: FrameClock,
     pub t_s: Vec<f64>,
     pub poses: Vec<f32>,
 }
@@ -39,7 +61,7 @@ impl Frames {
             view,
             parts,
             thin: Thinning::new(frames),
-            next_frame: 0,
+            clock: FrameClock::default(),
             t_s: Vec::with_capacity(frames),
             poses: Vec::with_capacity(frames * width),
         }
@@ -58,15 +80,10 @@ impl Frames {
         self.thin.is_empty()
     }
 
-    /// Takes the period when a frame is due (frame i shows the first period ending at or
-    /// after i / [`DISPLAY_HZ`], as the video does).
+    /// Takes the period when a frame is due ([`FrameClock`]).
     pub fn push(&mut self, p: &ViewPeriod) -> Result<(), RenderError> {
-        // Half a microsecond of slack: frame times are not multiples of the period in f64.
-        if p.t_s + 5e-7 < self.next_frame as f64 / DISPLAY_HZ {
+        if !self.clock.due(p.t_s) {
             return Ok(());
-        }
-        while self.next_frame as f64 / DISPLAY_HZ <= p.t_s + 5e-7 {
-            self.next_frame += 1;
         }
         let width = self.width();
         match self.thin.offer() {

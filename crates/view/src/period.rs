@@ -1,6 +1,9 @@
 //! One period as the views show it: the pose drawn, the command's pose for the ghost, and
 //! the numbers the plots and the readout carry.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
 use nalgebra::Isometry3;
 use pivot_sns::TaskStatus;
 use pivot_twin::record::trace::Trace;
@@ -85,6 +88,40 @@ impl<'a> ViewPeriod<'a> {
                 .filter(|(on, _)| *on)
                 .fold(0, |acc, (_, bit)| acc | bit),
         }
+    }
+}
+
+/// What a sink needs besides the trace's last row to make its [`ViewPeriod`]: the
+/// crossings counted so far (a new one marks the period) and the tele-op watchdog's flag.
+#[derive(Debug, Default)]
+pub struct PeriodReader {
+    crossings: usize,
+    watchdog: Option<Arc<AtomicBool>>,
+}
+
+impl PeriodReader {
+    /// Marks the periods the tele-op watchdog held (its flag, shared with the input).
+    pub fn with_watchdog(flag: Arc<AtomicBool>) -> PeriodReader {
+        PeriodReader {
+            crossings: 0,
+            watchdog: Some(flag),
+        }
+    }
+
+    /// The period just run (call once per period: it counts the crossings).
+    pub fn read<'a>(
+        &mut self,
+        trace: &'a Trace,
+        cannula: Option<&Isometry3<f64>>,
+    ) -> ViewPeriod<'a> {
+        let crossings: usize = trace.violations.iter().map(|c| c.periods).sum();
+        let crossed = crossings > self.crossings;
+        self.crossings = crossings;
+        let watchdog = self
+            .watchdog
+            .as_ref()
+            .is_some_and(|w| w.load(Ordering::Relaxed));
+        ViewPeriod::last_of(trace, cannula, crossed, watchdog)
     }
 }
 

@@ -3,7 +3,7 @@
 //! the run ends, also when it was cut short.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use nalgebra::Isometry3;
@@ -16,7 +16,7 @@ use serde_json::{json, Value};
 use crate::encode::array;
 use crate::events::Events;
 use crate::frames::Frames;
-use crate::period::ViewPeriod;
+use crate::period::{PeriodReader, ViewPeriod};
 use crate::series::Series;
 use crate::ViewError;
 
@@ -109,9 +109,7 @@ impl Replay {
 pub struct ReplayRecorder {
     replay: Replay,
     path: PathBuf,
-    /// Commanded crossings counted by the trace so far.
-    crossings: usize,
-    watchdog: Option<Arc<AtomicBool>>,
+    reader: PeriodReader,
 }
 
 impl ReplayRecorder {
@@ -120,14 +118,13 @@ impl ReplayRecorder {
         Ok(ReplayRecorder {
             replay: Replay::new(scene)?,
             path,
-            crossings: 0,
-            watchdog: None,
+            reader: PeriodReader::default(),
         })
     }
 
     /// Marks the periods the tele-op watchdog held (its flag, shared with the input).
     pub fn with_watchdog(mut self, flag: Arc<AtomicBool>) -> ReplayRecorder {
-        self.watchdog = Some(flag);
+        self.reader = PeriodReader::with_watchdog(flag);
         self
     }
 
@@ -144,14 +141,7 @@ impl ReplayRecorder {
 
 impl PeriodSink for ReplayRecorder {
     fn period(&mut self, trace: &Trace, cannula: Option<&Isometry3<f64>>) -> Result<(), String> {
-        let crossings: usize = trace.violations.iter().map(|c| c.periods).sum();
-        let crossed = crossings > self.crossings;
-        self.crossings = crossings;
-        let watchdog = self
-            .watchdog
-            .as_ref()
-            .is_some_and(|w| w.load(Ordering::Relaxed));
-        let p = ViewPeriod::last_of(trace, cannula, crossed, watchdog);
+        let p = self.reader.read(trace, cannula);
         self.replay.push(&p);
         Ok(())
     }

@@ -21,8 +21,8 @@ use pivot_twin::record::trace::Trace;
 use pivot_twin::run::observe::PeriodSink;
 use pivot_twin::Scene;
 
-use crate::frames::DISPLAY_HZ;
-use crate::period::ViewPeriod;
+use crate::frames::{FrameClock, DISPLAY_HZ};
+use crate::period::PeriodReader;
 use crate::ViewError;
 
 pub use feed::{Snapshot, VIEWER_QUEUE};
@@ -33,9 +33,8 @@ pub struct LiveView {
     slot: Arc<feed::Slot>,
     stop: Arc<AtomicBool>,
     threads: Vec<JoinHandle<()>>,
-    next_frame: u64,
-    watchdog: Option<Arc<AtomicBool>>,
-    crossings: usize,
+    clock: FrameClock,
+    reader: PeriodReader,
     /// Frames the loop skipped because the broadcaster held the slot.
     busy_skips: u64,
 }
@@ -65,16 +64,15 @@ impl LiveView {
             slot,
             stop,
             threads: vec![server, broadcaster],
-            next_frame: 0,
-            watchdog: None,
-            crossings: 0,
+            clock: FrameClock::default(),
+            reader: PeriodReader::default(),
             busy_skips: 0,
         })
     }
 
     /// Marks the periods the tele-op watchdog held.
     pub fn with_watchdog(mut self, flag: Arc<AtomicBool>) -> LiveView {
-        self.watchdog = Some(flag);
+        self.reader = PeriodReader::with_watchdog(flag);
         self
     }
 
@@ -96,21 +94,11 @@ impl LiveView {
 
 impl PeriodSink for LiveView {
     fn period(&mut self, trace: &Trace, cannula: Option<&Isometry3<f64>>) -> Result<(), String> {
-        let crossings: usize = trace.violations.iter().map(|c| c.periods).sum();
-        let crossed = crossings > self.crossings;
-        self.crossings = crossings;
-        let t_s = trace.t_s[trace.len() - 1];
-        if t_s + 5e-7 < self.next_frame as f64 / DISPLAY_HZ {
+        // Every period is read (the crossings are counted); only a due one is offered.
+        let p = self.reader.read(trace, cannula);
+        if !self.clock.due(p.t_s) {
             return Ok(());
         }
-        while self.next_frame as f64 / DISPLAY_HZ <= t_s + 5e-7 {
-            self.next_frame += 1;
-        }
-        let watchdog = self
-            .watchdog
-            .as_ref()
-            .is_some_and(|w| w.load(Ordering::Relaxed));
-        let p = ViewPeriod::last_of(trace, cannula, crossed, watchdog);
         if !self.slot.offer(&p) {
             self.busy_skips += 1;
         }
